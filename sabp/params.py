@@ -1,0 +1,207 @@
+"""Parameters of the environment (physics) and of the learner.
+
+Everything is dimensionless; the conventions (units, the paper's inconsistencies and our
+choices) are written once in ``docs/physics.md``. ``omega`` is always in rad per time unit
+inside the package; the workflow config writes it in units of pi.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+HEADING_NOISE_MODES = ("persistent", "reset")
+NOISE_SCALINGS = ("fixed", "stokes")
+ACTION_SETS = ("full_circle", "half_circle")
+
+# Largest |grad exp(-r^2 / 2 sigma^2)| is exp(-1/2) / sigma, reached at r = sigma.
+_MAX_GAUSS_SLOPE_TIMES_SIGMA = math.exp(-0.5)
+
+
+@dataclass(frozen=True)
+class PhysicsParams:
+    """The environment: barrier, particle, domain, decision clock and action set."""
+
+    v0: float = 25.0  # self-propulsion speed (docs/physics.md, decision 1)
+    U0: float = 1.0  # barrier height, the energy unit (U0 = 0 switches the barrier off)
+    friction_ratio: float = 0.1  # 6 pi eta d^2 v0 / U0: gamma_T = friction_ratio * a_p
+    r_orbit: float = 10.0  # |x_c|
+    cutoff_radius: float = 20.0  # R_c
+    sigma: float = 10.0  # R_c / 2 in the paper
+    alpha: float = 1.0  # realignment rate of psi
+    start: tuple[float, float] = (-25.0, 0.0)
+    goal: tuple[float, float] = (25.0, 0.0)
+    wall_x: float = 25.0
+    box_half_width: float = 26.0  # decision 3: |x|, |y| <= L
+    t_max: float = 20.0
+    decision_dt: float = 0.05  # Delta t
+    substeps: int = 50  # delta t = Delta t / substeps
+    target_radius_factor: float = 0.5  # target disc radius = factor * a_p
+    heading_noise: str = "persistent"  # decision 8
+    noise_scaling: str = "fixed"
+    n_actions: int = 64  # l
+    action_set: str = "full_circle"  # decision 4
+
+    def __post_init__(self) -> None:
+        for name in ("v0", "friction_ratio", "sigma", "cutoff_radius", "t_max", "decision_dt",
+                     "box_half_width"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"physics.{name} must be > 0, got {getattr(self, name)!r}")
+        if self.U0 < 0:
+            raise ValueError(f"physics.U0 must be >= 0, got {self.U0!r}")
+        if self.alpha <= 0:
+            raise ValueError(f"physics.alpha must be > 0, got {self.alpha!r}")
+        if int(self.substeps) != self.substeps or self.substeps < 1:
+            raise ValueError(f"physics.substeps must be a positive integer, got {self.substeps!r}")
+        if int(self.n_actions) != self.n_actions or self.n_actions < 2:
+            raise ValueError(f"physics.n_actions must be an integer >= 2, got {self.n_actions!r}")
+        if self.heading_noise not in HEADING_NOISE_MODES:
+            raise ValueError(f"physics.heading_noise must be one of {HEADING_NOISE_MODES}, "
+                             f"got {self.heading_noise!r}")
+        if self.noise_scaling not in NOISE_SCALINGS:
+            raise ValueError(f"physics.noise_scaling must be one of {NOISE_SCALINGS}, "
+                             f"got {self.noise_scaling!r}")
+        if self.action_set not in ACTION_SETS:
+            raise ValueError(f"physics.action_set must be one of {ACTION_SETS}, "
+                             f"got {self.action_set!r}")
+        object.__setattr__(self, "start", tuple(float(v) for v in self.start))
+        object.__setattr__(self, "goal", tuple(float(v) for v in self.goal))
+        object.__setattr__(self, "substeps", int(self.substeps))
+        object.__setattr__(self, "n_actions", int(self.n_actions))
+
+    # --- derived quantities -------------------------------------------------------------
+    @property
+    def substep_dt(self) -> float:
+        return self.decision_dt / self.substeps
+
+    @property
+    def max_decisions(self) -> int:
+        return int(math.ceil(self.t_max / self.decision_dt - 1e-9))
+
+    @property
+    def drift_coefficient(self) -> float:
+        """kappa in  drift = (kappa / a_p) (x - x_c) / sigma^2 exp(-|x - x_c|^2 / 2 sigma^2).
+
+        From dx/dt = v0 [e - grad(U/U0) / (friction_ratio a_p)] (the paper's Eq. with our v0).
+        """
+        return self.v0 * self.U0 / self.friction_ratio
+
+    @property
+    def barrier_strength(self) -> float:
+        """lambda: the largest barrier drift on a unit particle, as a fraction of v0."""
+        return self.drift_coefficient * _MAX_GAUSS_SLOPE_TIMES_SIGMA / self.sigma / self.v0
+
+    def target_radius(self, a_p: float) -> float:
+        return self.target_radius_factor * a_p
+
+    def action_angles(self) -> np.ndarray:
+        """Steering angles theta_pref of the discrete action set (radians)."""
+        l_res = self.n_actions
+        if self.action_set == "full_circle":
+            return 2.0 * np.pi * np.arange(l_res) / l_res
+        # The paper's literal set {m pi / l | m = 0..l}: l + 1 angles in [0, pi].
+        return np.pi * np.arange(l_res + 1) / l_res
+
+    def effective_pe(self, pe: float, a_p: float) -> float:
+        """Peclet number felt by a particle of radius a_p (noise_scaling)."""
+        if self.noise_scaling == "stokes":
+            # D_R = kT / (8 pi eta a_p^3): Pe = v0 / (D_R d) grows as a_p^3 (referenced to a_p = 1)
+            return pe * a_p**3
+        return pe
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any] | None) -> PhysicsParams:
+        return _from_dict(cls, d, "physics")
+
+    def to_dict(self) -> dict[str, Any]:
+        out = dataclasses.asdict(self)
+        out["start"] = list(self.start)
+        out["goal"] = list(self.goal)
+        return out
+
+
+@dataclass(frozen=True)
+class TrainingParams:
+    """The A2C learner (docs/physics.md, decision 5 for the hyperparameter reading)."""
+
+    episodes: int = 20000
+    trajectories_per_episode: int = 10  # N
+    gamma: float = 0.99
+    learning_rate: float = 1e-4
+    policy_loss_weight: float = 1.0
+    value_loss_weight: float = 0.5
+    entropy_weight: float = 1e-3
+    reward_scale: float = 0.01  # rewards are multiplied by this before learning
+    hidden: tuple[int, int] = (64, 64)
+    a_p: float = 1.0  # radius of the training particle
+    checkpoint_every: int = 500
+    keep_checkpoints: int = 3
+    grad_clip: float = 0.0  # 0 = no clipping
+    state_input: str = "xyt"  # decision 6: "xyt" (Appendix A) or "xy" (Sec. Methods)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name in ("episodes", "trajectories_per_episode", "checkpoint_every",
+                     "keep_checkpoints"):
+            v = getattr(self, name)
+            if int(v) != v or v < 1:
+                raise ValueError(f"training.{name} must be a positive integer, got {v!r}")
+            object.__setattr__(self, name, int(v))
+        if not 0 < self.gamma <= 1:
+            raise ValueError(f"training.gamma must be in (0, 1], got {self.gamma!r}")
+        if not self.learning_rate > 0:
+            raise ValueError(f"training.learning_rate must be > 0, got {self.learning_rate!r}")
+        if self.a_p <= 0:
+            raise ValueError(f"training.a_p must be > 0, got {self.a_p!r}")
+        if self.state_input not in ("xyt", "xy"):
+            raise ValueError(f"training.state_input must be 'xyt' or 'xy', got "
+                             f"{self.state_input!r}")
+        object.__setattr__(self, "hidden", tuple(int(h) for h in self.hidden))
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any] | None) -> TrainingParams:
+        return _from_dict(cls, d, "training")
+
+    def to_dict(self) -> dict[str, Any]:
+        out = dataclasses.asdict(self)
+        out["hidden"] = list(self.hidden)
+        return out
+
+
+def _from_dict(cls, d: dict[str, Any] | None, section: str):
+    d = dict(d or {})
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(d) - names)
+    if unknown:
+        raise ValueError(f"unknown key(s) in {section}: {unknown}; known: {sorted(names)}")
+    for k in ("start", "goal", "hidden"):
+        if k in d:
+            d[k] = tuple(d[k])
+    return cls(**d)
+
+
+def parse_pe(value: Any) -> float:
+    """Peclet number from config or the command line: a positive number or 'inf'."""
+    if isinstance(value, str):
+        if value.strip().lower() in ("inf", "infinity", "none"):
+            return math.inf
+        value = float(value)
+    pe = float(value)
+    if not pe > 0:
+        raise ValueError(f"Peclet number must be > 0 (or 'inf'), got {value!r}")
+    return pe
+
+
+def format_key(value: float) -> str:
+    """Canonical text of a grid value for paths and seeds: 1 -> '1', 0.5 -> '0.5', inf -> 'inf'."""
+    value = float(value)
+    if math.isinf(value):
+        return "inf"
+    text = repr(round(value, 10))
+    if text.endswith(".0"):
+        text = text[:-2]
+    return text

@@ -1,0 +1,221 @@
+"""The rotating Gaussian barrier and the integrator of one decision step.
+
+One integrator serves training, the simulation stage and A*: ``advance`` moves every active
+particle through one decision step of ``substeps`` Euler substeps (exact Ornstein-Uhlenbeck
+update for the heading fluctuation psi), and stops a particle at the first event inside the
+step (wall crossing, target disc, leaving the box). Conventions: docs/physics.md.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from sabp.params import PhysicsParams
+
+# Event codes written by the integrator (per particle, per decision step).
+RUNNING = 0
+WALL = 1
+TARGET = 2
+OUTSIDE_BOX = 3
+TIME_LIMIT = 4  # set by the caller when the clock runs out
+OUTCOME_NAMES = {RUNNING: "running", WALL: "wall", TARGET: "target", OUTSIDE_BOX: "outside_box",
+                 TIME_LIMIT: "time_limit"}
+
+
+def barrier_center(params: PhysicsParams, omega: float, t: float | np.ndarray):
+    """Peak position x_c(t) = r_orbit (cos wt, sin wt)."""
+    t = np.asarray(t, dtype=float)
+    return params.r_orbit * np.cos(omega * t), params.r_orbit * np.sin(omega * t)
+
+
+def potential(params: PhysicsParams, omega: float, x, y, t):
+    """U(x, t) = U0 exp(-|x - x_c|^2 / 2 sigma^2) inside the cutoff, 0 outside."""
+    cx, cy = barrier_center(params, omega, t)
+    r2 = (np.asarray(x) - cx) ** 2 + (np.asarray(y) - cy) ** 2
+    u = params.U0 * np.exp(-r2 / (2.0 * params.sigma**2))
+    return np.where(r2 <= params.cutoff_radius**2, u, 0.0)
+
+
+def force(params: PhysicsParams, omega: float, x, y, t):
+    """F = -grad U (analytic), in units of U0 per length."""
+    cx, cy = barrier_center(params, omega, t)
+    dx = np.asarray(x, dtype=float) - cx
+    dy = np.asarray(y, dtype=float) - cy
+    r2 = dx * dx + dy * dy
+    mag = params.U0 / params.sigma**2 * np.exp(-r2 / (2.0 * params.sigma**2))
+    mag = np.where(r2 <= params.cutoff_radius**2, mag, 0.0)
+    return mag * dx, mag * dy
+
+
+def drift_velocity(params: PhysicsParams, omega: float, a_p: float, x, y, t):
+    """Barrier drift F / gamma_T on a particle of radius a_p, in our velocity units."""
+    fx, fy = force(params, omega, x, y, t)
+    scale = params.v0 / (params.friction_ratio * a_p)
+    return scale * fx, scale * fy
+
+
+_CHUNK = 512  # particles advanced together, so that independent exp() chains overlap
+
+
+@nb.njit(cache=True, fastmath=True, nogil=True, error_model="numpy")
+def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, kappa_over_a,
+             inv_two_sigma2, inv_sigma2, cutoff2, alpha, noise_std_exact, normals,
+             wall_x, goal_x, goal_y, target_r2, box_l, stop_at_wall, stop_at_target,
+             event, event_time, event_y, touched_target):
+    """Advance active particles by one decision step in place.
+
+    centers_x/y[s] is the barrier peak at t0 + s dt (s = 0..substeps-1). ``normals`` has shape
+    (substeps, n), or (0, 0) for the noise-free case (no draws at all). The target disc is
+    tested on every substep; the wall crossing is interpolated linearly inside the substep.
+    Particles are taken a chunk at a time with the substep loop outside the particle loop:
+    one particle's substeps form a serial chain (position -> exp -> position), and running
+    many particles side by side lets the CPU overlap those chains.
+    """
+    n = x.shape[0]
+    substeps = centers_x.shape[0]
+    noisy = normals.shape[0] > 0
+    decay = math.exp(-alpha * dt)
+    idx = np.empty(_CHUNK, np.int64)
+    xs = np.empty(_CHUNK)
+    ys = np.empty(_CHUNK)
+    ps = np.empty(_CHUNK)
+    ths = np.empty(_CHUNK)
+    exs = np.empty(_CHUNK)
+    eys = np.empty(_CHUNK)
+    alive = np.empty(_CHUNK, np.bool_)
+    i = 0
+    while i < n:
+        m = 0
+        while i < n and m < _CHUNK:
+            if active[i]:
+                idx[m] = i
+                xs[m] = x[i]
+                ys[m] = y[i]
+                ps[m] = psi[i]
+                ths[m] = theta_pref[i]
+                exs[m] = v0 * math.cos(theta_pref[i] + psi[i])
+                eys[m] = v0 * math.sin(theta_pref[i] + psi[i])
+                alive[m] = True
+                m += 1
+            i += 1
+        n_alive = m
+        for s in range(substeps):
+            if n_alive == 0:
+                break
+            cxs = centers_x[s]
+            cys = centers_y[s]
+            for j in range(m):
+                if not alive[j]:
+                    continue
+                xi = xs[j]
+                yi = ys[j]
+                ddx = xi - cxs
+                ddy = yi - cys
+                r2 = ddx * ddx + ddy * ddy
+                vx = exs[j]
+                vy = eys[j]
+                if r2 <= cutoff2:
+                    f = kappa_over_a * inv_sigma2 * math.exp(-r2 * inv_two_sigma2)
+                    vx += f * ddx
+                    vy += f * ddy
+                xn = xi + dt * vx
+                yn = yi + dt * vy
+                if noisy:
+                    k = idx[j]
+                    p_new = ps[j] * decay + noise_std_exact * normals[s, k]
+                    ps[j] = p_new
+                    exs[j] = v0 * math.cos(ths[j] + p_new)
+                    eys[j] = v0 * math.sin(ths[j] + p_new)
+                if stop_at_wall and xn >= wall_x and xi < wall_x:
+                    k = idx[j]
+                    frac = (wall_x - xi) / (xn - xi)
+                    yw = yi + frac * (yn - yi)
+                    event[k] = 1
+                    event_time[k] = t0 + (s + frac) * dt
+                    event_y[k] = yw
+                    gx = wall_x - goal_x
+                    gy = yw - goal_y
+                    if gx * gx + gy * gy <= target_r2:
+                        touched_target[k] = True
+                    xs[j] = wall_x
+                    ys[j] = yw
+                    alive[j] = False
+                    n_alive -= 1
+                    continue
+                xs[j] = xn
+                ys[j] = yn
+                gx = xn - goal_x
+                gy = yn - goal_y
+                if gx * gx + gy * gy <= target_r2:
+                    k = idx[j]
+                    touched_target[k] = True
+                    if stop_at_target:
+                        event[k] = 2
+                        event_time[k] = t0 + (s + 1) * dt
+                        event_y[k] = yn
+                        alive[j] = False
+                        n_alive -= 1
+                        continue
+                if xn > box_l or xn < -box_l or yn > box_l or yn < -box_l:
+                    k = idx[j]
+                    event[k] = 3
+                    event_time[k] = t0 + (s + 1) * dt
+                    event_y[k] = yn
+                    alive[j] = False
+                    n_alive -= 1
+        for j in range(m):
+            k = idx[j]
+            x[k] = xs[j]
+            y[k] = ys[j]
+            psi[k] = ps[j]
+
+
+class Integrator:
+    """Decision-step integrator for a batch of particles of one radius and noise level."""
+
+    def __init__(self, params: PhysicsParams, omega: float, a_p: float, pe: float,
+                 stop_at_wall: bool, stop_at_target: bool):
+        if a_p <= 0:
+            raise ValueError(f"a_p must be > 0, got {a_p!r}")
+        if not pe > 0:
+            raise ValueError(f"Pe must be > 0 (inf for no noise), got {pe!r}")
+        self.params = params
+        self.omega = float(omega)
+        self.a_p = float(a_p)
+        self.pe = params.effective_pe(float(pe), float(a_p))
+        self.noisy = math.isfinite(self.pe)
+        self.stop_at_wall = bool(stop_at_wall)
+        self.stop_at_target = bool(stop_at_target)
+        self.dt = params.substep_dt
+        self._substep_offsets = np.arange(params.substeps) * self.dt
+        a = params.alpha
+        # Exact OU update over a substep: var(psi) -> 1/(alpha Pe) (persistent mode).
+        self.noise_std_exact = (math.sqrt((1.0 - math.exp(-2.0 * a * self.dt)) / (a * self.pe))
+                                if self.noisy else 0.0)
+        self._no_normals = np.zeros((0, 0))
+
+    def draw_normals(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """The noise of one decision step for n particles (none when noise-free)."""
+        if not self.noisy:
+            return self._no_normals
+        return rng.standard_normal((self.params.substeps, n))
+
+    def advance(self, x, y, psi, theta_pref, active, t0: float, normals, event, event_time,
+                event_y, touched_target) -> None:
+        """Move all active particles through the decision step [t0, t0 + Delta t)."""
+        p = self.params
+        times = t0 + self._substep_offsets
+        cx = p.r_orbit * np.cos(self.omega * times)
+        cy = p.r_orbit * np.sin(self.omega * times)
+        if p.heading_noise == "reset":
+            psi[active] = 0.0  # e <- e_pref at every decision (the paper's literal reading)
+        _advance(x, y, psi, theta_pref, active, float(t0), cx, cy, self.dt, p.v0,
+                 p.drift_coefficient / self.a_p, 1.0 / (2.0 * p.sigma**2), 1.0 / p.sigma**2,
+                 p.cutoff_radius**2, p.alpha, self.noise_std_exact, normals, p.wall_x,
+                 p.goal[0], p.goal[1], p.target_radius(self.a_p) ** 2, p.box_half_width,
+                 self.stop_at_wall, self.stop_at_target, event, event_time, event_y,
+                 touched_target)
+
