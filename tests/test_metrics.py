@@ -1,0 +1,291 @@
+"""Tests of sabp.metrics: summary, histograms (overflow bin), RSM and ESM."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sabp import metrics
+
+
+def make_rollouts(a_p: float, t_w, y_w=None, **keys) -> pd.DataFrame:
+    """A rollout table for one radius; NaN in t_w means 'did not reach the wall'."""
+    t_w = np.asarray(t_w, dtype=float)
+    reached = np.isfinite(t_w)
+    if y_w is None:
+        y_w = np.where(reached, np.linspace(-1.0, 1.0, len(t_w)), np.nan)
+    df = pd.DataFrame(
+        {
+            "traj": np.arange(len(t_w), dtype=np.int64),
+            "T_w": t_w,
+            "Y_w": np.asarray(y_w, dtype=float),
+            "reached_wall": reached,
+            "reached_target": reached & (np.abs(np.nan_to_num(y_w, nan=9.0)) < 0.5),
+            "outcome": np.where(reached, "wall", "time_limit"),
+            "T_end": np.where(reached, t_w, 20.0),
+            "a_p": float(a_p),
+        }
+    )
+    for k, v in keys.items():
+        df[k] = v
+    return df
+
+
+def rsm_of(table: pd.DataFrame, a: float, b: float) -> float:
+    row = table[(table["a_p"] == a) & (table["a_p_other"] == b)]
+    assert len(row) == 1
+    return float(row["rsm"].iloc[0])
+
+
+# --- summary -----------------------------------------------------------------------------------
+def test_summary_matches_numpy():
+    rng = np.random.default_rng(1)
+    t1 = rng.uniform(2, 5, 50)
+    t1[[3, 7]] = np.nan
+    t2 = rng.uniform(4, 9, 40)
+    y1 = np.where(np.isfinite(t1), rng.normal(0, 1, 50), np.nan)
+    y2 = rng.normal(1, 2, 40)
+    df = pd.concat([make_rollouts(1.0, t1, y1), make_rollouts(2.0, t2, y2)], ignore_index=True)
+    s = metrics.summary_table(df)
+    assert list(s["a_p"]) == [1.0, 2.0]
+    r = s.iloc[0]
+    ok = np.isfinite(t1)
+    assert r["n"] == 50 and r["n_wall"] == 48
+    assert r["T_w_mean"] == pytest.approx(t1[ok].mean())
+    assert r["T_w_std"] == pytest.approx(t1[ok].std(ddof=1))
+    assert r["T_w_sem"] == pytest.approx(t1[ok].std(ddof=1) / math.sqrt(48))
+    assert r["Y_w_mean"] == pytest.approx(y1[ok].mean())
+    assert r["Y_w_std"] == pytest.approx(y1[ok].std(ddof=1))
+    assert r["frac_wall"] == pytest.approx(48 / 50)
+    assert r["frac_target"] == pytest.approx(df[df.a_p == 1.0]["reached_target"].mean())
+    r2 = s.iloc[1]
+    assert r2["T_w_mean"] == pytest.approx(t2.mean())
+    assert r2["Y_w_std"] == pytest.approx(y2.std(ddof=1))
+    for col in (
+        "n",
+        "T_w_mean",
+        "T_w_std",
+        "T_w_sem",
+        "Y_w_mean",
+        "Y_w_std",
+        "frac_wall",
+        "frac_target",
+    ):
+        assert col in s.columns
+
+
+def test_summary_by_several_keys_and_no_arrival():
+    df = pd.concat(
+        [
+            make_rollouts(1.0, [2.0, 3.0], seed=0, pe_sim=math.inf),
+            make_rollouts(1.0, [np.nan, np.nan], seed=1, pe_sim=math.inf),
+            make_rollouts(1.0, [4.0], seed=0, pe_sim=100.0),
+        ],
+        ignore_index=True,
+    )
+    s = metrics.summary_table(df, by=("seed", "pe_sim", "a_p"))
+    assert len(s) == 3
+    none = s[s["seed"] == 1].iloc[0]
+    assert none["n_wall"] == 0 and none["frac_wall"] == 0.0 and np.isnan(none["T_w_mean"])
+    single = s[(s["seed"] == 0) & (s["pe_sim"] == 100.0)].iloc[0]
+    assert single["T_w_mean"] == 4.0 and np.isnan(single["T_w_std"])
+
+
+def test_t_min_from_summary():
+    s = pd.DataFrame({"a_p": [0.5, 0.6, 1.0], "T_w_mean": [2.1, 1.98, np.nan]})
+    assert metrics.t_min_from_summary(s) == pytest.approx(1.98)
+    assert metrics.t_min_from_summary(s.iloc[2:], default=0.5) == 0.5
+
+
+# --- histograms --------------------------------------------------------------------------------
+def test_histogram_bins_clip_and_overflow():
+    # t_min=0, t_max=10, 10 bins of width 1
+    df = make_rollouts(1.0, [-3.0, 0.5, 0.99, 1.0, 9.5, 10.0, 12.0, np.nan])
+    keys, h = metrics.wall_time_histograms(df, 0.0, 10.0, bins=10)
+    assert keys.tolist() == [1.0]
+    assert h.shape == (1, 11)
+    counts = h[0] * 8
+    # below t_min -> bin 0 (clip); 0.5 and 0.99 -> bin 0; 1.0 -> bin 1
+    assert counts[0] == pytest.approx(3)
+    assert counts[1] == pytest.approx(1)
+    # 9.5, 10.0 (= t_max) and 12.0 -> last bin (clip)
+    assert counts[9] == pytest.approx(3)
+    # the one non-arrival -> overflow bin
+    assert counts[10] == pytest.approx(1)
+    assert h.sum() == pytest.approx(1.0)
+
+
+def test_histogram_without_overflow_renormalises_on_arrivals():
+    df = make_rollouts(1.0, [0.5, 1.5, np.nan, np.nan])
+    _, h = metrics.wall_time_histograms(df, 0.0, 2.0, bins=2, overflow=False)
+    assert h.shape == (1, 2)
+    assert h[0].tolist() == pytest.approx([0.5, 0.5])
+    none = make_rollouts(2.0, [np.nan, np.nan])
+    _, h = metrics.wall_time_histograms(none, 0.0, 2.0, bins=2, overflow=False)
+    assert h[0].tolist() == [0.0, 0.0]
+
+
+def test_histogram_rejects_bad_range():
+    df = make_rollouts(1.0, [1.0])
+    with pytest.raises(ValueError):
+        metrics.wall_time_histograms(df, 5.0, 2.0)
+    with pytest.raises(ValueError):
+        metrics.wall_time_histograms(df, float("nan"), 2.0)
+
+
+def test_bin_edges_default_bins():
+    e = metrics.bin_edges(1.98, 20.0)
+    assert len(e) == 202 and e[0] == 1.98 and e[-1] == 20.0
+
+
+# --- RSM ---------------------------------------------------------------------------------------
+def test_rsm_identical_disjoint_symmetric_bounded():
+    rng = np.random.default_rng(0)
+    same = rng.uniform(3, 6, 200)
+    df = pd.concat(
+        [
+            make_rollouts(1.0, same),
+            make_rollouts(2.0, same[::-1]),  # identical sample (other order)
+            make_rollouts(3.0, rng.uniform(12, 15, 150)),  # disjoint from the others
+            make_rollouts(4.0, rng.uniform(4, 13, 100)),  # partial overlap
+        ],
+        ignore_index=True,
+    )
+    rsm = metrics.rsm_table(df, t_min=2.0, t_max=20.0, bins=201)
+    assert len(rsm) == 16
+    assert list(rsm.columns[:3]) == ["a_p", "a_p_other", "rsm"]
+    for a in (1.0, 2.0, 3.0, 4.0):
+        assert rsm_of(rsm, a, a) == pytest.approx(1.0)
+    assert rsm_of(rsm, 1.0, 2.0) == pytest.approx(1.0)
+    assert rsm_of(rsm, 1.0, 3.0) == pytest.approx(0.0)
+    assert rsm_of(rsm, 2.0, 3.0) == pytest.approx(0.0)
+    m = rsm.pivot(index="a_p", columns="a_p_other", values="rsm").to_numpy()
+    assert np.allclose(m, m.T)
+    assert (m >= -1e-12).all() and (m <= 1 + 1e-12).all()
+    assert 0.0 < rsm_of(rsm, 1.0, 4.0) < 1.0
+
+
+def test_rsm_matrix_against_loop():
+    rng = np.random.default_rng(3)
+    h = rng.random((5, 7))
+    h /= h.sum(axis=1, keepdims=True)
+    m = metrics.rsm_matrix(h)
+    for i in range(5):
+        for j in range(5):
+            assert m[i, j] == pytest.approx(np.minimum(h[i], h[j]).sum())
+
+
+def test_rsm_overflow_bin_makes_two_failing_radii_overlap():
+    df = pd.concat(
+        [
+            make_rollouts(4.0, [np.nan] * 10),
+            make_rollouts(5.0, [np.nan] * 20),
+            make_rollouts(1.0, [3.0] * 10),
+        ],
+        ignore_index=True,
+    )
+    with_overflow = metrics.rsm_table(df, t_min=2.0, t_max=20.0)
+    assert rsm_of(with_overflow, 4.0, 5.0) == pytest.approx(1.0)
+    assert rsm_of(with_overflow, 1.0, 4.0) == pytest.approx(0.0)
+    # half of the radius-2 trajectories fail: overlap with a failing radius is 1/2
+    df2 = pd.concat([make_rollouts(2.0, [3.0] * 5 + [np.nan] * 5), make_rollouts(4.0, [np.nan])])
+    assert rsm_of(metrics.rsm_table(df2, 2.0, 20.0), 2.0, 4.0) == pytest.approx(0.5)
+    without = metrics.rsm_table(df, t_min=2.0, t_max=20.0, overflow=False)
+    assert rsm_of(without, 4.0, 5.0) == pytest.approx(0.0)
+
+
+# --- ESM ---------------------------------------------------------------------------------------
+def test_esm_by_hand_on_three_radii():
+    # RSM(1,2)=0.2, RSM(1,3)=0.6, RSM(2,3)=0.0
+    r = {(1, 2): 0.2, (1, 3): 0.6, (2, 3): 0.0}
+    rows = []
+    for a in (1, 2, 3):
+        for b in (1, 2, 3):
+            v = 1.0 if a == b else r.get((a, b), r.get((b, a)))
+            rows.append({"a_p": float(a), "a_p_other": float(b), "rsm": v})
+    esm = metrics.esm_table(pd.DataFrame(rows))
+    got = dict(zip(esm["a_p"], esm["esm"], strict=True))
+    assert got[1.0] == pytest.approx(((1 - 0.2) + (1 - 0.6)) / 2)
+    assert got[2.0] == pytest.approx(((1 - 0.2) + (1 - 0.0)) / 2)
+    assert got[3.0] == pytest.approx(((1 - 0.6) + (1 - 0.0)) / 2)
+    assert esm["n_other"].tolist() == [2, 2, 2]
+
+
+def test_esm_single_radius_is_nan_and_keys_kept():
+    rsm = pd.DataFrame(
+        {"seed": [0, 1], "a_p": [1.0, 1.0], "a_p_other": [1.0, 1.0], "rsm": [1.0, 1.0]}
+    )
+    esm = metrics.esm_table(rsm)
+    assert list(esm.columns) == ["seed", "a_p", "esm", "n_other"]
+    assert esm["esm"].isna().all()
+
+
+# --- per group and over seeds ------------------------------------------------------------------
+def grid_rollouts() -> pd.DataFrame:
+    rng = np.random.default_rng(7)
+    parts = []
+    for seed in (0, 1, 2):
+        for pe_sim in (math.inf, 100.0):
+            for a in (0.5, 1.0, 2.0):
+                t = rng.normal(2.0 + a, 0.05 if math.isinf(pe_sim) else 0.5, 60)
+                t[:3] = np.nan if a == 2.0 else t[:3]
+                parts.append(
+                    make_rollouts(a, t, omega=1.0, pe_train=math.inf, seed=seed, pe_sim=pe_sim)
+                )
+    return pd.concat(parts, ignore_index=True)
+
+
+def test_metrics_by_group_matches_single_group_functions():
+    df = grid_rollouts()
+    g = metrics.metrics_by_group(df)
+    assert len(g.summary) == 3 * 2 * 3
+    assert len(g.rsm) == 3 * 2 * 9
+    assert len(g.esm) == 3 * 2 * 3
+    part = df[(df["seed"] == 1) & (df["pe_sim"] == 100.0)]
+    t_min = metrics.t_min_from_summary(metrics.summary_table(part))
+    ref = metrics.esm_table(metrics.rsm_table(part, t_min, 20.0))
+    got = g.esm[(g.esm["seed"] == 1) & (g.esm["pe_sim"] == 100.0)]
+    assert got["esm"].to_numpy() == pytest.approx(ref["esm"].to_numpy())
+    assert got["t_min"].iloc[0] == pytest.approx(t_min)
+    # fixed t_min
+    g2 = metrics.metrics_by_group(df, t_min=1.98)
+    assert (g2.rsm["t_min"] == 1.98).all()
+    # histograms table: every (group, radius) sums to one, overflow bin last
+    sums = g.histograms.groupby(["seed", "pe_sim", "a_p"])["h"].sum()
+    assert np.allclose(sums, 1.0)
+    assert g.histograms["bin"].max() == 201
+
+
+def test_aggregate_over_seeds():
+    df = grid_rollouts()
+    g = metrics.metrics_by_group(df)
+    agg = metrics.aggregate_over_seeds(g.esm, ["esm"])
+    assert "seed" not in agg.columns and "t_min" not in agg.columns
+    assert len(agg) == 2 * 3
+    assert (agg["n_seeds"] == 3).all()
+    sel = g.esm[(g.esm["pe_sim"] == 100.0) & (g.esm["a_p"] == 1.0)]["esm"].to_numpy()
+    row = agg[(agg["pe_sim"] == 100.0) & (agg["a_p"] == 1.0)].iloc[0]
+    assert row["esm"] == pytest.approx(sel.mean())
+    assert row["esm_seed_std"] == pytest.approx(sel.std(ddof=1))
+    assert row["esm_seed_sem"] == pytest.approx(sel.std(ddof=1) / math.sqrt(3))
+    s = metrics.aggregate_over_seeds(g.summary, ["T_w_mean", "Y_w_std"])
+    assert {"T_w_mean", "T_w_mean_seed_std", "Y_w_std", "n_seeds"} <= set(s.columns)
+    # ESM of the seed-mean RSM equals the seed-mean ESM (ESM is linear in RSM)
+    rsm_mean = metrics.aggregate_over_seeds(g.rsm, ["rsm"])[
+        ["omega", "pe_train", "pe_sim", "a_p", "a_p_other", "rsm"]
+    ]
+    esm2 = metrics.esm_table(rsm_mean)
+    merged = esm2.merge(agg, on=["omega", "pe_train", "pe_sim", "a_p"])
+    assert merged["esm_x"].to_numpy() == pytest.approx(merged["esm_y"].to_numpy())
+
+
+def test_empty_tables():
+    empty = make_rollouts(1.0, []).iloc[:0]
+    assert len(metrics.summary_table(empty)) == 0
+    keys, h = metrics.wall_time_histograms(empty, 0.0, 1.0, bins=4)
+    assert keys.size == 0 and h.shape == (0, 5)
+    g = metrics.metrics_by_group(empty)
+    assert len(g.rsm) == 0 and len(g.esm) == 0
