@@ -197,7 +197,7 @@ class Integrator:
                                 if self.noisy else 0.0)
         self._no_normals = np.zeros((0, 0))
 
-    def draw_normals(self, rng: np.random.Generator, n: int) -> np.ndarray:
+    def draw_normals(self, rng: np.random.Generator | None, n: int) -> np.ndarray:
         """The noise of one decision step for n particles (none when noise-free)."""
         if not self.noisy:
             return self._no_normals

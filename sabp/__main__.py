@@ -1,0 +1,5 @@
+import sys
+
+from sabp.cli import main
+
+sys.exit(main())

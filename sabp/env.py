@@ -1,0 +1,94 @@
+"""A batch of particles stepping through decisions: shared by training and simulation.
+
+``Swarm`` keeps only the particles still running in compact arrays, so that the cost of a
+decision step is proportional to the particles left; finished particles are recorded once
+(outcome, time, final position) in full-size result arrays indexed by trajectory.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sabp.params import PhysicsParams
+from sabp.physics import RUNNING, TIME_LIMIT, Integrator
+
+
+class Swarm:
+    """n trajectories from S, advanced one decision step at a time."""
+
+    def __init__(self, physics: PhysicsParams, omega: float, a_p: float, pe: float, n: int,
+                 stop_at_wall: bool, stop_at_target: bool):
+        self.physics = physics
+        self.integrator = Integrator(physics, omega, a_p, pe, stop_at_wall=stop_at_wall,
+                                     stop_at_target=stop_at_target)
+        self.n = n
+        self.step_index = 0
+        # running particles (compact)
+        self.ids = np.arange(n)
+        self.x = np.full(n, physics.start[0])
+        self.y = np.full(n, physics.start[1])
+        self.psi = np.zeros(n)
+        # results per trajectory
+        self.outcome = np.full(n, RUNNING, dtype=np.int8)
+        self.end_time = np.full(n, np.nan)
+        self.end_x = np.full(n, np.nan)
+        self.end_y = np.full(n, np.nan)
+        self.touched_target = np.zeros(n, dtype=bool)
+
+    @property
+    def t(self) -> float:
+        return self.step_index * self.physics.decision_dt
+
+    @property
+    def n_running(self) -> int:
+        return self.ids.shape[0]
+
+    @property
+    def done(self) -> bool:
+        return self.n_running == 0
+
+    def step(self, theta_pref: np.ndarray, rng: np.random.Generator | None):
+        """Advance the running particles with headings ``theta_pref`` (one per running one).
+
+        Returns (ids, event, x, y) of the particles that were running at the start of the step:
+        event is RUNNING, WALL, TARGET, OUTSIDE_BOX or TIME_LIMIT (the clock ran out at the end
+        of this step); x, y are their positions after the step (the event point if any).
+        """
+        m = self.n_running
+        integ = self.integrator
+        normals = integ.draw_normals(rng, m)  # no draws at all when noise-free
+        event = np.zeros(m, dtype=np.int8)
+        event_time = np.full(m, np.nan)
+        event_y = np.full(m, np.nan)
+        touched = np.zeros(m, dtype=bool)
+        active = np.ones(m, dtype=bool)
+        integ.advance(self.x, self.y, self.psi, np.asarray(theta_pref, dtype=float), active,
+                      self.t, normals, event, event_time, event_y, touched)
+        self.step_index += 1
+        ids = self.ids
+        self.touched_target[ids[touched]] = True
+        if self.step_index >= self.physics.max_decisions:
+            running = event == RUNNING
+            event[running] = TIME_LIMIT
+            event_time[running] = self.t
+        stopped = event != RUNNING
+        x_after = self.x.copy()
+        y_after = self.y.copy()
+        if stopped.any():
+            sid = ids[stopped]
+            self.outcome[sid] = event[stopped]
+            self.end_time[sid] = event_time[stopped]
+            self.end_x[sid] = x_after[stopped]
+            self.end_y[sid] = y_after[stopped]
+            keep = ~stopped
+            self.ids = ids[keep]
+            self.x = self.x[keep]
+            self.y = self.y[keep]
+            self.psi = self.psi[keep]
+        return ids, event, x_after, y_after
+
+
+def distance_to_goal(physics: PhysicsParams, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """R_g: in-plane distance to the destination point G."""
+    return np.hypot(x - physics.goal[0], y - physics.goal[1])
+
