@@ -1,0 +1,72 @@
+# The paper's full reproduction (the default config). omega in units of pi (1 = pi);
+# Pe values are numbers or "inf". Jobs shared by studies run once. See docs/workflow.md.
+physics: {}            # sabp.params.PhysicsParams defaults (docs/physics.md)
+
+training:
+  episodes: 20000
+  trajectories_per_episode: 10
+  gamma: 0.99
+  learning_rate: 1.0e-4
+  entropy_weight: 1.0e-3
+  value_loss_weight: 0.5
+  a_p: 1.0
+
+rollout:
+  trajectories: 10000     # per radius
+  n_paths: 20             # sampled noise-free paths per trained run, beside the greedy one
+  root_seed: 0
+
+metrics:
+  bins: 201
+  t_min: auto             # the smallest mean wall-arrival time over the radii (1.98 in the paper)
+  t_max: 20.0
+
+astar:
+  resolution: {spacing: 0.25, steps_per_edge: 1}
+  goal: target
+
+plots:
+  settings: {dpi: 150, context: paper, style: ticks, palette: colorblind, font_scale: 1.0,
+             hist_a_p: [2.0, 3.0], max_paths: 5}
+
+studies:
+  trajectories:           # Fig. 3
+    omega: [0.5, 1, 2, 4]
+    pe_train: [inf]
+    pe_sim: [inf]
+    a_p: [1.0]
+    seeds: [0, 1, 2]
+  sorting:                # Fig. 4, Fig. 5a
+    omega: [1]
+    pe_train: [inf]
+    pe_sim: [inf, 100, 10]
+    a_p: &radii [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0, 2.1, 2.2, 2.3, 2.4, 2.5, 2.6, 2.7, 2.8, 2.9, 3.0, 3.1, 3.2, 3.3, 3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5, 4.6, 4.7, 4.8, 4.9, 5.0]
+    seeds: [0, 1, 2]
+  noisy_training:         # Fig. 5b-d
+    omega: [1]
+    pe_train: [inf, 1.0e+4, 1.0e+3, 100]
+    pe_sim: [100]
+    a_p: *radii
+    seeds: [0, 1, 2]
+    dense:                # Fig. 5d: sigma_Y and <T_w> at a_p = 1 against 1/Pe_train
+      pe_train: [inf, 1.0e+4, 5000, 2000, 1000, 500, 200, 100]
+      a_p: [1.0]
+  static:                 # Fig. 6, Appendix B
+    omega: [0, 1]
+    pe_train: [inf]
+    pe_sim: [inf]
+    a_p: *radii
+    seeds: [0, 1, 2]
+  omega_scan:             # beyond the paper: mean ESM against omega
+    omega: [0, 0.25, 0.5, 1, 2, 4]
+    pe_train: [inf]
+    pe_sim: [inf]
+    a_p: *radii
+    seeds: [0, 1, 2]
+  stokes_sorting:         # beyond the paper: D_R ~ 1/a_p^3 in the rollouts only
+    omega: [1]
+    pe_train: [inf]
+    pe_sim: [100, 10]
+    a_p: *radii
+    seeds: [0, 1, 2]
+    noise_scaling: stokes

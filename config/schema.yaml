@@ -1,0 +1,198 @@
+$schema: "http://json-schema.org/draft-07/schema#"
+description: >
+  Config of the sabp workflow (docs/workflow.md). Every object is closed
+  (additionalProperties: false), so a misspelt key stops Snakemake before any job.
+  omega is in units of pi; Pe values are numbers > 0 or the string "inf".
+
+definitions:
+  positive:
+    type: number
+    exclusiveMinimum: 0
+  pe:
+    anyOf:
+      - {type: number, exclusiveMinimum: 0}
+      - {type: string, enum: ["inf"]}
+  pe_list:
+    type: array
+    minItems: 1
+    items: {$ref: "#/definitions/pe"}
+  radius_list:
+    type: array
+    minItems: 1
+    items: {$ref: "#/definitions/positive"}
+  grid:
+    type: object
+    additionalProperties: false
+    required: [omega, pe_train, pe_sim, a_p, seeds]
+    properties:
+      omega:
+        description: barrier angular velocities in units of pi (1 = pi)
+        type: array
+        minItems: 1
+        items: {type: number, minimum: 0}
+      pe_train: {$ref: "#/definitions/pe_list"}
+      pe_sim: {$ref: "#/definitions/pe_list"}
+      a_p: {$ref: "#/definitions/radius_list"}
+      seeds:
+        type: array
+        minItems: 1
+        items: {type: integer, minimum: 0}
+      noise_scaling:
+        description: rotational-noise scaling of the rollouts (training is never affected)
+        type: string
+        enum: [fixed, stokes]
+      dense:
+        description: an extra grid that shares omega, pe_sim and seeds (Fig. 5d)
+        type: object
+        additionalProperties: false
+        minProperties: 1
+        properties:
+          pe_train: {$ref: "#/definitions/pe_list"}
+          a_p: {$ref: "#/definitions/radius_list"}
+  pair:
+    type: array
+    minItems: 2
+    maxItems: 2
+    items: {type: number}
+
+type: object
+additionalProperties: false
+required: [studies]
+properties:
+  physics:
+    description: overrides of sabp.params.PhysicsParams (noise_scaling is set per study)
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      v0: {$ref: "#/definitions/positive"}
+      U0: {type: number, minimum: 0}
+      friction_ratio: {$ref: "#/definitions/positive"}
+      r_orbit: {type: number, minimum: 0}
+      cutoff_radius: {$ref: "#/definitions/positive"}
+      sigma: {$ref: "#/definitions/positive"}
+      alpha: {$ref: "#/definitions/positive"}
+      start: {$ref: "#/definitions/pair"}
+      goal: {$ref: "#/definitions/pair"}
+      wall_x: {type: number}
+      box_half_width: {$ref: "#/definitions/positive"}
+      t_max: {$ref: "#/definitions/positive"}
+      decision_dt: {$ref: "#/definitions/positive"}
+      substeps: {type: integer, minimum: 1}
+      target_radius_factor: {$ref: "#/definitions/positive"}
+      heading_noise: {type: string, enum: [persistent, reset]}
+      n_actions: {type: integer, minimum: 2}
+      action_set: {type: string, enum: [full_circle, half_circle]}
+  training:
+    description: overrides of sabp.params.TrainingParams
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      episodes: {type: integer, minimum: 1}
+      trajectories_per_episode: {type: integer, minimum: 1}
+      gamma: {type: number, exclusiveMinimum: 0, maximum: 1}
+      learning_rate: {$ref: "#/definitions/positive"}
+      policy_loss_weight: {type: number}
+      value_loss_weight: {type: number}
+      entropy_weight: {type: number}
+      reward_scale: {$ref: "#/definitions/positive"}
+      hidden:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: integer, minimum: 1}
+      a_p: {$ref: "#/definitions/positive"}
+      checkpoint_every: {type: integer, minimum: 1}
+      keep_checkpoints: {type: integer, minimum: 1}
+      grad_clip: {type: number, minimum: 0}
+      state_input: {type: string, enum: [xyt, xy]}
+  rollout:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      trajectories:
+        description: trajectories per radius (the paper's 10,000)
+        type: integer
+        minimum: 1
+        default: 10000
+      n_paths:
+        description: sampled noise-free paths stored per trained run beside the greedy one
+        type: integer
+        minimum: 0
+        default: 20
+      root_seed:
+        type: integer
+        minimum: 0
+        default: 0
+  metrics:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      bins:
+        type: integer
+        minimum: 1
+        default: 201
+      t_min:
+        description: lower edge of the T_w histograms; "auto" = smallest mean T_w over the radii
+        default: auto
+        anyOf:
+          - {type: number, minimum: 0}
+          - {type: string, enum: [auto]}
+      t_max:
+        $ref: "#/definitions/positive"
+        default: 20.0
+  astar:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      resolution:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          spacing: {$ref: "#/definitions/positive"}
+          n_headings: {type: integer, minimum: 2}
+          steps_per_edge: {type: integer, minimum: 1}
+      goal:
+        type: string
+        enum: [target, wall]
+        default: target
+  plots:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      settings:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          dpi: {type: integer, minimum: 10, default: 150}
+          context: {type: string, enum: [paper, notebook, talk, poster], default: paper}
+          style: {type: string, enum: [white, dark, whitegrid, darkgrid, ticks], default: ticks}
+          palette: {type: string, default: colorblind}
+          font_scale: {$ref: "#/definitions/positive", default: 1.0}
+          hist_a_p:
+            description: the two radii of the T_w histograms of Fig. 4b/e
+            $ref: "#/definitions/radius_list"
+            default: [2.0, 3.0]
+          max_paths:
+            description: sampled paths drawn per panel of Fig. 3 and 6a
+            type: integer
+            minimum: 0
+            default: 5
+  studies:
+    type: object
+    additionalProperties: false
+    minProperties: 1
+    properties:
+      trajectories: {$ref: "#/definitions/grid"}
+      sorting: {$ref: "#/definitions/grid"}
+      noisy_training: {$ref: "#/definitions/grid"}
+      static: {$ref: "#/definitions/grid"}
+      omega_scan: {$ref: "#/definitions/grid"}
+      stokes_sorting: {$ref: "#/definitions/grid"}

@@ -1,0 +1,263 @@
+"""Pure helpers of the Snakemake workflow: expand the studies of a config into jobs, build paths.
+
+A *study* is a grid (lists ``omega``, ``pe_train``, ``pe_sim``, ``a_p``, ``seeds``; optional
+``noise_scaling`` and a ``dense`` sub-grid that overrides ``pe_train`` and/or ``a_p`` and
+shares the rest). Expanding every study gives sets of keys; a job shared by two studies is one
+key, so it runs once. omega is in units of pi everywhere here (as in the config and the paths);
+Pe values are floats (``math.inf`` for no noise). Path text goes through
+``sabp.params.format_key``. The layout is documented in docs/workflow.md.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from itertools import product
+from typing import Any
+
+from sabp.params import format_key, parse_pe
+
+STUDIES = ("trajectories", "sorting", "noisy_training", "static", "omega_scan",
+           "stokes_sorting")
+DEFAULT_NOISE_SCALING = {"stokes_sorting": "stokes"}
+FIXED = "fixed"
+
+# --------------------------------------------------------------------------------------------
+# Config normalisation
+# --------------------------------------------------------------------------------------------
+# YAML 1.1 (PyYAML, Snakemake's loader) reads 1e2 and 1e-4 as strings: no dot, no float.
+_SCI = re.compile(r"^[-+]?(\d+(\.\d*)?|\.\d+)[eE][-+]?\d+$")
+
+
+def coerce_numbers(obj: Any) -> Any:
+    """Turn strings in scientific notation ("1e2", "1e-4") into floats, recursively."""
+    if isinstance(obj, Mapping):
+        return {k: coerce_numbers(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [coerce_numbers(v) for v in obj]
+    if isinstance(obj, str) and _SCI.match(obj.strip()):
+        return float(obj)
+    return obj
+
+
+# --------------------------------------------------------------------------------------------
+# Keys
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True, order=True)
+class RunKey:
+    """One training run. omega in units of pi."""
+
+    omega: float
+    pe_train: float
+    seed: int
+
+    @property
+    def path(self) -> str:
+        return (f"omega={format_key(self.omega)}/pe_train={format_key(self.pe_train)}/"
+                f"seed={int(self.seed)}")
+
+
+@dataclass(frozen=True, order=True)
+class GroupKey:
+    """One set of trajectories whose radii are compared: (run, pe_sim, noise_scaling)."""
+
+    run: RunKey
+    pe_sim: float
+    noise_scaling: str = FIXED
+
+    @property
+    def path(self) -> str:
+        return f"{self.run.path}/pe_sim={format_key(self.pe_sim)}"
+
+
+@dataclass(frozen=True, order=True)
+class RolloutKey:
+    group: GroupKey
+    a_p: float
+
+    @property
+    def path(self) -> str:
+        return f"{self.group.path}/a_p={format_key(self.a_p)}"
+
+
+def effective_noise_scaling(noise_scaling: str, pe_sim: float) -> str:
+    """Without noise the scaling of the noise changes nothing: such jobs are the fixed ones."""
+    return FIXED if math.isinf(pe_sim) else noise_scaling
+
+
+def _canon(value: float) -> float:
+    """The value a path key stands for (so 0.30000000000000004 and 0.3 are one key)."""
+    return float(format_key(value)) if math.isfinite(float(value)) else math.inf
+
+
+def study_grids(study: str, spec: Mapping[str, Any]) -> list[dict[str, list]]:
+    """The product grids of one study (the main one, and the ``dense`` sub-grid if any)."""
+    base = {
+        "omega": [_canon(w) for w in spec["omega"]],
+        "pe_train": [_canon(parse_pe(p)) for p in spec["pe_train"]],
+        "pe_sim": [_canon(parse_pe(p)) for p in spec["pe_sim"]],
+        "a_p": [_canon(a) for a in spec["a_p"]],
+        "seeds": [int(s) for s in spec["seeds"]],
+        "noise_scaling": spec.get("noise_scaling", DEFAULT_NOISE_SCALING.get(study, FIXED)),
+    }
+    grids = [base]
+    dense = spec.get("dense")
+    if dense:
+        sub = dict(base)
+        if "pe_train" in dense:
+            sub["pe_train"] = [_canon(parse_pe(p)) for p in dense["pe_train"]]
+        if "a_p" in dense:
+            sub["a_p"] = [_canon(a) for a in dense["a_p"]]
+        grids.append(sub)
+    return grids
+
+
+def study_rollouts(study: str, spec: Mapping[str, Any]) -> list[RolloutKey]:
+    keys = set()
+    for g in study_grids(study, spec):
+        for w, pt, s, ps, a in product(g["omega"], g["pe_train"], g["seeds"], g["pe_sim"],
+                                       g["a_p"]):
+            ns = effective_noise_scaling(g["noise_scaling"], ps)
+            keys.add(RolloutKey(GroupKey(RunKey(w, pt, s), ps, ns), a))
+    return sorted(keys)
+
+
+def _studies(config: Mapping[str, Any], study: str | None) -> dict[str, Mapping[str, Any]]:
+    studies = config.get("studies") or {}
+    if study is None:
+        return dict(studies)
+    return {study: studies[study]}
+
+
+def rollout_keys(config: Mapping[str, Any], study: str | None = None) -> list[RolloutKey]:
+    """Every rollout job (deduplicated over studies), or those of one study."""
+    keys = set()
+    for name, spec in _studies(config, study).items():
+        keys.update(study_rollouts(name, spec))
+    return sorted(keys)
+
+
+def group_keys(config: Mapping[str, Any], study: str | None = None) -> list[GroupKey]:
+    return sorted({k.group for k in rollout_keys(config, study)})
+
+
+def run_keys(config: Mapping[str, Any], study: str | None = None) -> list[RunKey]:
+    return sorted({k.group.run for k in rollout_keys(config, study)})
+
+
+def radii_of_group(config: Mapping[str, Any], group: GroupKey) -> list[float]:
+    """Radii simulated for one group, union over all studies (the per-run metrics use all)."""
+    return sorted({k.a_p for k in rollout_keys(config) if k.group == group})
+
+
+def study_selection(config: Mapping[str, Any], study: str) -> list[list]:
+    """The (noise_scaling, omega, pe_train, seed, pe_sim, a_p) rows a study aggregates,
+    as JSON-friendly lists with the Pe values as text (the aggregate rule's one setting)."""
+    return [[k.group.noise_scaling, format_key(k.group.run.omega),
+             format_key(k.group.run.pe_train), int(k.group.run.seed),
+             format_key(k.group.pe_sim), format_key(k.a_p)]
+            for k in rollout_keys(config, study)]
+
+
+def study_omegas(config: Mapping[str, Any], study: str) -> list[float]:
+    return sorted({k.omega for k in run_keys(config, study)})
+
+
+# --------------------------------------------------------------------------------------------
+# Paths (relative to the working directory of the workflow)
+# --------------------------------------------------------------------------------------------
+def rollouts_dir(noise_scaling: str) -> str:
+    return "rollouts" if noise_scaling == FIXED else f"rollouts_{noise_scaling}"
+
+
+def metrics_dir(noise_scaling: str) -> str:
+    return "metrics" if noise_scaling == FIXED else f"metrics_{noise_scaling}"
+
+
+def noise_scaling_of_dir(name: str) -> str:
+    """Inverse of rollouts_dir / metrics_dir."""
+    _, _, suffix = name.partition("_")
+    return suffix or FIXED
+
+
+def train_dir(run: RunKey) -> str:
+    return f"results/train/{run.path}"
+
+
+def train_file(run: RunKey, name: str) -> str:
+    return f"{train_dir(run)}/{name}"
+
+
+def rollout_file(key: RolloutKey) -> str:
+    return f"results/{rollouts_dir(key.group.noise_scaling)}/{key.path}/rollout.parquet"
+
+
+def metrics_file(group: GroupKey, kind: str) -> str:
+    return f"results/{metrics_dir(group.noise_scaling)}/{kind}/{group.path}/{kind}.parquet"
+
+
+def paths_file(run: RunKey) -> str:
+    return f"results/paths/{run.path}/paths.parquet"
+
+
+def astar_file(omega: float) -> str:
+    return f"results/astar/omega={format_key(omega)}/path.parquet"
+
+
+def study_file(study: str, name: str) -> str:
+    return f"results/studies/{study}/{name}.parquet"
+
+
+# --------------------------------------------------------------------------------------------
+# Wildcards -> keys (wildcard values are the path texts)
+# --------------------------------------------------------------------------------------------
+def omega_rad(omega_text: str) -> float:
+    """omega in rad per time unit from its path text (units of pi)."""
+    return float(omega_text) * math.pi
+
+
+def run_from_wildcards(wc: Mapping[str, str]) -> RunKey:
+    return RunKey(float(wc["omega"]), parse_pe(wc["pe_train"]), int(wc["seed"]))
+
+
+def group_from_wildcards(wc: Mapping[str, str], dirname: str) -> GroupKey:
+    return GroupKey(run_from_wildcards(wc), parse_pe(wc["pe_sim"]),
+                    noise_scaling_of_dir(dirname))
+
+
+def rollout_files_of_group(config: Mapping[str, Any], group: GroupKey) -> list[str]:
+    return [rollout_file(RolloutKey(group, a)) for a in radii_of_group(config, group)]
+
+
+def unique(items: Iterable[str]) -> list[str]:
+    return sorted(set(items))
+
+
+def keys_from_path(path: str) -> dict[str, str]:
+    """The hive keys of a result path: ".../omega=1/pe_train=inf/..." -> {"omega": "1", ...}."""
+    out = {}
+    for part in str(path).replace("\\", "/").split("/"):
+        name, sep, value = part.partition("=")
+        if sep and name:
+            out[name] = value
+    return out
+
+
+def key_columns(path: str) -> dict[str, Any]:
+    """Tidy key columns of a result path (omega in units of pi; Pe and a_p as floats;
+    noise_scaling from the results root)."""
+    raw = keys_from_path(path)
+    out: dict[str, Any] = {}
+    parts = str(path).replace("\\", "/").split("/")
+    if "results" in parts:
+        root = parts[parts.index("results") + 1]
+        if root.startswith(("rollouts", "metrics")):
+            out["noise_scaling"] = noise_scaling_of_dir(root)
+    converters = {"omega": float, "pe_train": parse_pe, "seed": int, "pe_sim": parse_pe,
+                  "a_p": float}
+    for name, conv in converters.items():
+        if name in raw:
+            out[name] = conv(raw[name])
+    return out

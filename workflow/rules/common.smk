@@ -1,0 +1,91 @@
+# Grid expansion and path helpers shared by all rules (pure logic in sabp/workflow_grid.py).
+import math
+
+import sabp.workflow_grid as wg
+from sabp.params import PhysicsParams, TrainingParams
+
+
+wildcard_constraints:
+    omega=r"[0-9][0-9.e+-]*",
+    pe_train=r"inf|[0-9][0-9.e+-]*",
+    pe_sim=r"inf|[0-9][0-9.e+-]*",
+    seed=r"[0-9]+",
+    a_p=r"[0-9][0-9.e+-]*",
+    rollouts=r"rollouts(_stokes)?",
+    metrics=r"metrics(_stokes)?",
+    study="|".join(wg.STUDIES),
+
+
+# --- the expanded grid, computed once ---------------------------------------------------------
+STUDY_NAMES = [s for s in wg.STUDIES if s in config["studies"]]
+ROLLOUTS = wg.rollout_keys(config)
+ROLLOUTS_OF_STUDY = {s: wg.rollout_keys(config, s) for s in STUDY_NAMES}
+GROUPS = sorted({k.group for k in ROLLOUTS})
+RUNS = sorted({g.run for g in GROUPS})
+RADII_OF_GROUP = {}
+for _k in ROLLOUTS:
+    RADII_OF_GROUP.setdefault(_k.group, []).append(_k.a_p)
+
+# --- settings, each rule gets only its own ---------------------------------------------------
+# Training physics never carries a study's noise_scaling (it only changes rollouts).
+PHYSICS = dict(config.get("physics") or {})
+TRAINING = dict(config.get("training") or {})
+ROLLOUT = config["rollout"]
+METRICS = config["metrics"]
+ASTAR = config["astar"]
+PLOTS = config["plots"]["settings"]
+# Fail here, before any job, when the package rejects a setting the schema let through.
+PhysicsParams.from_dict(PHYSICS)
+TRAIN_A_P = TrainingParams.from_dict(TRAINING).a_p
+
+
+def rollout_physics(wc):
+    return {**PHYSICS, "noise_scaling": wg.noise_scaling_of_dir(wc.rollouts)}
+
+
+def run_of(wc):
+    return wg.run_from_wildcards(wc)
+
+
+def group_of(wc):
+    return wg.group_from_wildcards(wc, wc.metrics)
+
+
+def rollouts_of_group(wc):
+    group = group_of(wc)
+    return [wg.rollout_file(wg.RolloutKey(group, a)) for a in sorted(RADII_OF_GROUP[group])]
+
+
+def study_rollout_files(study, a_p=None, pe_sim=None):
+    keys = ROLLOUTS_OF_STUDY.get(study, [])
+    if a_p is not None:
+        keys = [k for k in keys if k.a_p in a_p]
+    if pe_sim is not None:
+        keys = [k for k in keys if k.group.pe_sim in pe_sim]
+    return wg.unique(wg.rollout_file(k) for k in keys)
+
+
+def study_metric_files(study, kind):
+    return wg.unique(wg.metrics_file(k.group, kind) for k in ROLLOUTS_OF_STUDY.get(study, []))
+
+
+def study_runs(study):
+    return sorted({k.group.run for k in ROLLOUTS_OF_STUDY.get(study, [])})
+
+
+def study_paths_files(study):
+    return [wg.paths_file(r) for r in study_runs(study)]
+
+
+def study_astar_files(study):
+    return wg.unique(wg.astar_file(r.omega) for r in study_runs(study))
+
+
+def study_tables(study, *kinds):
+    if study not in ROLLOUTS_OF_STUDY:
+        return []
+    return [wg.study_file(study, kind) for kind in kinds]
+
+
+def figure(name):
+    return multiext(f"results/figures/{name}", ".png", ".pdf")

@@ -1,0 +1,95 @@
+# Metrics per (training run, pe_sim) over all radii simulated for it, then per study (the
+# study's own radii) and aggregated over seeds. Bump METRICS_CODE_VERSION after a change of
+# sabp/metrics.py or of these scripts that changes results.
+METRICS_CODE_VERSION = 1
+
+_GROUP = "omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}"
+
+
+rule summary:
+    input:
+        rollouts_of_group,
+    output:
+        "results/{metrics}/summary/" + _GROUP + "/summary.parquet",
+    params:
+        code_version=METRICS_CODE_VERSION,
+    log:
+        "logs/{metrics}/summary/" + _GROUP + ".log",
+    benchmark:
+        "logs/benchmarks/{metrics}/summary/" + _GROUP + ".tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/summary.py"
+
+
+rule rsm_esm:
+    input:
+        rollouts_of_group,
+    output:
+        rsm="results/{metrics}/rsm/" + _GROUP + "/rsm.parquet",
+        esm="results/{metrics}/esm/" + _GROUP + "/esm.parquet",
+        hist="results/{metrics}/hist/" + _GROUP + "/hist.parquet",
+    params:
+        metrics={k: METRICS[k] for k in ("bins", "t_min", "t_max")},
+        code_version=METRICS_CODE_VERSION,
+    log:
+        "logs/{metrics}/rsm_esm/" + _GROUP + ".log",
+    benchmark:
+        "logs/benchmarks/{metrics}/rsm_esm/" + _GROUP + ".tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/rsm_esm.py"
+
+
+rule aggregate:
+    input:
+        # the study's rollout files name the rows it aggregates (read from their paths only)
+        rollouts=lambda wc: study_rollout_files(wc.study),
+        summary=lambda wc: study_metric_files(wc.study, "summary"),
+        rsm=lambda wc: study_metric_files(wc.study, "rsm"),
+        hist=lambda wc: study_metric_files(wc.study, "hist"),
+    output:
+        summary="results/studies/{study}/summary.parquet",
+        rsm="results/studies/{study}/rsm.parquet",
+        esm="results/studies/{study}/esm.parquet",
+        hist="results/studies/{study}/hist.parquet",
+        summary_seeds="results/studies/{study}/summary_over_seeds.parquet",
+        esm_seeds="results/studies/{study}/esm_over_seeds.parquet",
+    params:
+        code_version=METRICS_CODE_VERSION,
+    log:
+        "logs/studies/{study}/aggregate.log",
+    benchmark:
+        "logs/benchmarks/studies/{study}/aggregate.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=10,
+    script:
+        "../scripts/aggregate.py"
+
+
+rule optimality:
+    input:
+        paths=study_paths_files("trajectories"),
+        astar=study_astar_files("trajectories"),
+    output:
+        "results/tables/optimality.csv",
+    params:
+        code_version=METRICS_CODE_VERSION,
+    log:
+        "logs/tables/optimality.log",
+    benchmark:
+        "logs/benchmarks/tables/optimality.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/optimality.py"

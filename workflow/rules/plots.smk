@@ -1,0 +1,178 @@
+# The figures (seaborn), PNG and PDF, all in the report. Each plot rule gets the plot settings
+# only. Bump PLOTS_CODE_VERSION after a change of sabp/plots.py or workflow/scripts/plot.py to
+# redraw every figure (nothing upstream reruns).
+PLOTS_CODE_VERSION = 1
+
+
+def _fig(name, caption):
+    return {
+        "png": report(f"results/figures/{name}.png", category="Figures", subcategory=caption),
+        "pdf": report(f"results/figures/{name}.pdf", category="Figures (PDF)",
+                      subcategory=caption),
+    }
+
+
+def _hist_radii():
+    return [float(a) for a in PLOTS["hist_a_p"]]
+
+
+rule plot_fig3:
+    input:
+        paths=study_paths_files("trajectories"),
+        astar=study_astar_files("trajectories"),
+    output:
+        **_fig("fig3_trajectories", "Fig. 3: shortest-time trajectories"),
+    params:
+        settings=PLOTS,
+        physics=PHYSICS,
+        code_version=PLOTS_CODE_VERSION,
+    log:
+        "logs/figures/fig3_trajectories.log",
+    benchmark:
+        "logs/benchmarks/figures/fig3_trajectories.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/plot.py"
+
+
+rule plot_fig4:
+    input:
+        summary=study_tables("sorting", "summary"),
+        rsm=study_tables("sorting", "rsm"),
+        rollouts=study_rollout_files("sorting", a_p=_hist_radii()),
+    output:
+        **_fig("fig4_sorting", "Fig. 4: wall-arrival times, histograms, RSM"),
+    params:
+        settings=PLOTS,
+        code_version=PLOTS_CODE_VERSION,
+    log:
+        "logs/figures/fig4_sorting.log",
+    benchmark:
+        "logs/benchmarks/figures/fig4_sorting.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=10,
+    script:
+        "../scripts/plot.py"
+
+
+rule plot_fig5:
+    input:
+        esm=study_tables("sorting", "esm") + study_tables("noisy_training", "esm"),
+        summary=study_tables("sorting", "summary") + study_tables("noisy_training", "summary"),
+    output:
+        **_fig("fig5_esm", "Fig. 5: ESM, lateral spread, noisy training"),
+    params:
+        settings=PLOTS,
+        code_version=PLOTS_CODE_VERSION,
+    log:
+        "logs/figures/fig5_esm.log",
+    benchmark:
+        "logs/benchmarks/figures/fig5_esm.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/plot.py"
+
+
+rule plot_fig6:
+    input:
+        paths=study_paths_files("static"),
+        summary=study_tables("static", "summary"),
+        esm=study_tables("static", "esm"),
+    output:
+        **_fig("fig6_static", "Fig. 6: static barrier"),
+    params:
+        settings=PLOTS,
+        physics=PHYSICS,
+        code_version=PLOTS_CODE_VERSION,
+    log:
+        "logs/figures/fig6_static.log",
+    benchmark:
+        "logs/benchmarks/figures/fig6_static.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/plot.py"
+
+
+rule plot_training_curves:
+    input:
+        logs=[wg.train_file(r, "train_log.parquet") for r in RUNS],
+    output:
+        **_fig("training_curves", "Training curves"),
+    params:
+        settings=PLOTS,
+        code_version=PLOTS_CODE_VERSION,
+    log:
+        "logs/figures/training_curves.log",
+    benchmark:
+        "logs/benchmarks/figures/training_curves.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=10,
+    script:
+        "../scripts/plot.py"
+
+
+rule plot_esm_vs_omega:
+    input:
+        esm=study_tables("omega_scan", "esm"),
+    output:
+        **_fig("esm_vs_omega", "Beyond the paper: mean ESM against omega"),
+    params:
+        settings=PLOTS,
+        code_version=PLOTS_CODE_VERSION,
+    log:
+        "logs/figures/esm_vs_omega.log",
+    benchmark:
+        "logs/benchmarks/figures/esm_vs_omega.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/plot.py"
+
+
+rule plot_noise_scaling:
+    input:
+        esm=study_tables("sorting", "esm") + study_tables("stokes_sorting", "esm"),
+        summary=study_tables("sorting", "summary") + study_tables("stokes_sorting", "summary"),
+    output:
+        **_fig("noise_scaling", "Beyond the paper: Stokes scaling of the rotational noise"),
+    params:
+        settings=PLOTS,
+        code_version=PLOTS_CODE_VERSION,
+    log:
+        "logs/figures/noise_scaling.log",
+    benchmark:
+        "logs/benchmarks/figures/noise_scaling.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/plot.py"
+
+
+# Which figures a config can draw: those whose studies it has.
+FIGURE_STUDIES = {
+    "fig3_trajectories": ["trajectories"],
+    "fig4_sorting": ["sorting"],
+    "fig5_esm": ["sorting", "noisy_training"],
+    "fig6_static": ["static"],
+    "training_curves": [],
+    "esm_vs_omega": ["omega_scan"],
+    "noise_scaling": ["sorting", "stokes_sorting"],
+}
+FIGURES = [f for f, need in FIGURE_STUDIES.items() if all(s in STUDY_NAMES for s in need)]

@@ -1,0 +1,49 @@
+"""Snakemake script of rule aggregate: one study's tidy tables (its own rows only) and their
+aggregation over seeds. The study's rows are named by its rollout files' paths (not read)."""
+import sys
+
+import pandas as pd
+
+from sabp.io import write_parquet
+from sabp.metrics import aggregate_over_seeds, esm_table
+from sabp.workflow_grid import key_columns
+
+snakemake = globals()["snakemake"]
+sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
+
+GROUP = ["noise_scaling", "omega", "pe_train", "seed", "pe_sim"]
+selected = {tuple(key_columns(p)[k] for k in [*GROUP, "a_p"]) for p in snakemake.input.rollouts}
+
+
+def tidy(paths, radius_cols=("a_p",)):
+    parts = []
+    for p in paths:
+        keys = key_columns(p)
+        df = pd.read_parquet(p)
+        group = tuple(keys[k] for k in GROUP)
+        keep = pd.Series(True, index=df.index)
+        for col in radius_cols:
+            keep &= df[col].map(lambda a, g=group: (*g, float(a)) in selected)
+        df = df[keep]
+        for i, k in enumerate(GROUP):
+            df.insert(i, k, keys[k])
+        parts.append(df)
+    return pd.concat(parts, ignore_index=True)
+
+
+summary = tidy(snakemake.input.summary)
+rsm = tidy(snakemake.input.rsm, ("a_p", "a_p_other"))
+hist = tidy(snakemake.input.hist)
+esm = esm_table(rsm, keys=[*GROUP, "t_min"])
+meta = {"stage": "aggregate", "study": snakemake.wildcards.study,
+        "code_version": snakemake.params.code_version}
+write_parquet(summary, snakemake.output.summary, meta)
+write_parquet(rsm, snakemake.output.rsm, meta)
+write_parquet(esm, snakemake.output.esm, meta)
+write_parquet(hist, snakemake.output.hist, meta)
+values = ["T_w_mean", "T_w_std", "Y_w_mean", "Y_w_std", "frac_wall", "frac_target"]
+write_parquet(aggregate_over_seeds(summary, values, keys=[*GROUP[:3], "pe_sim", "a_p"]),
+              snakemake.output.summary_seeds, meta)
+write_parquet(aggregate_over_seeds(esm, ["esm"], keys=[*GROUP[:3], "pe_sim", "a_p"]),
+              snakemake.output.esm_seeds, meta)
+print(f"{len(selected)} rollouts, {len(summary)} summary rows, {len(esm)} ESM rows")

@@ -1,0 +1,18 @@
+"""Snakemake script of rule astar: the shortest-time path at one omega (sabp.astar)."""
+import sys
+
+from sabp.astar import AStarResolution, run_astar
+from sabp.params import PhysicsParams
+from sabp.workflow_grid import omega_rad
+
+snakemake = globals()["snakemake"]
+sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
+
+settings = snakemake.params.astar
+physics = PhysicsParams.from_dict(snakemake.params.physics)
+result = run_astar(physics, omega_rad(snakemake.wildcards.omega),
+                   AStarResolution.from_dict(settings.get("resolution")), snakemake.output[0],
+                   a_p=float(settings["a_p"]), goal=settings.get("goal", "target"),
+                   provenance={"stage": "astar", "astar": settings,
+                               "code_version": snakemake.params.code_version})
+print(f"T_astar = {result.time} ({result.wall_seconds:.1f} s, {result.sweeps} sweeps)")

@@ -1,0 +1,64 @@
+"""Snakemake script of the plot_* rules: read the tidy tables, call sabp.plots."""
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from sabp import plots
+from sabp.io import read_provenance
+from sabp.params import PhysicsParams
+from sabp.workflow_grid import key_columns
+
+snakemake = globals()["snakemake"]
+sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
+
+inp = snakemake.input
+settings = dict(snakemake.params.settings)
+out_stem = str(Path(snakemake.output.png).with_suffix(""))
+
+
+def with_keys(paths):
+    """Concatenate result files, the keys of their paths as columns."""
+    parts = []
+    for p in paths:
+        df = pd.read_parquet(p)
+        for i, (k, v) in enumerate(key_columns(p).items()):
+            df.insert(i, k, v)
+        parts.append(df)
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+
+
+def tables(paths):
+    """Study tables (already tidy), concatenated without the rows two studies share."""
+    frames = [pd.read_parquet(p) for p in paths]
+    return pd.concat(frames, ignore_index=True).drop_duplicates(ignore_index=True)
+
+
+def physics():
+    return PhysicsParams.from_dict(snakemake.params.physics)
+
+
+rule = snakemake.rule
+if rule == "plot_fig3":
+    astar_paths = with_keys(inp.astar)
+    astar_times = pd.DataFrame([{"omega": key_columns(p)["omega"],
+                                 "T_astar": float(read_provenance(p)["T_astar"])}
+                                for p in inp.astar])
+    plots.plot_trajectories(with_keys(inp.paths), astar_paths, astar_times, physics(),
+                            out_stem, settings)
+elif rule == "plot_fig4":
+    plots.plot_fig4(tables(inp.summary), tables(inp.rsm), with_keys(inp.rollouts), out_stem,
+                    settings)
+elif rule == "plot_fig5":
+    plots.plot_fig5(tables(inp.esm), tables(inp.summary), out_stem, settings)
+elif rule == "plot_fig6":
+    plots.plot_fig6(with_keys(inp.paths), tables(inp.summary), tables(inp.esm), physics(),
+                    out_stem, settings)
+elif rule == "plot_training_curves":
+    plots.plot_training_curves(with_keys(inp.logs), out_stem, settings)
+elif rule == "plot_esm_vs_omega":
+    plots.plot_esm_vs_omega(tables(inp.esm), out_stem, settings)
+elif rule == "plot_noise_scaling":
+    plots.plot_noise_scaling(tables(inp.esm), out_stem, settings)
+else:
+    raise ValueError(f"plot.py does not draw rule {rule!r}")
