@@ -1,0 +1,233 @@
+"""Every plot function writes a non-empty PNG and PDF, from full and from partial tables."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sabp import metrics, plots
+from sabp.params import PhysicsParams
+
+INF = math.inf
+FAST = {"dpi": 40, "fig_width": 6.0, "grid_points": 41}
+
+
+def synthetic_rollouts(
+    omegas=(1.0,),
+    pe_trains=(INF,),
+    pe_sims=(INF, 100.0),
+    seeds=(0, 1),
+    radii=(0.5, 1.0, 2.0, 3.0),
+    n=40,
+    noise_scalings=None,
+) -> pd.DataFrame:
+    rng = np.random.default_rng(0)
+    parts = []
+    for ns in noise_scalings or [None]:
+        for om in omegas:
+            for pt in pe_trains:
+                for seed in seeds:
+                    for ps in pe_sims:
+                        for a in radii:
+                            spread = 0.01 if math.isinf(ps) else 0.3
+                            t = 2.0 + 0.4 * abs(a - 0.8) + rng.normal(0, spread, n)
+                            if om == 0:
+                                t = 2.2 + rng.normal(0, spread, n)
+                            ok = rng.random(n) > (0.3 if a >= 3 else 0.0)
+                            y = rng.normal(0.1 * a, spread * 3, n)
+                            df = pd.DataFrame(
+                                {
+                                    "omega": om,
+                                    "pe_train": pt,
+                                    "seed": seed,
+                                    "pe_sim": ps,
+                                    "a_p": a,
+                                    "traj": np.arange(n),
+                                    "T_w": np.where(ok, t, np.nan),
+                                    "Y_w": np.where(ok, y, np.nan),
+                                    "reached_wall": ok,
+                                    "reached_target": ok & (np.abs(y) < 0.5 * a),
+                                    "outcome": np.where(ok, "wall", "time_limit"),
+                                    "T_end": np.where(ok, t, 20.0),
+                                }
+                            )
+                            if ns is not None:
+                                df["noise_scaling"] = ns
+                            parts.append(df)
+    return pd.concat(parts, ignore_index=True)
+
+
+def synthetic_paths(omegas=(0.5, 1.0, 2.0, 4.0), seeds=(0, 1)) -> pd.DataFrame:
+    parts = []
+    for om in omegas:
+        for seed in seeds:
+            t = np.linspace(0, 2.0 + 0.01 * seed, 41)
+            x = -25 + 25 * t
+            y = 8 * np.sin(np.pi * t / t[-1]) * (1 if om > 0 else -1) + seed
+            parts.append(
+                pd.DataFrame(
+                    {"omega": om, "seed": seed, "traj": 0, "t": t, "x": x, "y": y, "theta": 0.0}
+                )
+            )
+    return pd.concat(parts, ignore_index=True)
+
+
+def synthetic_astar(omegas=(0.5, 1.0)) -> tuple[pd.DataFrame, pd.DataFrame]:
+    parts, times = [], []
+    for om in omegas:
+        t = np.linspace(0, 1.95, 30)
+        parts.append(
+            pd.DataFrame(
+                {
+                    "omega": om,
+                    "t": t,
+                    "x": -25 + 25.6 * t,
+                    "y": 6 * np.sin(np.pi * t / 1.95),
+                    "heading": 0.0,
+                }
+            )
+        )
+        times.append({"omega": om, "T_astar": 1.95})
+    return pd.concat(parts, ignore_index=True), pd.DataFrame(times)
+
+
+def synthetic_train_logs() -> pd.DataFrame:
+    rng = np.random.default_rng(2)
+    parts = []
+    for om in (1.0, 2.0):
+        for seed in (0, 1):
+            ep = np.arange(60)
+            parts.append(
+                pd.DataFrame(
+                    {
+                        "omega": om,
+                        "pe_train": INF,
+                        "seed": seed,
+                        "episode": ep,
+                        "mean_return": -100 + ep + rng.normal(0, 3, 60),
+                        "mean_arrival_time": np.where(ep > 10, 3 - ep / 60, np.nan),
+                        "success_rate": np.clip(ep / 60, 0, 1),
+                        "entropy": 4 - ep / 30,
+                        "policy_loss": rng.normal(0, 1, 60),
+                        "value_loss": np.exp(-ep / 20),
+                    }
+                )
+            )
+    return pd.concat(parts, ignore_index=True)
+
+
+@pytest.fixture(scope="module")
+def tables():
+    ro = synthetic_rollouts(
+        omegas=(0.0, 1.0), pe_trains=(INF, 1e4, 1e2), pe_sims=(INF, 100.0, 10.0)
+    )
+    g = metrics.metrics_by_group(ro)
+    return ro, g
+
+
+def check(paths: list[Path], stem: Path) -> None:
+    assert [p.suffix for p in paths] == [".png", ".pdf"]
+    for p in paths:
+        assert p.exists() and p.stat().st_size > 1000, p
+        assert p.parent == stem.parent
+    assert paths[0].read_bytes()[:4] == b"\x89PNG"
+    assert paths[1].read_bytes()[:4] == b"%PDF"
+
+
+def test_fmt_helpers():
+    assert plots.fmt_value(INF) == "∞"
+    assert plots.fmt_value(100.0) == "100"
+    assert plots.fmt_value(1e4) == "$10^{4}$"
+    assert plots.fmt_omega(0.5) == "π/2"
+    assert plots.fmt_omega(1.0) == "π"
+    assert plots.fmt_omega(4.0) == "4π"
+    assert plots.fmt_omega(0.0) == "0"
+    assert plots.snapshot_time(0.5) == 0.5 and plots.snapshot_time(4.0) == 1 / 16
+
+
+def test_stem_keeps_dots(tmp_path):
+    stem = tmp_path / "sub" / "fig_omega0.5"
+    out = plots.plot_esm_vs_omega(pd.DataFrame(), stem, FAST)
+    assert [p.name for p in out] == ["fig_omega0.5.png", "fig_omega0.5.pdf"]
+
+
+def test_plot_trajectories(tmp_path):
+    physics = PhysicsParams()
+    ap, at = synthetic_astar()
+    stem = tmp_path / "fig3"
+    check(plots.plot_trajectories(synthetic_paths(), ap, at, physics, stem, FAST), stem)
+    # nothing at all
+    stem = tmp_path / "fig3_empty"
+    check(plots.plot_trajectories(None, pd.DataFrame(), None, physics, stem, FAST), stem)
+
+
+def test_plot_fig4(tmp_path, tables):
+    ro, g = tables
+    stem = tmp_path / "fig4"
+    check(plots.plot_fig4(g.summary, g.rsm, ro, stem, FAST), stem)
+    # only the noise-free row, one seed, the requested radii missing, no RSM at all
+    sub = ro[(ro.pe_sim == INF) & (ro.seed == 0) & (ro.a_p < 2)]
+    g2 = metrics.metrics_by_group(sub)
+    stem = tmp_path / "fig4_partial"
+    check(plots.plot_fig4(g2.summary, g2.rsm.iloc[:0], sub, stem, {**FAST, "t_min": 1.98}), stem)
+
+
+def test_plot_fig5(tmp_path, tables):
+    _, g = tables
+    stem = tmp_path / "fig5"
+    check(plots.plot_fig5(g.esm, g.summary, stem, FAST), stem)
+    stem = tmp_path / "fig5_partial"
+    esm = g.esm[g.esm.pe_train == INF]
+    summ = g.summary[g.summary.pe_sim == INF]
+    check(plots.plot_fig5(esm, summ, stem, FAST), stem)
+
+
+def test_plot_fig6(tmp_path, tables):
+    _, g = tables
+    physics = PhysicsParams()
+    stem = tmp_path / "fig6"
+    paths = synthetic_paths(omegas=(0.0, 1.0))
+    check(plots.plot_fig6(paths, g.summary, g.esm, physics, stem, FAST), stem)
+    stem = tmp_path / "fig6_partial"
+    summ = g.summary[g.summary.omega == 1.0]
+    check(plots.plot_fig6(None, summ, g.esm.iloc[:0], physics, stem, FAST), stem)
+
+
+def test_plot_training_curves(tmp_path):
+    stem = tmp_path / "train"
+    logs = synthetic_train_logs().drop(columns=["value_loss"])
+    check(plots.plot_training_curves(logs, stem, FAST), stem)
+    stem = tmp_path / "train_empty"
+    check(plots.plot_training_curves(pd.DataFrame(), stem, FAST), stem)
+
+
+def test_plot_esm_vs_omega(tmp_path):
+    ro = synthetic_rollouts(
+        omegas=(0.5, 1.0, 2.0), pe_sims=(INF, 100.0), radii=(1.0, 2.0, 3.0), n=20
+    )
+    g = metrics.metrics_by_group(ro)
+    stem = tmp_path / "esm_omega"
+    check(plots.plot_esm_vs_omega(g.esm, stem, FAST), stem)
+
+
+def test_plot_noise_scaling(tmp_path):
+    ro = synthetic_rollouts(
+        pe_sims=(100.0,), radii=(1.0, 2.0), n=20, noise_scalings=("fixed", "stokes")
+    )
+    g = metrics.metrics_by_group(ro)
+    stem = tmp_path / "ns_esm"
+    check(plots.plot_noise_scaling(g.esm, stem, FAST), stem)
+    stem = tmp_path / "ns_summary"
+    check(plots.plot_noise_scaling(g.summary, stem, FAST), stem)
+    stem = tmp_path / "ns_missing"
+    check(plots.plot_noise_scaling(g.esm.drop(columns=["noise_scaling"]), stem, FAST), stem)
+
+
+def test_no_display_needed():
+    import matplotlib
+
+    assert matplotlib.get_backend().lower() == "agg"
