@@ -151,6 +151,7 @@ def _select(df: pd.DataFrame | None, **conds: Any) -> pd.DataFrame:
     """Rows matching every condition on a column present in ``df`` (absent columns: no filter).
 
     A condition value may be a scalar or a list/tuple of accepted values; None means no filter.
+    A ``noise_scaling`` value that matches no row is ignored (the table has another scaling).
     """
     if df is None:
         return pd.DataFrame()
@@ -164,7 +165,10 @@ def _select(df: pd.DataFrame | None, **conds: Any) -> pd.DataFrame:
                 m |= _match(df[col], v)
             mask &= m
         else:
-            mask &= _match(df[col], value)
+            m = _match(df[col], value)
+            if col == "noise_scaling" and not m.any():
+                continue  # a table of another noise scaling only: draw what is there
+            mask &= m
     return df[mask]
 
 
@@ -655,9 +659,14 @@ def plot_fig4(
     settings: dict[str, Any] | None = None,
 ) -> list[Path]:
     """Fig. 4: (a) <T_w> vs a_p (inset <Y_w>), (b) T_w histograms, (c) RSM map at Pe_sim = inf;
-    (d)-(f) the same at Pe_sim = settings['pe_sim_noisy']; omega and pe_train from settings."""
+    (d)-(f) the same at Pe_sim = settings['pe_sim_noisy']; omega and pe_train from settings.
+
+    Histogram range: settings['t_min'] if set, else the (smallest over seeds) ``t_min`` column
+    of that row's RSM table, else the smallest seed-mean <T_w> at Pe_sim = inf; up to
+    settings['t_max'] with settings['bins'] bins, as in :mod:`sabp.metrics`.
+    """
     s = _settings(settings)
-    t_min = _reference_t_min(summary, s)
+    t_ref = _reference_t_min(summary, s)
     width = s["fig_width"]
     with plt.rc_context(_rc(s)):
         fig, axes = plt.subplots(
@@ -668,11 +677,18 @@ def plot_fig4(
                 f"$\\omega$={fmt_omega(s['omega'])}, Pe$^{{\\rm train}}$="
                 f"{fmt_value(s['pe_train'])}, Pe$^{{\\rm sim}}$={fmt_value(pe_sim)}"
             )
+            rsm_row = _base(rsm, s, pe_sim=pe_sim)
+            # the histogram bins of the RSM shown beside them (its t_min column), if recorded
+            t_min = t_ref
+            if s["t_min"] is None and not _empty(rsm_row) and "t_min" in rsm_row:
+                t_rsm = rsm_row["t_min"].to_numpy(dtype=float)
+                if np.isfinite(t_rsm).any():
+                    t_min = float(np.nanmin(t_rsm))
             _arrival_panel(axes[row, 0], _base(summary, s, pe_sim=pe_sim), s, tag)
             _histogram_panel(
                 axes[row, 1], _base(rollouts, s, pe_sim=pe_sim), s["hist_radii"], t_min, s, tag
             )
-            _rsm_panel(axes[row, 2], _base(rsm, s, pe_sim=pe_sim), s, tag, fig)
+            _rsm_panel(axes[row, 2], rsm_row, s, tag, fig)
             for ax, letter in zip(axes[row], letters, strict=True):
                 _panel_label(ax, letter)
         return _save(fig, out_stem, s)
