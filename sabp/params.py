@@ -131,7 +131,7 @@ class TrainingParams:
     episodes: int = 20000
     trajectories_per_episode: int = 10  # N
     gamma: float = 0.99
-    learning_rate: float = 1e-4
+    learning_rate: float = 1e-3  # decision 5: 1e-4 did not learn in 20,000 episodes
     policy_loss_weight: float = 1.0
     value_loss_weight: float = 0.5
     entropy_weight: float = 1e-3

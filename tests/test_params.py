@@ -1,0 +1,44 @@
+import math
+
+import pytest
+
+from sabp.params import PhysicsParams, TrainingParams, format_key, parse_pe
+
+
+def test_unknown_key_is_named():
+    with pytest.raises(ValueError, match="unknown key.*'v_0'"):
+        PhysicsParams.from_dict({"v_0": 3})
+
+
+@pytest.mark.parametrize("key,value", [("v0", 0), ("sigma", -1), ("heading_noise", "sticky"),
+                                        ("action_set", "quarter"), ("substeps", 0)])
+def test_bad_physics_values_are_named(key, value):
+    with pytest.raises(ValueError, match=f"physics.{key}"):
+        PhysicsParams.from_dict({key: value})
+
+
+def test_bad_training_value_is_named():
+    with pytest.raises(ValueError, match="training.episodes"):
+        TrainingParams.from_dict({"episodes": 0})
+
+
+def test_action_sets():
+    full = PhysicsParams().action_angles()
+    assert full.shape == (64,) and full[0] == 0 and full[-1] < 2 * math.pi
+    half = PhysicsParams(action_set="half_circle").action_angles()
+    assert half.shape == (65,) and half[-1] == pytest.approx(math.pi)
+
+
+def test_pe_parsing_and_keys():
+    assert parse_pe("inf") == math.inf and parse_pe(1e2) == 100.0 and parse_pe("1e4") == 1e4
+    with pytest.raises(ValueError):
+        parse_pe(0)
+    assert [format_key(v) for v in (1, 0.5, math.inf, 1e4, 0.1 * 3)] == [
+        "1", "0.5", "inf", "10000", "0.3"]
+
+
+def test_round_trip_dicts():
+    p = PhysicsParams(v0=20.0, goal=(24.0, 1.0))
+    assert PhysicsParams.from_dict(p.to_dict()) == p
+    t = TrainingParams(hidden=(32, 16))
+    assert TrainingParams.from_dict(t.to_dict()) == t

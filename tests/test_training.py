@@ -1,0 +1,144 @@
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sabp.checkpoint import list_checkpoints
+from sabp.params import PhysicsParams, TrainingParams
+from sabp.policy import NumpyPolicy, state_features
+from sabp.training import train
+
+FAST = TrainingParams(episodes=40, checkpoint_every=10, hidden=(16, 16), learning_rate=1e-3)
+
+
+def _npz_arrays(path):
+    with np.load(path) as d:
+        return {k: d[k].copy() for k in d.files}
+
+
+def test_training_is_deterministic_and_writes_outputs(tmp_path, physics):
+    r1 = train(physics, FAST, math.pi, math.inf, 3, tmp_path / "a")
+    r2 = train(physics, FAST, math.pi, math.inf, 3, tmp_path / "b")
+    a, b = _npz_arrays(r1.policy_npz), _npz_arrays(r2.policy_npz)
+    assert a.keys() == b.keys()
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+    log = pd.read_parquet(r1.train_log)
+    assert list(log["episode"]) == list(range(FAST.episodes))
+    assert {"mean_return", "mean_arrival_time", "success_rate", "policy_loss", "value_loss",
+            "entropy"} <= set(log.columns)
+    pd.testing.assert_frame_equal(log, pd.read_parquet(r2.train_log))
+    # another seed gives another run
+    r3 = train(physics, FAST, math.pi, math.inf, 4, tmp_path / "c")
+    assert not np.array_equal(_npz_arrays(r3.policy_npz)["body.0.weight"], a["body.0.weight"])
+
+
+def test_numpy_policy_matches_torch(tmp_path, physics):
+    import torch
+
+    r = train(physics, FAST, math.pi, 100.0, 0, tmp_path / "run")
+    npol = NumpyPolicy.load(r.policy_npz)
+    saved = torch.load(r.policy_pt, weights_only=False)
+    from sabp.policy import build_network
+
+    net = build_network(3, FAST.hidden, 64)
+    net.load_state_dict(saved["state_dict"])
+    rng = np.random.default_rng(0)
+    feats = state_features(rng.uniform(-26, 26, 50), rng.uniform(-26, 26, 50), 3.0, physics,
+                           "xyt")
+    with torch.no_grad():
+        logits, value = net(torch.from_numpy(feats))
+    np.testing.assert_allclose(npol.probabilities(feats), torch.softmax(logits, 1).numpy(),
+                               rtol=1e-5, atol=1e-7)
+    np.testing.assert_allclose(npol.value(feats), value.numpy(), rtol=1e-5, atol=1e-6)
+    assert saved["metadata"]["seed"] == 0 and saved["metadata"]["episodes"] == FAST.episodes
+
+
+def test_resume_after_interruption_is_bit_identical(tmp_path, physics):
+    full = train(physics, FAST, math.pi, 50.0, 1, tmp_path / "full")
+    part_dir = tmp_path / "part"
+    half = TrainingParams(**{**FAST.to_dict(), "hidden": FAST.hidden})
+    # run to episode 20 (its checkpoint), then "crash": drop the outputs, keep checkpoints
+    train(physics, half, math.pi, 50.0, 1, part_dir)
+    for ck in list_checkpoints(part_dir / "checkpoints")[:2]:  # 40 and 30 gone: resume at 20
+        ck.unlink()
+    for name in ("policy.pt", "policy.npz", "train_log.parquet"):
+        (part_dir / name).unlink()
+    resumed = train(physics, FAST, math.pi, 50.0, 1, part_dir)
+    assert resumed.resumed_from == 20 and resumed.episodes_run == 20
+    a, b = _npz_arrays(full.policy_npz), _npz_arrays(resumed.policy_npz)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+    pd.testing.assert_frame_equal(pd.read_parquet(full.train_log),
+                                  pd.read_parquet(resumed.train_log))
+
+
+def test_corrupt_checkpoint_is_reported_and_previous_used(tmp_path, physics, capfd):
+    full = train(physics, FAST, math.pi, math.inf, 2, tmp_path / "full")
+    run = tmp_path / "run"
+    train(physics, FAST, math.pi, math.inf, 2, run)
+    newest = list_checkpoints(run / "checkpoints")[0]  # episode 40
+    data = newest.read_bytes()
+    newest.write_bytes(data[: len(data) // 2])  # truncated
+    capfd.readouterr()
+    resumed = train(physics, FAST, math.pi, math.inf, 2, run)
+    assert "checksum mismatch" in capfd.readouterr().err
+    assert resumed.resumed_from == 30
+    np.testing.assert_array_equal(_npz_arrays(full.policy_npz)["policy_head.weight"],
+                                  _npz_arrays(resumed.policy_npz)["policy_head.weight"])
+
+
+def test_checkpoints_of_another_configuration_are_not_resumed(tmp_path, physics):
+    run = tmp_path / "run"
+    train(physics, FAST, math.pi, math.inf, 0, run)
+    other = TrainingParams(**{**FAST.to_dict(), "hidden": FAST.hidden, "learning_rate": 2e-3})
+    res = train(physics, other, math.pi, math.inf, 0, run)
+    assert res.resumed_from is None and res.episodes_run == other.episodes
+
+
+@pytest.mark.slow
+def test_sigkill_at_any_point_then_rerun_is_bit_identical(tmp_path):
+    """Kill the CLI with SIGKILL mid-run (twice), rerun: identical to an uninterrupted run."""
+    cfg = tmp_path / "cfg.yaml"
+    cfg.write_text("training:\n  episodes: 150\n  checkpoint_every: 10\n  hidden: [16, 16]\n"
+                   "  learning_rate: 0.001\n")
+    cmd = [sys.executable, "-m", "sabp", "train", "--config", str(cfg), "--omega", "1",
+           "--pe-train", "inf", "--seed", "5"]
+    subprocess.run(cmd + ["--outdir", str(tmp_path / "full")], check=True, capture_output=True)
+    run = tmp_path / "killed"
+    for _ in range(2):
+        proc = subprocess.Popen(cmd + ["--outdir", str(run)], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        deadline = time.time() + 120
+        n0 = len(list_checkpoints(run / "checkpoints"))
+        while time.time() < deadline and len(list_checkpoints(run / "checkpoints")) <= n0:
+            time.sleep(0.05)
+        time.sleep(0.137)  # somewhere between two checkpoints, possibly inside a write
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert not (run / "policy.npz").exists()
+    subprocess.run(cmd + ["--outdir", str(run)], check=True, capture_output=True)
+    a, b = _npz_arrays(tmp_path / "full" / "policy.npz"), _npz_arrays(run / "policy.npz")
+    for k in a:
+        if k != "metadata_json":
+            np.testing.assert_array_equal(a[k], b[k])
+    pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "full" / "train_log.parquet"),
+                                  pd.read_parquet(run / "train_log.parquet"))
+
+
+@pytest.mark.slow
+def test_short_training_without_barrier_learns_to_reach_target(tmp_path):
+    # A larger target disc, a short time limit and a large step keep this training short.
+    physics = PhysicsParams(U0=0.0, t_max=4.0, target_radius_factor=2.0)
+    training = TrainingParams(episodes=700, learning_rate=1e-2, checkpoint_every=1000)
+    r = train(physics, training, math.pi, math.inf, 0, tmp_path / "run")
+    log = pd.read_parquet(r.train_log)
+    assert log["success_rate"].iloc[:100].mean() < 0.5
+    assert log["success_rate"].iloc[-100:].mean() > 0.9
+    assert log["mean_arrival_time"].iloc[-100:].mean() < 1.5 * (50 - 2.0) / physics.v0
