@@ -147,11 +147,15 @@ def _match(col: pd.Series, value: Any) -> np.ndarray:
     return np.isclose(arr, v, rtol=1e-9, atol=1e-12)
 
 
-def _select(df: pd.DataFrame | None, **conds: Any) -> pd.DataFrame:
+_SOFT = ("noise_scaling",)
+
+
+def _select(df: pd.DataFrame | None, *, _soft: Sequence[str] = _SOFT, **conds: Any) -> pd.DataFrame:
     """Rows matching every condition on a column present in ``df`` (absent columns: no filter).
 
     A condition value may be a scalar or a list/tuple of accepted values; None means no filter.
-    A ``noise_scaling`` value that matches no row is ignored (the table has another scaling).
+    A condition on a column of ``_soft`` (default: noise_scaling) that matches no row is
+    ignored: the table holds another value only, and the plot draws what is there.
     """
     if df is None:
         return pd.DataFrame()
@@ -166,7 +170,7 @@ def _select(df: pd.DataFrame | None, **conds: Any) -> pd.DataFrame:
             mask &= m
         else:
             m = _match(df[col], value)
-            if col == "noise_scaling" and not m.any():
+            if col in _soft and not m.any():
                 continue  # a table of another noise scaling only: draw what is there
             mask &= m
     return df[mask]
@@ -293,9 +297,12 @@ def snapshot_time(omega_pi: float) -> float:
 
 
 def _first_paths(paths: pd.DataFrame) -> list[tuple[Any, pd.DataFrame]]:
-    """One path per seed: the trajectory with the smallest traj id."""
+    """One path per seed: the greedy one (``kind == "greedy"`` where the table has a kind
+    column), else the trajectory with the smallest traj id."""
     if _empty(paths):
         return []
+    if "kind" in paths and (paths["kind"] == "greedy").any():
+        paths = paths[paths["kind"] == "greedy"]
     keys = ["seed"] if "seed" in paths else []
     out = []
     groups = paths.groupby(keys, sort=True) if keys else [((None,), paths)]
@@ -368,6 +375,21 @@ def _draw_trajectory_panel(
     lines = []
     drl = _first_paths(paths)
     t_drl = []
+    if not _empty(paths) and "kind" in paths:
+        # sampled (stochastic-policy) paths, faint, under the greedy ones
+        samples = paths[paths["kind"] == "sample"]
+        keys = [k for k in ("seed", "traj") if k in samples]
+        for j, (_, p) in enumerate(samples.groupby(keys, sort=True) if keys else []):
+            p = p.sort_values("t")
+            ax.plot(
+                p["x"],
+                p["y"],
+                color=color_drl,
+                lw=0.5,
+                alpha=0.25,
+                zorder=2,
+                label="sampled" if j == 0 else None,
+            )
     for i, (_seed, p) in enumerate(drl):
         ax.plot(
             p["x"],
@@ -444,6 +466,7 @@ def plot_trajectories(
             pe_train=s["pe_train"],
             pe_sim=INF,
             a_p=s["path_a_p"],
+            _soft=("noise_scaling", "a_p"),
             noise_scaling=s["noise_scaling"],
         )
         if not _empty(paths)
@@ -847,7 +870,9 @@ def plot_fig6(
     with plt.rc_context(_rc(s)):
         fig, axes = plt.subplots(1, 3, figsize=(width, width * 0.36), layout="constrained")
         p = (
-            _select(paths, **base, omega=om_static, a_p=s["path_a_p"])
+            _select(
+                paths, **base, omega=om_static, a_p=s["path_a_p"], _soft=("noise_scaling", "a_p")
+            )
             if not _empty(paths)
             else pd.DataFrame()
         )

@@ -159,7 +159,11 @@ def test_plot_trajectories(tmp_path):
     physics = PhysicsParams()
     ap, at = synthetic_astar()
     stem = tmp_path / "fig3"
-    check(plots.plot_trajectories(synthetic_paths(), ap, at, physics, stem, FAST), stem)
+    greedy = synthetic_paths().assign(kind="greedy")
+    sample = synthetic_paths().assign(kind="sample", traj=1)
+    sample["y"] += 2.0
+    paths = pd.concat([greedy, sample], ignore_index=True)
+    check(plots.plot_trajectories(paths, ap, at, physics, stem, FAST), stem)
     # nothing at all
     stem = tmp_path / "fig3_empty"
     check(plots.plot_trajectories(None, pd.DataFrame(), None, physics, stem, FAST), stem)
