@@ -27,7 +27,7 @@ astar:
 
 plots:
   settings: {dpi: 150, context: paper, style: ticks, palette: colorblind, font_scale: 1.0,
-             hist_a_p: [2.0, 3.0], max_paths: 5}
+             hist_radii: [2.0, 3.0]}
 
 studies:
   trajectories:           # Fig. 3

@@ -1,10 +1,10 @@
-$schema: "http://json-schema.org/draft-07/schema#"
+$schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
   Config of the sabp workflow (docs/workflow.md). Every object is closed
   (additionalProperties: false), so a misspelt key stops Snakemake before any job.
   omega is in units of pi; Pe values are numbers > 0 or the string "inf".
 
-definitions:
+$defs:
   positive:
     type: number
     exclusiveMinimum: 0
@@ -15,11 +15,11 @@ definitions:
   pe_list:
     type: array
     minItems: 1
-    items: {$ref: "#/definitions/pe"}
+    items: {$ref: "#/$defs/pe"}
   radius_list:
     type: array
     minItems: 1
-    items: {$ref: "#/definitions/positive"}
+    items: {$ref: "#/$defs/positive"}
   grid:
     type: object
     additionalProperties: false
@@ -30,9 +30,9 @@ definitions:
         type: array
         minItems: 1
         items: {type: number, minimum: 0}
-      pe_train: {$ref: "#/definitions/pe_list"}
-      pe_sim: {$ref: "#/definitions/pe_list"}
-      a_p: {$ref: "#/definitions/radius_list"}
+      pe_train: {$ref: "#/$defs/pe_list"}
+      pe_sim: {$ref: "#/$defs/pe_list"}
+      a_p: {$ref: "#/$defs/radius_list"}
       seeds:
         type: array
         minItems: 1
@@ -47,8 +47,8 @@ definitions:
         additionalProperties: false
         minProperties: 1
         properties:
-          pe_train: {$ref: "#/definitions/pe_list"}
-          a_p: {$ref: "#/definitions/radius_list"}
+          pe_train: {$ref: "#/$defs/pe_list"}
+          a_p: {$ref: "#/$defs/radius_list"}
   pair:
     type: array
     minItems: 2
@@ -65,21 +65,21 @@ properties:
     default: {}
     additionalProperties: false
     properties:
-      v0: {$ref: "#/definitions/positive"}
+      v0: {$ref: "#/$defs/positive"}
       U0: {type: number, minimum: 0}
-      friction_ratio: {$ref: "#/definitions/positive"}
+      friction_ratio: {$ref: "#/$defs/positive"}
       r_orbit: {type: number, minimum: 0}
-      cutoff_radius: {$ref: "#/definitions/positive"}
-      sigma: {$ref: "#/definitions/positive"}
-      alpha: {$ref: "#/definitions/positive"}
-      start: {$ref: "#/definitions/pair"}
-      goal: {$ref: "#/definitions/pair"}
+      cutoff_radius: {$ref: "#/$defs/positive"}
+      sigma: {$ref: "#/$defs/positive"}
+      alpha: {$ref: "#/$defs/positive"}
+      start: {$ref: "#/$defs/pair"}
+      goal: {$ref: "#/$defs/pair"}
       wall_x: {type: number}
-      box_half_width: {$ref: "#/definitions/positive"}
-      t_max: {$ref: "#/definitions/positive"}
-      decision_dt: {$ref: "#/definitions/positive"}
+      box_half_width: {$ref: "#/$defs/positive"}
+      t_max: {$ref: "#/$defs/positive"}
+      decision_dt: {$ref: "#/$defs/positive"}
       substeps: {type: integer, minimum: 1}
-      target_radius_factor: {$ref: "#/definitions/positive"}
+      target_radius_factor: {$ref: "#/$defs/positive"}
       heading_noise: {type: string, enum: [persistent, reset]}
       n_actions: {type: integer, minimum: 2}
       action_set: {type: string, enum: [full_circle, half_circle]}
@@ -92,17 +92,17 @@ properties:
       episodes: {type: integer, minimum: 1}
       trajectories_per_episode: {type: integer, minimum: 1}
       gamma: {type: number, exclusiveMinimum: 0, maximum: 1}
-      learning_rate: {$ref: "#/definitions/positive"}
+      learning_rate: {$ref: "#/$defs/positive"}
       policy_loss_weight: {type: number}
       value_loss_weight: {type: number}
       entropy_weight: {type: number}
-      reward_scale: {$ref: "#/definitions/positive"}
+      reward_scale: {$ref: "#/$defs/positive"}
       hidden:
         type: array
         minItems: 2
         maxItems: 2
         items: {type: integer, minimum: 1}
-      a_p: {$ref: "#/definitions/positive"}
+      a_p: {$ref: "#/$defs/positive"}
       checkpoint_every: {type: integer, minimum: 1}
       keep_checkpoints: {type: integer, minimum: 1}
       grad_clip: {type: number, minimum: 0}
@@ -142,7 +142,7 @@ properties:
           - {type: number, minimum: 0}
           - {type: string, enum: [auto]}
       t_max:
-        $ref: "#/definitions/positive"
+        $ref: "#/$defs/positive"
         default: 20.0
   astar:
     type: object
@@ -154,7 +154,7 @@ properties:
         default: {}
         additionalProperties: false
         properties:
-          spacing: {$ref: "#/definitions/positive"}
+          spacing: {$ref: "#/$defs/positive"}
           n_headings: {type: integer, minimum: 2}
           steps_per_edge: {type: integer, minimum: 1}
       goal:
@@ -167,32 +167,49 @@ properties:
     additionalProperties: false
     properties:
       settings:
+        description: sabp.plots.DEFAULT_SETTINGS overrides (histogram bins and range come from metrics)
         type: object
         default: {}
         additionalProperties: false
         properties:
-          dpi: {type: integer, minimum: 10, default: 150}
-          context: {type: string, enum: [paper, notebook, talk, poster], default: paper}
-          style: {type: string, enum: [white, dark, whitegrid, darkgrid, ticks], default: ticks}
-          palette: {type: string, default: colorblind}
-          font_scale: {$ref: "#/definitions/positive", default: 1.0}
-          hist_a_p:
-            description: the two radii of the T_w histograms of Fig. 4b/e
-            $ref: "#/definitions/radius_list"
+          dpi: {type: integer, minimum: 10}
+          fig_width: {$ref: "#/$defs/positive"}
+          font_scale: {$ref: "#/$defs/positive"}
+          palette: {type: string}
+          context: {type: string, enum: [paper, notebook, talk, poster]}
+          style: {type: string, enum: [white, dark, whitegrid, darkgrid, ticks]}
+          omega: {type: number, minimum: 0}
+          pe_train: {$ref: "#/$defs/pe"}
+          noise_scaling: {type: string, enum: [fixed, stokes]}
+          pe_sim_noisy: {$ref: "#/$defs/pe"}
+          hist_radii:
+            description: the radii of the T_w histograms of Fig. 4b/e
+            $ref: "#/$defs/radius_list"
             default: [2.0, 3.0]
-          max_paths:
-            description: sampled paths drawn per panel of Fig. 3 and 6a
-            type: integer
-            minimum: 0
-            default: 5
+          fig5_pe_sim: {$ref: "#/$defs/pe_list"}
+          fig5_pe_train: {$ref: "#/$defs/pe_list"}
+          fig5_a_p: {$ref: "#/$defs/positive"}
+          fig6_omegas:
+            type: array
+            minItems: 2
+            maxItems: 2
+            items: {type: number, minimum: 0}
+          path_a_p: {$ref: "#/$defs/positive"}
+          trajectory_omegas:
+            anyOf:
+              - {type: "null"}
+              - {type: array, minItems: 1, items: {type: number, minimum: 0}}
+          grid_points: {type: integer, minimum: 10}
+          rolling_window: {type: integer, minimum: 1}
+          rsm_cmap: {type: string}
   studies:
     type: object
     additionalProperties: false
     minProperties: 1
     properties:
-      trajectories: {$ref: "#/definitions/grid"}
-      sorting: {$ref: "#/definitions/grid"}
-      noisy_training: {$ref: "#/definitions/grid"}
-      static: {$ref: "#/definitions/grid"}
-      omega_scan: {$ref: "#/definitions/grid"}
-      stokes_sorting: {$ref: "#/definitions/grid"}
+      trajectories: {$ref: "#/$defs/grid"}
+      sorting: {$ref: "#/$defs/grid"}
+      noisy_training: {$ref: "#/$defs/grid"}
+      static: {$ref: "#/$defs/grid"}
+      omega_scan: {$ref: "#/$defs/grid"}
+      stokes_sorting: {$ref: "#/$defs/grid"}

@@ -7,7 +7,7 @@ astar:
   resolution: {spacing: 2.0, n_headings: 8, steps_per_edge: 10}
   goal: target
 plots:
-  settings: {dpi: 40, hist_a_p: [1.0, 2.0], max_paths: 2}
+  settings: {dpi: 40, hist_radii: [1.0, 2.0]}
 studies:
   trajectories: {omega: [1], pe_train: [inf], pe_sim: [inf], a_p: [1.0], seeds: [0]}
   sorting: {omega: [1], pe_train: [inf], pe_sim: [inf, 100], a_p: [1.0, 2.0], seeds: [0]}

@@ -18,5 +18,7 @@ rule astar:
     resources:
         mem_mb=4000,
         runtime=120,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/astar.py"

@@ -87,5 +87,22 @@ def study_tables(study, *kinds):
     return [wg.study_file(study, kind) for kind in kinds]
 
 
-def figure(name):
-    return multiext(f"results/figures/{name}", ".png", ".pdf")
+def train_runtime(wildcards, attempt):
+    # minutes; a generous guess from the measured rate (docs/workflow.md)
+    episodes = int(TRAINING.get("episodes", 20000))
+    return int(30 + episodes * 0.02 * attempt)
+
+
+def figure_outputs(name, caption):
+    return {
+        "png": report(f"results/figures/{name}.png", category="Figures", subcategory=caption),
+        "pdf": report(f"results/figures/{name}.pdf", category="Figures (PDF)",
+                      subcategory=caption),
+    }
+
+
+def hist_radii():
+    return [float(a) for a in PLOTS["hist_radii"]]
+
+
+CONDA_ENV = "../envs/sabp.yaml"

@@ -3,24 +3,24 @@
 # sabp/metrics.py or of these scripts that changes results.
 METRICS_CODE_VERSION = 1
 
-_GROUP = "omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}"
-
 
 rule summary:
     input:
         rollouts_of_group,
     output:
-        "results/{metrics}/summary/" + _GROUP + "/summary.parquet",
+        "results/{metrics}/summary/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/summary.parquet",
     params:
         code_version=METRICS_CODE_VERSION,
     log:
-        "logs/{metrics}/summary/" + _GROUP + ".log",
+        "logs/{metrics}/summary/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.log",
     benchmark:
-        "logs/benchmarks/{metrics}/summary/" + _GROUP + ".tsv"
+        "logs/benchmarks/{metrics}/summary/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.tsv"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/summary.py"
 
@@ -29,20 +29,22 @@ rule rsm_esm:
     input:
         rollouts_of_group,
     output:
-        rsm="results/{metrics}/rsm/" + _GROUP + "/rsm.parquet",
-        esm="results/{metrics}/esm/" + _GROUP + "/esm.parquet",
-        hist="results/{metrics}/hist/" + _GROUP + "/hist.parquet",
+        rsm="results/{metrics}/rsm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/rsm.parquet",
+        esm="results/{metrics}/esm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/esm.parquet",
+        hist="results/{metrics}/hist/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/hist.parquet",
     params:
         metrics={k: METRICS[k] for k in ("bins", "t_min", "t_max")},
         code_version=METRICS_CODE_VERSION,
     log:
-        "logs/{metrics}/rsm_esm/" + _GROUP + ".log",
+        "logs/{metrics}/rsm_esm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.log",
     benchmark:
-        "logs/benchmarks/{metrics}/rsm_esm/" + _GROUP + ".tsv"
+        "logs/benchmarks/{metrics}/rsm_esm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.tsv"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/rsm_esm.py"
 
@@ -71,6 +73,8 @@ rule aggregate:
     resources:
         mem_mb=4000,
         runtime=10,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/aggregate.py"
 
@@ -91,5 +95,7 @@ rule optimality:
     resources:
         mem_mb=1000,
         runtime=5,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/optimality.py"

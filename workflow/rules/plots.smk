@@ -4,24 +4,12 @@
 PLOTS_CODE_VERSION = 1
 
 
-def _fig(name, caption):
-    return {
-        "png": report(f"results/figures/{name}.png", category="Figures", subcategory=caption),
-        "pdf": report(f"results/figures/{name}.pdf", category="Figures (PDF)",
-                      subcategory=caption),
-    }
-
-
-def _hist_radii():
-    return [float(a) for a in PLOTS["hist_a_p"]]
-
-
 rule plot_fig3:
     input:
         paths=study_paths_files("trajectories"),
         astar=study_astar_files("trajectories"),
     output:
-        **_fig("fig3_trajectories", "Fig. 3: shortest-time trajectories"),
+        **figure_outputs("fig3_trajectories", "Fig. 3: shortest-time trajectories"),
     params:
         settings=PLOTS,
         physics=PHYSICS,
@@ -34,6 +22,8 @@ rule plot_fig3:
     resources:
         mem_mb=2000,
         runtime=10,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/plot.py"
 
@@ -42,11 +32,12 @@ rule plot_fig4:
     input:
         summary=study_tables("sorting", "summary"),
         rsm=study_tables("sorting", "rsm"),
-        rollouts=study_rollout_files("sorting", a_p=_hist_radii()),
+        rollouts=study_rollout_files("sorting", a_p=hist_radii()),
     output:
-        **_fig("fig4_sorting", "Fig. 4: wall-arrival times, histograms, RSM"),
+        **figure_outputs("fig4_sorting", "Fig. 4: wall-arrival times, histograms, RSM"),
     params:
         settings=PLOTS,
+        metrics={k: METRICS[k] for k in ("bins", "t_min", "t_max")},
         code_version=PLOTS_CODE_VERSION,
     log:
         "logs/figures/fig4_sorting.log",
@@ -56,6 +47,8 @@ rule plot_fig4:
     resources:
         mem_mb=4000,
         runtime=10,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/plot.py"
 
@@ -65,7 +58,7 @@ rule plot_fig5:
         esm=study_tables("sorting", "esm") + study_tables("noisy_training", "esm"),
         summary=study_tables("sorting", "summary") + study_tables("noisy_training", "summary"),
     output:
-        **_fig("fig5_esm", "Fig. 5: ESM, lateral spread, noisy training"),
+        **figure_outputs("fig5_esm", "Fig. 5: ESM, lateral spread, noisy training"),
     params:
         settings=PLOTS,
         code_version=PLOTS_CODE_VERSION,
@@ -77,6 +70,8 @@ rule plot_fig5:
     resources:
         mem_mb=2000,
         runtime=10,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/plot.py"
 
@@ -87,7 +82,7 @@ rule plot_fig6:
         summary=study_tables("static", "summary"),
         esm=study_tables("static", "esm"),
     output:
-        **_fig("fig6_static", "Fig. 6: static barrier"),
+        **figure_outputs("fig6_static", "Fig. 6: static barrier"),
     params:
         settings=PLOTS,
         physics=PHYSICS,
@@ -100,6 +95,8 @@ rule plot_fig6:
     resources:
         mem_mb=2000,
         runtime=10,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/plot.py"
 
@@ -108,7 +105,7 @@ rule plot_training_curves:
     input:
         logs=[wg.train_file(r, "train_log.parquet") for r in RUNS],
     output:
-        **_fig("training_curves", "Training curves"),
+        **figure_outputs("training_curves", "Training curves"),
     params:
         settings=PLOTS,
         code_version=PLOTS_CODE_VERSION,
@@ -120,6 +117,8 @@ rule plot_training_curves:
     resources:
         mem_mb=4000,
         runtime=10,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/plot.py"
 
@@ -128,7 +127,7 @@ rule plot_esm_vs_omega:
     input:
         esm=study_tables("omega_scan", "esm"),
     output:
-        **_fig("esm_vs_omega", "Beyond the paper: mean ESM against omega"),
+        **figure_outputs("esm_vs_omega", "Beyond the paper: mean ESM against omega"),
     params:
         settings=PLOTS,
         code_version=PLOTS_CODE_VERSION,
@@ -140,6 +139,8 @@ rule plot_esm_vs_omega:
     resources:
         mem_mb=2000,
         runtime=10,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/plot.py"
 
@@ -149,7 +150,7 @@ rule plot_noise_scaling:
         esm=study_tables("sorting", "esm") + study_tables("stokes_sorting", "esm"),
         summary=study_tables("sorting", "summary") + study_tables("stokes_sorting", "summary"),
     output:
-        **_fig("noise_scaling", "Beyond the paper: Stokes scaling of the rotational noise"),
+        **figure_outputs("noise_scaling", "Beyond the paper: Stokes scaling of the rotational noise"),
     params:
         settings=PLOTS,
         code_version=PLOTS_CODE_VERSION,
@@ -161,6 +162,8 @@ rule plot_noise_scaling:
     resources:
         mem_mb=2000,
         runtime=10,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/plot.py"
 

@@ -22,6 +22,8 @@ rule rollout:
     resources:
         mem_mb=1500,
         runtime=60,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/rollout.py"
 
@@ -43,5 +45,7 @@ rule paths:
     resources:
         mem_mb=1000,
         runtime=10,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/paths.py"

@@ -4,12 +4,6 @@
 TRAIN_CODE_VERSION = 1
 
 
-def train_runtime(wildcards, attempt):
-    # minutes; a generous guess from the measured rate (docs/workflow.md)
-    episodes = int(TRAINING.get("episodes", 20000))
-    return int(30 + episodes * 0.02 * attempt)
-
-
 rule train:
     output:
         pt="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/policy.pt",
@@ -27,5 +21,7 @@ rule train:
     resources:
         mem_mb=2000,
         runtime=train_runtime,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/train.py"

@@ -1,5 +1,5 @@
 """Snakemake script of rule paths: the greedy noise-free path of a trained run (kind "greedy",
-traj 0) and n_paths sampled noise-free paths (kind "sample")."""
+traj 0) and n_paths sampled noise-free paths (kind "sample", traj 1..n_paths)."""
 import math
 import sys
 
@@ -32,7 +32,7 @@ if n > 0:
     _, sample_paths = simulate(policy, physics, omega, a_p, math.inf, n,
                                rng_for("paths_sample", settings["root_seed"], **keys),
                                greedy=False, n_paths=n)
-    parts.append(sample_paths.assign(kind="sample"))
+    parts.append(sample_paths.assign(traj=sample_paths["traj"] + 1, kind="sample"))
 paths = pd.concat(parts, ignore_index=True)
 row = greedy_df.iloc[0]
 greedy = {"T_w": float(row["T_w"]), "Y_w": float(row["Y_w"]),

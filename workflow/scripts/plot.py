@@ -6,7 +6,7 @@ import pandas as pd
 
 from sabp import plots
 from sabp.io import read_provenance
-from sabp.params import PhysicsParams
+from sabp.params import PhysicsParams, parse_pe
 from sabp.workflow_grid import key_columns
 
 snakemake = globals()["snakemake"]
@@ -14,6 +14,12 @@ sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM1
 
 inp = snakemake.input
 settings = dict(snakemake.params.settings)
+for _k in ("pe_train", "pe_sim_noisy"):
+    if _k in settings:
+        settings[_k] = parse_pe(settings[_k])
+for _k in ("fig5_pe_sim", "fig5_pe_train"):
+    if _k in settings:
+        settings[_k] = [parse_pe(v) for v in settings[_k]]
 out_stem = str(Path(snakemake.output.png).with_suffix(""))
 
 
@@ -47,6 +53,9 @@ if rule == "plot_fig3":
     plots.plot_trajectories(with_keys(inp.paths), astar_paths, astar_times, physics(),
                             out_stem, settings)
 elif rule == "plot_fig4":
+    m = snakemake.params.metrics  # the histograms of Fig. 4b/e use the metrics' bins and range
+    settings.update(bins=int(m["bins"]), t_max=float(m["t_max"]),
+                    t_min=None if m["t_min"] == "auto" else float(m["t_min"]))
     plots.plot_fig4(tables(inp.summary), tables(inp.rsm), with_keys(inp.rollouts), out_stem,
                     settings)
 elif rule == "plot_fig5":
@@ -59,6 +68,9 @@ elif rule == "plot_training_curves":
 elif rule == "plot_esm_vs_omega":
     plots.plot_esm_vs_omega(tables(inp.esm), out_stem, settings)
 elif rule == "plot_noise_scaling":
-    plots.plot_noise_scaling(tables(inp.esm), out_stem, settings)
+    keys = ["noise_scaling", "omega", "pe_train", "seed", "pe_sim", "a_p"]
+    summary = tables(inp.summary)[[*keys, "T_w_mean", "Y_w_std"]]
+    plots.plot_noise_scaling(tables(inp.esm).merge(summary, on=keys, how="outer"), out_stem,
+                             settings)
 else:
     raise ValueError(f"plot.py does not draw rule {rule!r}")

@@ -1,0 +1,363 @@
+"""The Snakemake workflow: job sets of dry runs, incremental reruns, bad input, an end-to-end
+tiny run, the report and `snakemake --lint`.
+
+Every test runs on a copy of the workflow (Snakefile, workflow/, config/, profiles/) in a
+temporary directory, so the repository's results/ is never touched. The incremental tests
+copy the finished tiny run (outputs and .snakemake metadata, mtimes kept) and assert the
+exact set of jobs a dry run schedules after one change of the config or the code.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+WORKFLOW = ["Snakefile", "workflow", "config", "profiles"]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+TINY = yaml.safe_load((REPO / "config" / "tiny.yaml").read_text())
+FIGURES = ["fig3_trajectories", "fig4_sorting", "fig5_esm", "fig6_static", "training_curves",
+           "esm_vs_omega", "noise_scaling"]
+PLOTS = {"plot_fig3", "plot_fig4", "plot_fig5", "plot_fig6", "plot_training_curves",
+         "plot_esm_vs_omega", "plot_noise_scaling"}
+
+pytestmark = pytest.mark.skipif(not Path(SNAKEMAKE).exists(), reason="snakemake not installed")
+
+
+# --------------------------------------------------------------------------------------------
+# Helpers
+# --------------------------------------------------------------------------------------------
+def copy_workflow(dst: Path) -> Path:
+    dst.mkdir(parents=True, exist_ok=True)
+    for name in WORKFLOW:
+        src = REPO / name
+        if src.is_dir():
+            shutil.copytree(src, dst / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, dst / name)
+    return dst
+
+
+def write_config(workdir: Path, cfg: dict, name: str = "test.yaml") -> str:
+    path = workdir / "config" / name
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    return f"config/{name}"
+
+
+def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    proc = subprocess.run([SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True,
+                          env=env)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout}\n{proc.stderr}")
+    return proc
+
+
+_RULE = re.compile(r"^(?:local)?rule (\w+):\s*$")
+
+
+def parse_jobs(text: str) -> set[str]:
+    """Jobs of a dry run as 'rule[wildcards]' strings (the target rule `all` left out)."""
+    jobs: list[list] = []
+    for line in text.splitlines():
+        m = _RULE.match(line)
+        if m:
+            jobs.append([m.group(1), ""])
+        elif jobs and line.strip().startswith("wildcards:"):
+            jobs[-1][1] = line.split("wildcards:", 1)[1].strip()
+    return {f"{r}[{w}]" for r, w in jobs if r != "all"}
+
+
+def planned(workdir: Path, configfile: str | None, *extra: str) -> set[str]:
+    args = ["-n", "--cores", "2", *extra]
+    if configfile:
+        args += ["--configfile", configfile]
+    proc = snakemake(workdir, *args)
+    return parse_jobs(proc.stdout + proc.stderr)
+
+
+def rules_of(jobs: set[str]) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for j in jobs:
+        r = j.split("[", 1)[0]
+        out[r] = out.get(r, 0) + 1
+    return out
+
+
+def run(omega, pe_train, seed=0):
+    return f"omega={omega}, pe_train={pe_train}, seed={seed}"
+
+
+def rollout(omega, pe_train, pe_sim, a_p, seed=0, root="rollouts"):
+    return (f"rollout[rollouts={root}, omega={omega}, pe_train={pe_train}, seed={seed}, "
+            f"pe_sim={pe_sim}, a_p={a_p}]")
+
+
+def metric_jobs(omega, pe_train, pe_sim, seed=0, root="metrics", rules=("summary", "rsm_esm")):
+    return {f"{r}[metrics={root}, omega={omega}, pe_train={pe_train}, seed={seed}, "
+            f"pe_sim={pe_sim}]" for r in rules}
+
+
+def aggregate(*studies):
+    return {f"aggregate[study={s}]" for s in studies}
+
+
+def plots(*names):
+    return {f"plot_{n}[]" for n in names}
+
+
+# --------------------------------------------------------------------------------------------
+# The tiny run, shared by the end-to-end and the incremental tests
+# --------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory) -> Path:
+    work = copy_workflow(tmp_path_factory.mktemp("tiny") / "wf")
+    snakemake(work, "--cores", "2", "--configfile", "config/tiny.yaml")
+    return work
+
+
+@pytest.fixture
+def tiny_copy(tiny_run, tmp_path) -> Path:
+    dst = tmp_path / "wf"
+    shutil.copytree(tiny_run, dst, symlinks=True)
+    return dst
+
+
+def tiny_with(change) -> dict:
+    cfg = copy.deepcopy(TINY)
+    change(cfg)
+    return cfg
+
+
+# --------------------------------------------------------------------------------------------
+# Static checks
+# --------------------------------------------------------------------------------------------
+def test_lint_is_clean(tmp_path):
+    work = copy_workflow(tmp_path / "wf")
+    proc = snakemake(work, "--lint")
+    text = proc.stdout + proc.stderr
+    assert "Lints for" not in text, text
+    assert "in a good condition" in text
+
+
+def test_paper_config_job_counts(tmp_path):
+    """The default config (the paper) dry-runs to the expected number of jobs per rule."""
+    work = copy_workflow(tmp_path / "wf")
+    counts = rules_of(planned(work, None))
+    assert counts == {
+        # runs: omega in {0, 1/4, 1/2, 1, 2, 4} at Pe_train = inf, and 7 finite Pe_train at
+        # omega = 1 (noisy training and its dense set), times 3 seeds
+        "train": 39, "paths": 39,
+        "astar": 4,  # the trajectories study's omegas
+        # 50 radii x (sorting 3 Pe_sim + noisy 3 new Pe_train + static w=0 + scan 4 new w
+        # + stokes 2 Pe_sim) x 3 seeds + dense 4 Pe_train x 3 seeds + trajectories w=1/2... -
+        "rollout": 1962,
+        "summary": 51, "rsm_esm": 51,
+        "aggregate": 6, "optimality": 1,
+        **{p: 1 for p in PLOTS},
+    }
+    assert not (work / "results").exists()
+
+
+def test_shared_jobs_run_once_and_stokes_never_trains(tmp_path):
+    work = copy_workflow(tmp_path / "wf")
+    without = tiny_with(lambda c: c["studies"].pop("stokes_sorting"))
+    jobs_without = planned(work, write_config(work, without, "a.yaml"))
+    jobs_with = planned(work, write_config(work, TINY, "b.yaml"))
+    train = {j for j in jobs_with if j.startswith("train[")}
+    assert train == {j for j in jobs_without if j.startswith("train[")}
+    assert train == {f"train[{run(1, 'inf')}]", f"train[{run(1, 100)}]",
+                     f"train[{run(1, 1000)}]", f"train[{run(0, 'inf')}]"}
+    added = jobs_with - jobs_without
+    assert {j.split("[")[0] for j in added} == {"rollout", "summary", "rsm_esm", "aggregate",
+                                                "plot_noise_scaling"}
+    assert all("stokes" in j for j in added if not j.startswith("plot_"))
+    # sorting, static, omega_scan and trajectories share omega=1, Pe=inf, a_p=1: one job
+    assert sum(j.startswith("rollout[rollouts=rollouts, omega=1, pe_train=inf") and
+               "pe_sim=inf, a_p=1]" in j for j in jobs_with) == 1
+
+
+def test_scientific_notation_is_a_number(tmp_path):
+    work = copy_workflow(tmp_path / "wf")
+    cfg = tiny_with(lambda c: c["studies"]["sorting"].update(pe_sim=["inf", "1e2"]))
+    text = write_config(work, cfg)
+    (work / text).write_text((work / text).read_text().replace("'1e2'", "1e2"))
+    assert "- 1e2\n" in (work / text).read_text()  # unquoted: YAML 1.1 reads a string
+    jobs = planned(work, text)
+    assert rollout(1, "inf", 100, 2) in jobs
+
+
+BAD = {
+    "zero radius": (lambda c: c["studies"]["sorting"].update(a_p=[0.0, 1.0]), "a_p", "0.0"),
+    "negative radius": (lambda c: c["studies"]["static"].update(a_p=[-1.5]), "a_p", "-1.5"),
+    "Pe <= 0": (lambda c: c["studies"]["sorting"].update(pe_sim=[-10]), "pe_sim", "-10"),
+    "empty grid list": (lambda c: c["studies"]["sorting"].update(seeds=[]), "seeds", "[]"),
+    "unknown key": (lambda c: c["training"].update(epsiodes=5), "training", "epsiodes"),
+    "misspelt study": (lambda c: c["studies"].update(sortnig=c["studies"]["sorting"]),
+                       "studies", "sortnig"),
+    "non-numeric omega": (lambda c: c["studies"]["trajectories"].update(omega=["pi"]),
+                          "omega", "'pi'"),
+    "trajectories < 1": (lambda c: c["rollout"].update(trajectories=0), "trajectories", "0"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_config_stops_before_any_job(tmp_path, case):
+    change, key, value = BAD[case]
+    work = copy_workflow(tmp_path / "wf")
+    proc = snakemake(work, "--cores", "1", "--configfile",
+                     write_config(work, tiny_with(change)), check=False)
+    text = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert "Error validating config" in text, text
+    assert key in text and value in text, text
+    assert not (work / "results").exists()
+    assert not (work / "logs").exists()
+
+
+# --------------------------------------------------------------------------------------------
+# End to end
+# --------------------------------------------------------------------------------------------
+def test_tiny_end_to_end(tiny_run):
+    work = tiny_run
+    for name in FIGURES:
+        for ext in ("png", "pdf"):
+            f = work / "results" / "figures" / f"{name}.{ext}"
+            assert f.is_file() and f.stat().st_size > 0, f
+    keys = ["omega", "pe_train", "seed", "pe_sim", "a_p"]
+    roll = pd.read_parquet(work / "results" / "rollouts")
+    assert set(keys) <= set(roll.columns)
+    assert {"traj", "T_w", "Y_w", "reached_wall", "reached_target", "outcome"} <= set(roll)
+    assert len(roll) == 9 * TINY["rollout"]["trajectories"]  # 9 fixed-scaling radius jobs
+    stokes = pd.read_parquet(work / "results" / "rollouts_stokes")
+    assert len(stokes) == 2 * TINY["rollout"]["trajectories"]
+    for kind, cols in {"summary": ["a_p", "T_w_mean", "Y_w_std", "frac_wall"],
+                       "rsm": ["a_p", "a_p_other", "rsm"], "esm": ["a_p", "esm"]}.items():
+        per_run = pd.read_parquet(work / "results" / "metrics" / kind)
+        assert set(cols) | {"omega", "pe_train", "seed", "pe_sim"} <= set(per_run.columns)
+        for study in TINY["studies"]:
+            t = pd.read_parquet(work / "results" / "studies" / study / f"{kind}.parquet")
+            assert set(cols) | set(keys) | {"noise_scaling"} <= set(t.columns), (study, kind)
+            assert len(t) > 0
+    esm = pd.read_parquet(work / "results" / "studies" / "sorting" / "esm.parquet")
+    assert sorted(esm["pe_sim"].unique()) == [100.0, math.inf]
+    agg = pd.read_parquet(work / "results" / "studies" / "sorting" / "esm_over_seeds.parquet")
+    assert {"esm", "esm_seed_std", "n_seeds"} <= set(agg.columns)
+    opt = pd.read_csv(work / "results" / "tables" / "optimality.csv")
+    assert list(opt.columns[:3]) == ["omega", "pe_train", "seed"]
+    assert {"T_DRL", "T_astar", "ratio"} <= set(opt.columns)
+    paths = pd.read_parquet(work / "results" / "paths")
+    assert {"traj", "t", "x", "y", "theta", "kind", "omega", "seed"} <= set(paths.columns)
+    for run_dir in (work / "results" / "train").glob("omega=*/pe_train=*/seed=*"):
+        assert {"policy.pt", "policy.npz", "train_log.parquet"} <= {p.name for p in
+                                                                     run_dir.iterdir()}
+    # the report builds
+    snakemake(work, "--configfile", "config/tiny.yaml", "--report", "report.html")
+    assert (work / "report.html").stat().st_size > 10000
+
+
+# --------------------------------------------------------------------------------------------
+# Incremental: the exact set of jobs after one change
+# --------------------------------------------------------------------------------------------
+def test_nothing_to_do_after_a_run(tiny_copy):
+    assert planned(tiny_copy, "config/tiny.yaml") == set()
+
+
+def test_touching_scripts_reruns_nothing(tiny_copy):
+    for p in (tiny_copy / "workflow" / "scripts").glob("*.py"):
+        p.touch()
+    assert planned(tiny_copy, "config/tiny.yaml") == set()
+
+
+def test_adding_a_radius_runs_only_the_new_rollouts_and_what_depends(tiny_copy):
+    cfg = tiny_with(lambda c: c["studies"]["sorting"]["a_p"].append(3.0))
+    jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
+    assert jobs == ({rollout(1, "inf", "inf", 3), rollout(1, "inf", 100, 3)}
+                    | metric_jobs(1, "inf", "inf") | metric_jobs(1, "inf", 100)
+                    # every study that reads the two changed (run, Pe_sim) metric tables
+                    | aggregate("trajectories", "sorting", "noisy_training", "static",
+                                "omega_scan")
+                    | plots("fig4", "fig5", "fig6", "esm_vs_omega", "noise_scaling"))
+
+
+def test_adding_a_seed_trains_only_the_new_runs(tiny_copy):
+    cfg = tiny_with(lambda c: c["studies"]["static"]["seeds"].append(1))
+    jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
+    new_runs = [(0, "inf"), (1, "inf")]
+    assert jobs == ({f"train[{run(w, p, 1)}]" for w, p in new_runs}
+                    | {f"paths[{run(w, p, 1)}]" for w, p in new_runs}
+                    | {rollout(w, p, "inf", a, seed=1) for w, p in new_runs for a in (1, 2)}
+                    | metric_jobs(0, "inf", "inf", seed=1) | metric_jobs(1, "inf", "inf", seed=1)
+                    | aggregate("static") | plots("fig6", "training_curves"))
+
+
+def test_adding_an_omega(tiny_copy):
+    cfg = tiny_with(lambda c: c["studies"]["omega_scan"]["omega"].append(0.5))
+    jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
+    assert jobs == ({f"train[{run(0.5, 'inf')}]", f"paths[{run(0.5, 'inf')}]"}
+                    | {rollout(0.5, "inf", "inf", a) for a in (1, 2)}
+                    | metric_jobs(0.5, "inf", "inf") | aggregate("omega_scan")
+                    | plots("esm_vs_omega", "training_curves"))
+
+
+def test_adding_a_stokes_pe_sim_runs_only_stokes_rollouts(tiny_copy):
+    cfg = tiny_with(lambda c: c["studies"]["stokes_sorting"]["pe_sim"].append(10))
+    jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
+    assert jobs == ({rollout(1, "inf", 10, a, root="rollouts_stokes") for a in (1, 2)}
+                    | metric_jobs(1, "inf", 10, root="metrics_stokes")
+                    | aggregate("stokes_sorting") | plots("noise_scaling"))
+
+
+def test_rollout_setting_reruns_rollouts_never_training(tiny_copy):
+    cfg = tiny_with(lambda c: c["rollout"].update(trajectories=30))
+    counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
+    assert counts == {"rollout": 11, "summary": 6, "rsm_esm": 6, "aggregate": 6,
+                      "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
+                      "plot_noise_scaling": 1}
+
+
+def test_path_setting_reruns_paths_only(tiny_copy):
+    cfg = tiny_with(lambda c: c["rollout"].update(n_paths=3))
+    counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
+    assert counts == {"paths": 4, "optimality": 1, "plot_fig3": 1, "plot_fig6": 1}
+
+
+def test_plot_setting_reruns_plots_only(tiny_copy):
+    cfg = tiny_with(lambda c: c["plots"]["settings"].update(dpi=41))
+    jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
+    assert jobs == plots("fig3", "fig4", "fig5", "fig6", "training_curves", "esm_vs_omega",
+                         "noise_scaling")
+
+
+def test_metric_setting_reruns_rsm_and_what_follows(tiny_copy):
+    cfg = tiny_with(lambda c: c["metrics"].update(bins=31))
+    counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
+    assert counts == {"rsm_esm": 6, "aggregate": 6, "plot_fig4": 1, "plot_fig5": 1,
+                      "plot_fig6": 1, "plot_esm_vs_omega": 1, "plot_noise_scaling": 1}
+
+
+def test_code_version_bump_reruns_its_stage(tiny_copy):
+    rules = tiny_copy / "workflow" / "rules" / "metrics.smk"
+    text = rules.read_text()
+    assert "METRICS_CODE_VERSION = 1\n" in text
+    rules.write_text(text.replace("METRICS_CODE_VERSION = 1\n", "METRICS_CODE_VERSION = 2\n"))
+    counts = rules_of(planned(tiny_copy, "config/tiny.yaml"))
+    assert counts == {"summary": 6, "rsm_esm": 6, "aggregate": 6, "optimality": 1,
+                      "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
+                      "plot_noise_scaling": 1}
+
+
+def test_training_setting_retrains(tiny_copy):
+    cfg = tiny_with(lambda c: c["training"].update(episodes=21))
+    counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
+    assert counts["train"] == 4 and counts["rollout"] == 11 and "astar" not in counts
