@@ -57,10 +57,26 @@ def drift_velocity(params: PhysicsParams, omega: float, a_p: float, x, y, t):
     return scale * fx, scale * fy
 
 
-_CHUNK = 512  # particles advanced together, so that independent exp() chains overlap
+_CHUNK = 256  # particles advanced together (their state stays in L1 cache)
+# exp(-z) for 0 <= z <= _FAST_EXP_ZMAX as (Taylor_14(-z / 16))^16: pure arithmetic, so the
+# force loop vectorises (libm's exp does not); relative error below 5e-15.
+_FAST_EXP_ZMAX = 8.0
+_EXP_COEFFS = tuple(1.0 / math.factorial(k) for k in range(15))
 
 
-@nb.njit(cache=True, fastmath=True, nogil=True, error_model="numpy")
+@nb.njit(inline="always", fastmath=False)
+def _exp_neg(z):
+    w = -z * 0.0625
+    p = _EXP_COEFFS[14]
+    for k in range(13, -1, -1):
+        p = p * w + _EXP_COEFFS[k]
+    p = p * p
+    p = p * p
+    p = p * p
+    return p * p
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={'contract','nsz'})
 def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, kappa_over_a,
              inv_two_sigma2, inv_sigma2, cutoff2, alpha, noise_std_exact, normals,
              wall_x, goal_x, goal_y, target_r2, box_l, stop_at_wall, stop_at_target,
@@ -70,17 +86,21 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
     centers_x/y[s] is the barrier peak at t0 + s dt (s = 0..substeps-1). ``normals`` has shape
     (substeps, n), or (0, 0) for the noise-free case (no draws at all). The target disc is
     tested on every substep; the wall crossing is interpolated linearly inside the substep.
-    Particles are taken a chunk at a time with the substep loop outside the particle loop:
-    one particle's substeps form a serial chain (position -> exp -> position), and running
-    many particles side by side lets the CPU overlap those chains.
+    Particles are taken a chunk at a time with the substep loop outside the particle loop, and
+    each substep has two passes: a branch-free Euler pass (vectorised by the compiler) and a
+    cheap scalar pass for the events and the heading noise.
     """
     n = x.shape[0]
     substeps = centers_x.shape[0]
     noisy = normals.shape[0] > 0
     decay = math.exp(-alpha * dt)
+    fast_exp = cutoff2 * inv_two_sigma2 <= _FAST_EXP_ZMAX
+    f_scale = kappa_over_a * inv_sigma2
     idx = np.empty(_CHUNK, np.int64)
     xs = np.empty(_CHUNK)
     ys = np.empty(_CHUNK)
+    xn = np.empty(_CHUNK)
+    yn = np.empty(_CHUNK)
     ps = np.empty(_CHUNK)
     ths = np.empty(_CHUNK)
     exs = np.empty(_CHUNK)
@@ -107,32 +127,42 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
                 break
             cxs = centers_x[s]
             cys = centers_y[s]
+            # pass 1: Euler step for the whole chunk (finished particles are moved too and
+            # ignored; branch-free so that it vectorises)
+            if fast_exp:
+                for j in range(m):
+                    ddx = xs[j] - cxs
+                    ddy = ys[j] - cys
+                    r2 = ddx * ddx + ddy * ddy
+                    z = min(r2 * inv_two_sigma2, _FAST_EXP_ZMAX)
+                    f = f_scale * _exp_neg(z) if r2 <= cutoff2 else 0.0
+                    xn[j] = xs[j] + dt * (exs[j] + f * ddx)
+                    yn[j] = ys[j] + dt * (eys[j] + f * ddy)
+            else:
+                for j in range(m):
+                    ddx = xs[j] - cxs
+                    ddy = ys[j] - cys
+                    r2 = ddx * ddx + ddy * ddy
+                    f = f_scale * math.exp(-r2 * inv_two_sigma2) if r2 <= cutoff2 else 0.0
+                    xn[j] = xs[j] + dt * (exs[j] + f * ddx)
+                    yn[j] = ys[j] + dt * (eys[j] + f * ddy)
+            # pass 2: events and heading noise
             for j in range(m):
                 if not alive[j]:
                     continue
                 xi = xs[j]
                 yi = ys[j]
-                ddx = xi - cxs
-                ddy = yi - cys
-                r2 = ddx * ddx + ddy * ddy
-                vx = exs[j]
-                vy = eys[j]
-                if r2 <= cutoff2:
-                    f = kappa_over_a * inv_sigma2 * math.exp(-r2 * inv_two_sigma2)
-                    vx += f * ddx
-                    vy += f * ddy
-                xn = xi + dt * vx
-                yn = yi + dt * vy
+                xj = xn[j]
+                yj = yn[j]
                 if noisy:
-                    k = idx[j]
-                    p_new = ps[j] * decay + noise_std_exact * normals[s, k]
+                    p_new = ps[j] * decay + noise_std_exact * normals[s, idx[j]]
                     ps[j] = p_new
                     exs[j] = v0 * math.cos(ths[j] + p_new)
                     eys[j] = v0 * math.sin(ths[j] + p_new)
-                if stop_at_wall and xn >= wall_x and xi < wall_x:
+                if stop_at_wall and xj >= wall_x and xi < wall_x:
                     k = idx[j]
-                    frac = (wall_x - xi) / (xn - xi)
-                    yw = yi + frac * (yn - yi)
+                    frac = (wall_x - xi) / (xj - xi)
+                    yw = yi + frac * (yj - yi)
                     event[k] = 1
                     event_time[k] = t0 + (s + frac) * dt
                     event_y[k] = yw
@@ -145,25 +175,25 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
                     alive[j] = False
                     n_alive -= 1
                     continue
-                xs[j] = xn
-                ys[j] = yn
-                gx = xn - goal_x
-                gy = yn - goal_y
+                xs[j] = xj
+                ys[j] = yj
+                gx = xj - goal_x
+                gy = yj - goal_y
                 if gx * gx + gy * gy <= target_r2:
                     k = idx[j]
                     touched_target[k] = True
                     if stop_at_target:
                         event[k] = 2
                         event_time[k] = t0 + (s + 1) * dt
-                        event_y[k] = yn
+                        event_y[k] = yj
                         alive[j] = False
                         n_alive -= 1
                         continue
-                if xn > box_l or xn < -box_l or yn > box_l or yn < -box_l:
+                if xj > box_l or xj < -box_l or yj > box_l or yj < -box_l:
                     k = idx[j]
                     event[k] = 3
                     event_time[k] = t0 + (s + 1) * dt
-                    event_y[k] = yn
+                    event_y[k] = yj
                     alive[j] = False
                     n_alive -= 1
         for j in range(m):

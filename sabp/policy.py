@@ -10,10 +10,12 @@ step); the gradient comes from one batched forward and backward over the episode
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any
 
+import numba as nb
 import numpy as np
 
 from sabp.io import atomic_write
@@ -59,9 +61,11 @@ class NumpyPolicy:
         h = np.tanh(states @ w1.T + b1)
         return np.tanh(h @ w2.T + b2)
 
+    def logits(self, states: np.ndarray) -> np.ndarray:
+        return self._hidden(states) @ self.w[4].T + self.w[5]
+
     def probabilities(self, states: np.ndarray) -> np.ndarray:
-        h = self._hidden(states)
-        logits = h @ self.w[4].T + self.w[5]
+        logits = self.logits(states)
         logits -= logits.max(axis=1, keepdims=True)
         p = np.exp(logits)
         p /= p.sum(axis=1, keepdims=True)
@@ -73,12 +77,12 @@ class NumpyPolicy:
 
     def act(self, states: np.ndarray, uniforms: np.ndarray | None) -> np.ndarray:
         """Action indices: sampled by inverse CDF from ``uniforms``, or greedy when None."""
-        p = self.probabilities(states)
+        logits = self.logits(states)
         if uniforms is None:
-            return p.argmax(axis=1)
-        cdf = np.cumsum(p, axis=1)
-        idx = (cdf < (uniforms * cdf[:, -1])[:, None]).sum(axis=1)
-        return np.minimum(idx, p.shape[1] - 1)
+            return logits.argmax(axis=1)
+        out = np.empty(logits.shape[0], dtype=np.int64)
+        _sample_categorical(logits, uniforms, out)
+        return out
 
     # --- files --------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
@@ -103,6 +107,29 @@ class NumpyPolicy:
             angles = data["angles"].copy()
         physics = PhysicsParams.from_dict(meta.pop("physics"))
         return cls(weights, angles, meta.pop("state_input"), physics, meta)
+
+
+@nb.njit(cache=True, nogil=True)
+def _sample_categorical(logits, uniforms, out):
+    """Inverse-CDF draw from softmax(logits) per row: the first j with cdf_j >= u."""
+    n, k = logits.shape
+    weights = np.empty(k)
+    for i in range(n):
+        top = logits[i, 0]
+        for j in range(1, k):
+            top = max(top, logits[i, j])
+        total = 0.0
+        for j in range(k):
+            weights[j] = math.exp(logits[i, j] - top)
+            total += weights[j]
+        threshold = uniforms[i] * total
+        acc = 0.0
+        out[i] = k - 1
+        for j in range(k):
+            acc += weights[j]
+            if acc >= threshold:
+                out[i] = j
+                break
 
 
 def build_network(n_in: int, hidden: tuple[int, int], n_actions: int):
