@@ -1,8 +1,8 @@
 # For the tests: every rule and every figure in seconds (meaningless numbers).
-physics: {substeps: 5}
+physics: {substeps: 2, decision_dt: 0.1, t_max: 4.0}
 training: {episodes: 20, trajectories_per_episode: 4, checkpoint_every: 10}
 rollout: {trajectories: 20, n_paths: 2, root_seed: 0}
-metrics: {bins: 21, t_min: auto, t_max: 20.0}
+metrics: {bins: 21, t_min: auto, t_max: 4.0}
 astar:
   resolution: {spacing: 2.0, n_headings: 8, steps_per_edge: 10}
   goal: target

@@ -139,10 +139,6 @@ def rollout_keys(config: Mapping[str, Any], study: str | None = None) -> list[Ro
     return sorted(keys)
 
 
-def group_keys(config: Mapping[str, Any], study: str | None = None) -> list[GroupKey]:
-    return sorted({k.group for k in rollout_keys(config, study)})
-
-
 def run_keys(config: Mapping[str, Any], study: str | None = None) -> list[RunKey]:
     return sorted({k.group.run for k in rollout_keys(config, study)})
 
@@ -150,19 +146,6 @@ def run_keys(config: Mapping[str, Any], study: str | None = None) -> list[RunKey
 def radii_of_group(config: Mapping[str, Any], group: GroupKey) -> list[float]:
     """Radii simulated for one group, union over all studies (the per-run metrics use all)."""
     return sorted({k.a_p for k in rollout_keys(config) if k.group == group})
-
-
-def study_selection(config: Mapping[str, Any], study: str) -> list[list]:
-    """The (noise_scaling, omega, pe_train, seed, pe_sim, a_p) rows a study aggregates,
-    as JSON-friendly lists with the Pe values as text (the aggregate rule's one setting)."""
-    return [[k.group.noise_scaling, format_key(k.group.run.omega),
-             format_key(k.group.run.pe_train), int(k.group.run.seed),
-             format_key(k.group.pe_sim), format_key(k.a_p)]
-            for k in rollout_keys(config, study)]
-
-
-def study_omegas(config: Mapping[str, Any], study: str) -> list[float]:
-    return sorted({k.omega for k in run_keys(config, study)})
 
 
 # --------------------------------------------------------------------------------------------
@@ -225,10 +208,6 @@ def run_from_wildcards(wc: Mapping[str, str]) -> RunKey:
 def group_from_wildcards(wc: Mapping[str, str], dirname: str) -> GroupKey:
     return GroupKey(run_from_wildcards(wc), parse_pe(wc["pe_sim"]),
                     noise_scaling_of_dir(dirname))
-
-
-def rollout_files_of_group(config: Mapping[str, Any], group: GroupKey) -> list[str]:
-    return [rollout_file(RolloutKey(group, a)) for a in radii_of_group(config, group)]
 
 
 def unique(items: Iterable[str]) -> list[str]:

@@ -1,0 +1,102 @@
+"""sabp.workflow_grid: expansion of the studies into jobs, dedupe, paths, key parsing."""
+
+import math
+from pathlib import Path
+
+import yaml
+
+import sabp.workflow_grid as wg
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def load(name):
+    return wg.coerce_numbers(yaml.safe_load((REPO / "config" / name).read_text()))
+
+
+def test_coerce_numbers_reads_scientific_notation():
+    cfg = {"a": "1e2", "b": ["1e-4", "inf", "pi", 5], "c": {"d": "2.5E+3"}, "e": "auto"}
+    assert wg.coerce_numbers(cfg) == {"a": 100.0, "b": [1e-4, "inf", "pi", 5],
+                                      "c": {"d": 2500.0}, "e": "auto"}
+
+
+def test_keys_are_canonical_and_shared_jobs_dedupe():
+    cfg = {"studies": {
+        "sorting": {"omega": [1.0], "pe_train": ["inf"], "pe_sim": ["inf", 100],
+                    "a_p": [0.30000000000000004, 1], "seeds": [0]},
+        "static": {"omega": [0, 1], "pe_train": [float("inf")], "pe_sim": ["inf"],
+                   "a_p": [0.3, 1.0], "seeds": [0]},
+    }}
+    keys = wg.rollout_keys(cfg)
+    paths = [wg.rollout_file(k) for k in keys]
+    assert len(paths) == len(set(paths)) == 6  # (w=1, inf, inf) radii shared by both studies
+    assert "results/rollouts/omega=1/pe_train=inf/seed=0/pe_sim=100/a_p=0.3/rollout.parquet" \
+        in paths
+    assert [r.path for r in wg.run_keys(cfg)] == ["omega=0/pe_train=inf/seed=0",
+                                                  "omega=1/pe_train=inf/seed=0"]
+    assert len(wg.rollout_keys(cfg, "sorting")) == 4
+
+
+def test_dense_subgrid_shares_omega_pe_sim_and_seeds():
+    spec = {"omega": [1], "pe_train": ["inf", 100], "pe_sim": [100], "a_p": [1, 2],
+            "seeds": [0, 1], "dense": {"pe_train": ["inf", 500], "a_p": [1]}}
+    keys = wg.study_rollouts("noisy_training", spec)
+    pairs = {(k.group.run.pe_train, k.a_p, k.group.run.seed) for k in keys}
+    assert pairs == {(p, a, s) for p in (math.inf, 100.0) for a in (1.0, 2.0) for s in (0, 1)} \
+        | {(500.0, 1.0, s) for s in (0, 1)}
+
+
+def test_stokes_rollouts_have_their_own_root_but_not_without_noise():
+    spec = {"omega": [1], "pe_train": ["inf"], "pe_sim": ["inf", 10], "a_p": [1], "seeds": [0]}
+    keys = wg.study_rollouts("stokes_sorting", spec)  # noise_scaling defaults to stokes
+    files = sorted(wg.rollout_file(k) for k in keys)
+    assert files == [
+        "results/rollouts/omega=1/pe_train=inf/seed=0/pe_sim=inf/a_p=1/rollout.parquet",
+        "results/rollouts_stokes/omega=1/pe_train=inf/seed=0/pe_sim=10/a_p=1/rollout.parquet",
+    ]
+    # the training run is the same as the fixed-scaling one
+    assert {k.group.run for k in keys} == {wg.RunKey(1.0, math.inf, 0)}
+
+
+def test_path_builders_and_key_parsing_round_trip():
+    run = wg.RunKey(0.25, 1e4, 2)
+    group = wg.GroupKey(run, 100.0, "stokes")
+    assert wg.train_file(run, "policy.npz") == \
+        "results/train/omega=0.25/pe_train=10000/seed=2/policy.npz"
+    assert wg.metrics_file(group, "esm") == \
+        "results/metrics_stokes/esm/omega=0.25/pe_train=10000/seed=2/pe_sim=100/esm.parquet"
+    assert wg.paths_file(run) == "results/paths/omega=0.25/pe_train=10000/seed=2/paths.parquet"
+    assert wg.astar_file(4.0) == "results/astar/omega=4/path.parquet"
+    key = wg.RolloutKey(group, 0.6)
+    cols = wg.key_columns("/tmp/x/" + wg.rollout_file(key))
+    assert cols == {"noise_scaling": "stokes", "omega": 0.25, "pe_train": 1e4, "seed": 2,
+                    "pe_sim": 100.0, "a_p": 0.6}
+    assert wg.group_from_wildcards({"omega": "0.25", "pe_train": "10000", "seed": "2",
+                                    "pe_sim": "100"}, "metrics_stokes") == group
+    assert wg.omega_rad("0.5") == math.pi / 2
+
+
+def test_paper_config_grid():
+    cfg = load("config.yaml")
+    assert set(cfg["studies"]) == set(wg.STUDIES)
+    assert len(cfg["studies"]["sorting"]["a_p"]) == 50
+    assert cfg["studies"]["sorting"]["a_p"][-1] == 5.0
+    runs = wg.run_keys(cfg)
+    assert len(runs) == 39
+    assert len(wg.rollout_keys(cfg)) == 1962
+    assert {r.omega for r in runs} == {0.0, 0.25, 0.5, 1.0, 2.0, 4.0}
+    # every study's rows are a subset of the whole job set; shared jobs appear once
+    total = sum(len(wg.rollout_keys(cfg, s)) for s in cfg["studies"])
+    assert total > len(wg.rollout_keys(cfg))
+
+
+def test_radii_of_group_is_the_union_over_studies():
+    cfg = {"studies": {
+        "trajectories": {"omega": [1], "pe_train": ["inf"], "pe_sim": ["inf"], "a_p": [1],
+                         "seeds": [0]},
+        "omega_scan": {"omega": [1], "pe_train": ["inf"], "pe_sim": ["inf"], "a_p": [2, 3],
+                       "seeds": [0]},
+    }}
+    group = wg.GroupKey(wg.RunKey(1.0, math.inf, 0), math.inf)
+    assert wg.radii_of_group(cfg, group) == [1.0, 2.0, 3.0]
+    assert [k.a_p for k in wg.rollout_keys(cfg, "trajectories")] == [1.0]
