@@ -13,13 +13,15 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-import sabp  # noqa: F401  (single-threaded BLAS before numpy)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as sabp/__init__.py does, before numpy
+
 import numpy as np  # noqa: E402
 
 from sabp.params import PhysicsParams, TrainingParams  # noqa: E402

@@ -16,11 +16,10 @@ from sabp.physics import RUNNING, TIME_LIMIT, Integrator
 class Swarm:
     """n trajectories from S, advanced one decision step at a time."""
 
-    def __init__(self, physics: PhysicsParams, omega: float, a_p: float, pe: float, n: int,
-                 stop_at_wall: bool, stop_at_target: bool):
+    def __init__(self, integrator: Integrator, n: int):
+        physics = integrator.params
         self.physics = physics
-        self.integrator = Integrator(physics, omega, a_p, pe, stop_at_wall=stop_at_wall,
-                                     stop_at_target=stop_at_target)
+        self.integrator = integrator
         self.n = n
         self.step_index = 0
         # running particles (compact)

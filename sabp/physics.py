@@ -221,6 +221,12 @@ class Integrator:
         self.stop_at_target = bool(stop_at_target)
         self.dt = params.substep_dt
         self._substep_offsets = np.arange(params.substeps) * self.dt
+        # Barrier peak on every substep of the decision grid k Delta t (k < max_decisions):
+        # the same for all particles and all episodes, so computed once.
+        grid = (np.arange(params.max_decisions)[:, None] * params.decision_dt
+                + self._substep_offsets[None, :])
+        self._grid_cx = params.r_orbit * np.cos(self.omega * grid)
+        self._grid_cy = params.r_orbit * np.sin(self.omega * grid)
         a = params.alpha
         # Exact OU update over a substep: var(psi) -> 1/(alpha Pe) (persistent mode).
         self.noise_std_exact = (math.sqrt((1.0 - math.exp(-2.0 * a * self.dt)) / (a * self.pe))
@@ -237,9 +243,13 @@ class Integrator:
                 event_y, touched_target) -> None:
         """Move all active particles through the decision step [t0, t0 + Delta t)."""
         p = self.params
-        times = t0 + self._substep_offsets
-        cx = p.r_orbit * np.cos(self.omega * times)
-        cy = p.r_orbit * np.sin(self.omega * times)
+        k = round(t0 / p.decision_dt)
+        if 0 <= k < self._grid_cx.shape[0] and t0 == k * p.decision_dt:
+            cx, cy = self._grid_cx[k], self._grid_cy[k]
+        else:
+            times = t0 + self._substep_offsets
+            cx = p.r_orbit * np.cos(self.omega * times)
+            cy = p.r_orbit * np.sin(self.omega * times)
         if p.heading_noise == "reset":
             psi[active] = 0.0  # e <- e_pref at every decision (the paper's literal reading)
         _advance(x, y, psi, theta_pref, active, float(t0), cx, cy, self.dt, p.v0,

@@ -12,7 +12,7 @@ import pandas as pd
 
 from sabp.env import Swarm
 from sabp.params import PhysicsParams
-from sabp.physics import OUTCOME_NAMES, WALL
+from sabp.physics import OUTCOME_NAMES, WALL, Integrator
 from sabp.policy import NumpyPolicy, state_features
 
 ROLLOUT_COLUMNS = ("traj", "T_w", "Y_w", "reached_wall", "reached_target", "outcome", "T_end")
@@ -30,7 +30,8 @@ def simulate(policy: NumpyPolicy, physics: PhysicsParams, omega: float, a_p: flo
     """
     if n < 1:
         raise ValueError(f"n (trajectories) must be >= 1, got {n!r}")
-    swarm = Swarm(physics, omega, a_p, pe_sim, n, stop_at_wall=True, stop_at_target=False)
+    swarm = Swarm(Integrator(physics, omega, a_p, pe_sim, stop_at_wall=True, stop_at_target=False),
+                  n)
     n_paths = min(int(n_paths), n)
     path_rows: list[np.ndarray] = []
     while not swarm.done:

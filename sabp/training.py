@@ -30,7 +30,7 @@ from sabp.env import Swarm, distance_to_goal
 from sabp.io import atomic_write, write_parquet
 from sabp.io import provenance as make_provenance
 from sabp.params import PhysicsParams, TrainingParams, format_key
-from sabp.physics import OUTSIDE_BOX, TARGET, TIME_LIMIT
+from sabp.physics import OUTSIDE_BOX, TARGET, TIME_LIMIT, Integrator
 from sabp.policy import (
     WEIGHT_NAMES,
     NumpyPolicy,
@@ -60,11 +60,17 @@ class Episode:
     end_time: np.ndarray  # (N,)
 
 
-def run_episode(policy: NumpyPolicy, physics: PhysicsParams, omega: float, pe: float,
-                a_p: float, n: int, gamma: float, rng: np.random.Generator,
-                greedy: bool = False) -> Episode:
+def training_integrator(physics: PhysicsParams, omega: float, pe: float,
+                        a_p: float) -> Integrator:
+    """The environment of training: episodes end in the target disc, not at the wall."""
+    return Integrator(physics, omega, a_p, pe, stop_at_wall=False, stop_at_target=True)
+
+
+def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int, gamma: float,
+                rng: np.random.Generator, greedy: bool = False) -> Episode:
     """Simulate n trajectories from S with ``policy``; rewards as in Sec. 'Utilizing DRL'."""
-    swarm = Swarm(physics, omega, a_p, pe, n, stop_at_wall=False, stop_at_target=True)
+    physics = integrator.params
+    swarm = Swarm(integrator, n)
     max_steps = physics.max_decisions
     d = n_features(policy.state_input)
     states = np.zeros((max_steps, n, d), dtype=np.float32)
@@ -161,10 +167,11 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
         print(f"sabp: resuming {outdir} from episode {start_episode}", file=sys.stderr)
 
     policy = NumpyPolicy(numpy_views(net), angles, training.state_input, physics)
+    integrator = training_integrator(physics, omega, pe_train, training.a_p)
     t_start = time.perf_counter()
     for episode in range(start_episode, training.episodes):
-        ep = run_episode(policy, physics, omega, pe_train, training.a_p,
-                         training.trajectories_per_episode, training.gamma, rng)
+        ep = run_episode(policy, integrator, training.trajectories_per_episode, training.gamma,
+                         rng)
         states = torch.from_numpy(ep.states)
         actions = torch.from_numpy(ep.actions)
         returns = torch.from_numpy((ep.returns * training.reward_scale).astype(np.float32))
@@ -200,7 +207,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
             rate = (done - start_episode) / (time.perf_counter() - t_start)
             recent = log[-progress_every:]
             print(f"episode {done}: success {np.mean([r[3] for r in recent]):.2f} "
-                  f"arrival {np.nanmean([r[2] for r in recent] + [np.nan]):.3f} "
+                  f"arrival {pd.Series([r[2] for r in recent]).mean():.3f} "
                   f"({rate:.0f} episodes/s)", file=sys.stderr)
 
     meta = {**(provenance or {}), "omega": float(omega), "pe_train": format_key(pe_train),
