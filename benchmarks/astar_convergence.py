@@ -29,8 +29,11 @@ from sabp.params import PhysicsParams
 TOL = 0.005
 
 
+THREADS = 0  # all cores (set by --threads)
+
+
 def _row(physics, omega_pi, study, label, res, goal="target"):
-    r = astar_search(physics, omega_pi * math.pi, resolution=res, goal=goal)
+    r = astar_search(physics, omega_pi * math.pi, resolution=res, goal=goal, n_threads=THREADS)
     y = r.path["y"]
     return {
         "omega/pi": omega_pi,
@@ -115,7 +118,10 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--goal", choices=["target", "wall"], default="target")
     ap.add_argument("--csv", default=None)
+    ap.add_argument("--threads", type=int, default=0, help="0 = all cores")
     args = ap.parse_args(argv)
+    global THREADS
+    THREADS = args.threads
     t0 = time.perf_counter()
     df = study(args.omegas, args.quick, args.goal)
     print(markdown(df))

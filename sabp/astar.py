@@ -222,7 +222,9 @@ class _Graph:
         self.nx = int(math.floor(2.0 * L / h)) + 1
         self.n_cells = self.nx * self.nx
         self._best = np.full(self.n_cells, -1, dtype=np.int64)
-        self.n_threads = max(1, int(n_threads or os.cpu_count() or 1))
+        if n_threads == 0:
+            n_threads = os.cpu_count() or 1
+        self.n_threads = max(1, int(n_threads or 1))
         self._pool = ThreadPoolExecutor(self.n_threads) if self.n_threads > 1 else None
 
     def close(self) -> None:
@@ -447,7 +449,7 @@ def astar_search(
     bound: float | None = None,
     use_heuristic: bool = True,
     growth: float = 1.1,
-    n_threads: int | None = None,
+    n_threads: int = 1,
 ) -> AStarResult:
     """Shortest time from S to the goal on the time-expanded graph (noise-free particle).
 
@@ -458,6 +460,8 @@ def astar_search(
     arrives, the optimum of a coarser graph). Any value gives the graph's optimum: a sweep
     that fails is repeated with a larger B (found arrival time, or B * growth).
     use_heuristic=False gives plain breadth-first search (Dijkstra with unit edge costs).
+    n_threads: threads integrating a layer (numba releases the GIL); 1 by default, as every
+    workflow job is single-threaded; 0 = all cores.
     """
     t_start = _time.perf_counter()
     resolution = resolution or AStarResolution()
@@ -638,13 +642,20 @@ def run_astar(
     goal: str = "target",
     stop_at_wall: bool = False,
     provenance: dict[str, Any] | None = None,
+    n_threads: int = 1,
 ) -> AStarResult:
     """Search and write ``out_path`` (path.parquet: t, x, y, heading) with T_astar, omega and
     the resolution in its metadata."""
     from sabp.io import write_parquet
 
     result = astar_search(
-        physics, omega, a_p=a_p, resolution=resolution, goal=goal, stop_at_wall=stop_at_wall
+        physics,
+        omega,
+        a_p=a_p,
+        resolution=resolution,
+        goal=goal,
+        stop_at_wall=stop_at_wall,
+        n_threads=n_threads,
     )
     meta = {**result.metadata(), "physics": physics.to_dict(), **(provenance or {})}
     write_parquet(result.path, out_path, meta)
