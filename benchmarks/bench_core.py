@@ -1,7 +1,9 @@
 """Speed of the core: integrator, one training, one radius of the simulation stage.
 
 Prints figures; asserts nothing (the machines are shared and noisy: compare the ratios
-measured side by side in one run). Targets (issue 2): integrator >= 1e8 particle-substeps/s
+measured side by side in one run). Rates are per CPU second of this process (or of the child
+process, for the rollout), which a busy machine disturbs far less than wall time; the wall
+time is printed beside. Targets (issue 2): integrator >= 1e8 particle-substeps/s
 on one core for 10,000 particles inside the barrier; one training of 20,000 episodes x 10
 trajectories in <= 5 minutes on one core; one radius (10,000 trajectories) in <= 2 s with
 process start.
@@ -63,20 +65,23 @@ def bench_integrator(n: int = 10000, decisions: int = 40) -> None:
         best = math.inf
         for _ in range(3):
             x, y = x0.copy(), y0.copy()
-            start = time.perf_counter()
+            start = time.process_time()
             for k in range(decisions):
                 integ.advance(x, y, psi, theta, act, k * p.decision_dt,
                               integ.draw_normals(rng, n), *scratch)
-            best = min(best, time.perf_counter() - start)
+            best = min(best, time.process_time() - start)
         print(f"integrator numba ({label}): {work / best:.3g} particle-substeps/s "
               f"({n} particles x {p.substeps} substeps x {decisions} decisions)")
         if pe == math.inf:
             fast = work / best
-    x, y = x0.copy(), y0.copy()
-    start = time.perf_counter()
-    for k in range(decisions):
-        x, y = numpy_reference_step(p, math.pi, 1.0, x, y, theta, k * p.decision_dt)
-    ref = work / (time.perf_counter() - start)
+    best = math.inf
+    for _ in range(3):
+        x, y = x0.copy(), y0.copy()
+        start = time.process_time()
+        for k in range(decisions):
+            x, y = numpy_reference_step(p, math.pi, 1.0, x, y, theta, k * p.decision_dt)
+        best = min(best, time.process_time() - start)
+    ref = work / best
     print(f"integrator numpy reference (noise-free): {ref:.3g} particle-substeps/s")
     print(f"integrator speed-up over numpy: {fast / ref:.1f}x; target 1e8/s: "
           f"{'met' if fast >= 1e8 else 'NOT met'} ({fast / 1e8:.2f} of target)")
@@ -88,13 +93,14 @@ def bench_training(episodes: int) -> Path:
     outdir = Path(tempfile.mkdtemp(prefix="sabp-bench-train-"))
     physics = PhysicsParams()
     training = TrainingParams(episodes=episodes, checkpoint_every=max(1, episodes // 4))
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     train(physics, training, math.pi, math.inf, 0, outdir)
     elapsed = time.perf_counter() - start
-    rate = episodes / elapsed
+    rate = episodes / (time.process_time() - start_cpu)
     projected = TrainingParams().episodes / rate
     print(f"training (omega = pi, Pe = inf, N = {training.trajectories_per_episode}): "
-          f"{rate:.0f} episodes/s over {episodes} episodes; projected "
+          f"{rate:.0f} episodes per CPU second over {episodes} episodes (wall {elapsed:.0f} s); "
+          f"projected "
           f"{TrainingParams().episodes} episodes: {projected:.0f} s "
           f"(target 300 s: {'met' if projected <= 300 else 'NOT met'})")
     return outdir / "policy.npz"
@@ -107,12 +113,15 @@ def bench_rollout(policy: Path, n: int = 10000) -> None:
                    "--a-p", str(a_p), "--pe-sim", pe, "--n", str(n), "--out",
                    f"{tmp}/r.parquet"]
             subprocess.run(cmd, check=True, capture_output=True)  # warm the numba cache
-            start = time.perf_counter()
+            before = os.times()
             subprocess.run(cmd, check=True, capture_output=True)
-            elapsed = time.perf_counter() - start
+            after = os.times()
+            cpu = (after.children_user - before.children_user
+                   + after.children_system - before.children_system)
+            wall = after.elapsed - before.elapsed
             print(f"rollout a_p = {a_p}, Pe_sim = {pe}, {n} trajectories, process start "
-                  f"included: {elapsed:.2f} s (target 2 s: "
-                  f"{'met' if elapsed <= 2 else 'NOT met'})")
+                  f"included: {cpu:.2f} CPU s, {wall:.2f} s wall (target 2 s: "
+                  f"{'met' if cpu <= 2 else 'NOT met'})")
 
 
 def main() -> None:

@@ -33,6 +33,12 @@ class Swarm:
         self.end_x = np.full(n, np.nan)
         self.end_y = np.full(n, np.nan)
         self.touched_target = np.zeros(n, dtype=bool)
+        # per-step scratch (views of the first n_running entries are handed to the kernel)
+        self._event = np.zeros(n, dtype=np.int8)
+        self._event_time = np.zeros(n)
+        self._event_y = np.zeros(n)
+        self._touched = np.zeros(n, dtype=bool)
+        self._active = np.ones(n, dtype=bool)
 
     @property
     def t(self) -> float:
@@ -56,24 +62,25 @@ class Swarm:
         m = self.n_running
         integ = self.integrator
         normals = integ.draw_normals(rng, m)  # no draws at all when noise-free
-        event = np.zeros(m, dtype=np.int8)
-        event_time = np.full(m, np.nan)
-        event_y = np.full(m, np.nan)
-        touched = np.zeros(m, dtype=bool)
-        active = np.ones(m, dtype=bool)
-        integ.advance(self.x, self.y, self.psi, np.asarray(theta_pref, dtype=float), active,
-                      self.t, normals, event, event_time, event_y, touched)
+        event = self._event[:m]
+        event[:] = RUNNING
+        event_time = self._event_time[:m]
+        event_y = self._event_y[:m]
+        touched = self._touched[:m]
+        touched[:] = False
+        integ.advance(self.x, self.y, self.psi, theta_pref, self._active[:m], self.t, normals,
+                      event, event_time, event_y, touched)
         self.step_index += 1
         ids = self.ids
-        self.touched_target[ids[touched]] = True
+        x_after, y_after = self.x, self.y
+        if touched.any():
+            self.touched_target[ids[touched]] = True
         if self.step_index >= self.physics.max_decisions:
             running = event == RUNNING
             event[running] = TIME_LIMIT
             event_time[running] = self.t
-        stopped = event != RUNNING
-        x_after = self.x.copy()
-        y_after = self.y.copy()
-        if stopped.any():
+        if event.any():
+            stopped = event != RUNNING
             sid = ids[stopped]
             self.outcome[sid] = event[stopped]
             self.end_time[sid] = event_time[stopped]
@@ -81,10 +88,10 @@ class Swarm:
             self.end_y[sid] = y_after[stopped]
             keep = ~stopped
             self.ids = ids[keep]
-            self.x = self.x[keep]
-            self.y = self.y[keep]
+            self.x = x_after[keep]  # new arrays: the returned x_after, y_after stay intact
+            self.y = y_after[keep]
             self.psi = self.psi[keep]
-        return ids, event, x_after, y_after
+        return ids, event.copy(), x_after, y_after
 
 
 def distance_to_goal(physics: PhysicsParams, x: np.ndarray, y: np.ndarray) -> np.ndarray:

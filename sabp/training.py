@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numba as nb
 import numpy as np
 import pandas as pd
 
@@ -52,7 +53,7 @@ LOG_COLUMNS = ("episode", "mean_return", "mean_arrival_time", "success_rate", "p
 class Episode:
     """What one episode produced: the learning batch and the statistics to log."""
 
-    states: np.ndarray  # (m, n_features) float32, every (step, trajectory) visited
+    states: np.ndarray  # (m, n_features) float32: every (step, trajectory) visited, in time order
     actions: np.ndarray  # (m,) int64
     returns: np.ndarray  # (m,) discounted returns G_t, unscaled
     total_reward: np.ndarray  # (N,) undiscounted return per trajectory
@@ -71,39 +72,42 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int, gamma: floa
     """Simulate n trajectories from S with ``policy``; rewards as in Sec. 'Utilizing DRL'."""
     physics = integrator.params
     swarm = Swarm(integrator, n)
-    max_steps = physics.max_decisions
-    d = n_features(policy.state_input)
-    states = np.zeros((max_steps, n, d), dtype=np.float32)
-    actions = np.zeros((max_steps, n), dtype=np.int64)
-    rewards = np.zeros((max_steps, n))
-    visited = np.zeros((max_steps, n), dtype=bool)
     dt = physics.decision_dt
-    k = 0
+    angles = policy.angles
+    step_ids, step_states, step_actions, step_rewards = [], [], [], []
     while not swarm.done:
-        ids = swarm.ids
         feats = state_features(swarm.x, swarm.y, swarm.t, physics, policy.state_input)
-        a = policy.act(feats, None if greedy else rng.random(ids.shape[0]))
-        states[k, ids] = feats
-        actions[k, ids] = a
-        visited[k, ids] = True
-        ids, event, x_after, y_after = swarm.step(policy.angles[a], rng)
+        a = policy.act(feats, None if greedy else rng.random(swarm.n_running))
+        ids, event, x_after, y_after = swarm.step(angles[a], rng)
         r = np.full(ids.shape[0], -dt)
-        r[event == TARGET] += REWARD_TARGET
-        failed = (event == OUTSIDE_BOX) | (event == TIME_LIMIT)
-        r[failed] -= PENALTY_PER_DISTANCE * distance_to_goal(physics, x_after[failed],
-                                                             y_after[failed])
-        rewards[k, ids] = r
-        k += 1
-    # G_t = r_t + gamma G_{t+1}, zero after termination
-    returns = np.zeros((k, n))
+        if event.any():
+            r[event == TARGET] += REWARD_TARGET
+            failed = (event == OUTSIDE_BOX) | (event == TIME_LIMIT)
+            r[failed] -= PENALTY_PER_DISTANCE * distance_to_goal(physics, x_after[failed],
+                                                                 y_after[failed])
+        step_ids.append(ids)
+        step_states.append(feats)
+        step_actions.append(a)
+        step_rewards.append(r)
+    traj = np.concatenate(step_ids)
+    rewards = np.concatenate(step_rewards)
+    return Episode(states=np.concatenate(step_states), actions=np.concatenate(step_actions),
+                   returns=discounted_returns(traj, rewards, gamma, n),
+                   total_reward=np.bincount(traj, weights=rewards, minlength=n),
+                   outcome=swarm.outcome, end_time=swarm.end_time)
+
+
+@nb.njit(cache=True)
+def discounted_returns(traj: np.ndarray, rewards: np.ndarray, gamma: float,
+                       n: int) -> np.ndarray:
+    """G_t = r_t + gamma G_{t+1} per trajectory, for (traj, reward) rows in time order."""
+    out = np.empty(rewards.shape[0])
     g = np.zeros(n)
-    for j in range(k - 1, -1, -1):
-        g = rewards[j] + gamma * g
-        returns[j] = g
-    mask = visited[:k]
-    return Episode(states=states[:k][mask], actions=actions[:k][mask], returns=returns[mask],
-                   total_reward=rewards[:k].sum(axis=0), outcome=swarm.outcome,
-                   end_time=swarm.end_time)
+    for i in range(rewards.shape[0] - 1, -1, -1):
+        k = traj[i]
+        g[k] = rewards[i] + gamma * g[k]
+        out[i] = g[k]
+    return out
 
 
 def run_fingerprint(physics: PhysicsParams, training: TrainingParams, omega: float,
