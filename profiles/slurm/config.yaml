@@ -1,0 +1,84 @@
+# Snakemake profile for a SLURM cluster (snakemake-executor-plugin-slurm). docs/cluster.md.
+#
+#   snakemake --profile profiles/slurm                  # the paper grid (config/config.yaml)
+#   snakemake --profile profiles/slurm -n               # dry run: prints the job count
+#
+# Run it from a login node inside a terminal multiplexer (tmux/screen): this Snakemake process
+# submits the jobs and watches them. The workflow profile profiles/default is read as well
+# (rerun triggers); per-rule threads, mem_mb and runtime come from workflow/rules/*.smk.
+executor: slurm
+
+# At most this many SLURM jobs queued or running at once.
+jobs: 100
+
+# Partition and account: from the environment (empty = the cluster's default partition; for
+# the account, empty = the plugin guesses it from your recent jobs with sacct):
+#   export SABP_SLURM_PARTITION=compute SABP_SLURM_ACCOUNT=mygroup
+# Per-rule overrides: --set-resources train:slurm_partition=long
+default-resources:
+  slurm_partition: "__import__('os').environ.get('SABP_SLURM_PARTITION', '')"
+  slurm_account: "__import__('os').environ.get('SABP_SLURM_ACCOUNT', '')"
+  mem_mb: 2000
+  runtime: 60
+
+# Size of one submitted job. The plugin runs the jobs of a group one after another inside
+# the allocation, so a group asks for 1 CPU and the sum of its jobs' runtimes. Caveat:
+# `cores` also caps every rule's threads (astar asks for 2 and gets 1 here); raise it with
+# `--cores 2` if that matters more than the exact group sizes.
+cores: 1
+
+# Bundling: each (training run, pe_sim) component -- its rollouts over all radii plus the
+# summary and rsm_esm on them -- is one connected piece of the DAG; group-components packs
+# several such pieces into one SLURM job. The noise-free paths of all runs go into one job,
+# and the aggregation tables, the optimality table and the figures into another.
+groups:
+  rollout: rollouts
+  summary: rollouts
+  rsm_esm: rollouts
+  paths: paths
+  aggregate: finish
+  optimality: finish
+  plot_fig3: finish
+  plot_fig4: finish
+  plot_fig5: finish
+  plot_fig6: finish
+  plot_training_curves: finish
+  plot_esm_vs_omega: finish
+  plot_noise_scaling: finish
+group-components:
+  rollouts: 4
+  paths: 1000
+  finish: 1000
+
+# A rollout of 10000 trajectories takes 2-3 s of CPU (measured; the rule's runtime=60 is a
+# placeholder), so the rollout-stage resources are set to what a bundle of ~200 of them needs
+# in series, overhead included (each job in a bundle starts Python anew: ~5-10 s).
+set-resources:
+  rollout:
+    runtime: 2
+  summary:
+    runtime: 2
+  rsm_esm:
+    runtime: 2
+  paths:
+    runtime: 2
+
+# A job killed by the scheduler (preemption, node failure) is requeued by SLURM; a failed job
+# is resubmitted once by Snakemake (attempt 2: train's runtime grows with `attempt`). Training
+# resumes from results/train/.../checkpoints/, which Snakemake never deletes (not an output).
+slurm-requeue: true
+retries: 1
+# After an interrupted run (killed Snakemake, cancelled jobs), the next invocation reruns the
+# incomplete jobs instead of stopping with "IncompleteFilesException".
+rerun-incomplete: true
+# Let independent jobs finish when one fails.
+keep-going: true
+
+# Shared file systems can lag: wait this long for a finished job's outputs to appear.
+latency-wait: 60
+# The first status query waits this long after submission (the plugin's default is 40 s);
+# afterwards queries back off between the plugin's bounds.
+slurm-init-seconds-before-status-checks: 40
+# Job logs under .snakemake/slurm_logs/ (kept for failed jobs; successful ones are removed).
+slurm-logdir: .snakemake/slurm_logs
+printshellcmds: true
