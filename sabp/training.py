@@ -154,7 +154,8 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     angles = physics.action_angles()
     torch.manual_seed(int(torch_seed_seq.generate_state(1, dtype=np.uint64)[0] >> 1))
     net = build_network(n_features(training.state_input), training.hidden, angles.shape[0])
-    opt = torch.optim.Adam(net.parameters(), lr=training.learning_rate)
+    # fused: one kernel for all parameters (a third of the per-episode update cost here)
+    opt = torch.optim.Adam(net.parameters(), lr=training.learning_rate, fused=True)
     rng = np.random.Generator(np.random.PCG64(episode_seq))
     log: list[tuple] = []
     start_episode = 0
