@@ -14,7 +14,7 @@ rule astar:
         "logs/astar/omega={omega}.log",
     benchmark:
         "logs/benchmarks/astar/omega={omega}.tsv"
-    threads: 2
+    threads: 1
     resources:
         mem_mb=4000,
         runtime=120,

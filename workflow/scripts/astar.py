@@ -14,5 +14,6 @@ result = run_astar(physics, omega_rad(snakemake.wildcards.omega),
                    AStarResolution.from_dict(settings.get("resolution")), snakemake.output[0],
                    a_p=float(settings["a_p"]), goal=settings.get("goal", "target"),
                    provenance={"stage": "astar", "astar": settings,
-                               "code_version": snakemake.params.code_version})
+                               "code_version": snakemake.params.code_version},
+                   n_threads=snakemake.threads)
 print(f"T_astar = {result.time} ({result.wall_seconds:.1f} s, {result.sweeps} sweeps)")
