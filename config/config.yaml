@@ -6,7 +6,7 @@ training:
   episodes: 20000
   trajectories_per_episode: 10
   gamma: 0.99
-  learning_rate: 1.0e-4
+  learning_rate: 1.0e-3       # docs/physics.md, decision 5 (1e-4 does not learn in 20,000 episodes)
   entropy_weight: 1.0e-3
   value_loss_weight: 0.5
   a_p: 1.0
