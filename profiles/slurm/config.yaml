@@ -76,6 +76,11 @@ keep-going: true
 
 # Shared file systems can lag: wait this long for a finished job's outputs to appear.
 latency-wait: 60
+# Job status from squeue, not sacct: plugin 2.8.0 reads sacct's state of a cancelled job
+# ("CANCELLED by <uid>") as still running, so after an scancel Snakemake would wait forever.
+# squeue sees finished jobs for the cluster's MinJobAge (300 s by default); the plugin itself
+# falls back to sacct when MinJobAge is shorter than 3x the first status-check delay.
+slurm-status-command: squeue
 # The first status query waits this long after submission (the plugin's default is 40 s);
 # afterwards queries back off between the plugin's bounds.
 slurm-init-seconds-before-status-checks: 40

@@ -1,0 +1,341 @@
+"""The workflow on a real (local, single-node) SLURM through `--profile profiles/slurm`.
+
+Skipped unless SABP_TEST_SLURM=1 (then tests/slurm/start-local-slurm.sh installs and starts
+SLURM as needed) or the local SLURM written by that script is already up. .ci/slurm.sh runs
+this file. Two tests:
+
+* the tiny config through sbatch (jobs and group jobs checked with sacct, or squeue when
+  accounting is off) gives the same results as a local `snakemake --cores 2` run;
+* a training job cancelled with scancel after its first checkpoints, then resubmitted with
+  --rerun-incomplete, resumes from its checkpoint and ends bit-identical to an uninterrupted
+  run; Snakemake leaves results/train/.../checkpoints/ (not an output) alone.
+
+Every Snakemake call runs under `timeout -s INT`, so a hung status query cannot hang CI.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+START = REPO / "tests" / "slurm" / "start-local-slurm.sh"
+SLURM_CONF = Path("/etc/slurm/slurm.conf")
+MARKER = "# Written by sabp tests/slurm/start-local-slurm.sh"
+WORKFLOW = ["Snakefile", "workflow", "config", "profiles"]
+BIN = Path(sys.executable).parent
+SNAKEMAKE = str(BIN / "snakemake")
+TRAIN_DIR = "results/train/omega=1/pe_train=inf/seed=0"
+
+pytestmark = [pytest.mark.slurm, pytest.mark.slow]
+
+
+def _local_slurm_up() -> bool:
+    if not (shutil.which("sinfo") and SLURM_CONF.exists()):
+        return False
+    if MARKER not in SLURM_CONF.read_text():
+        return False  # a real cluster's config: never submit test jobs there unasked
+    try:
+        return subprocess.run(["sinfo", "-h"], capture_output=True, timeout=10).returncode == 0
+    except subprocess.TimeoutExpired:
+        return False
+
+
+def _wanted() -> bool:
+    flag = os.environ.get("SABP_TEST_SLURM")
+    if flag is not None:
+        return flag == "1"
+    return _local_slurm_up()
+
+
+if not _wanted():
+    pytest.skip("SLURM test: set SABP_TEST_SLURM=1 or start tests/slurm/start-local-slurm.sh",
+                allow_module_level=True)
+
+
+# --------------------------------------------------------------------------------------------
+# Helpers
+# --------------------------------------------------------------------------------------------
+def env() -> dict:
+    return {**os.environ, "PATH": f"{BIN}:{os.environ.get('PATH', '/usr/bin:/bin')}",
+            "PYTHONHASHSEED": "0", "SABP_SLURM_PARTITION": "debug"}
+
+
+def copy_workflow(dst: Path) -> Path:
+    dst.mkdir(parents=True, exist_ok=True)
+    for name in WORKFLOW:
+        src = REPO / name
+        if src.is_dir():
+            shutil.copytree(src, dst / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, dst / name)
+    return dst
+
+
+def write_config(workdir: Path, cfg: dict, name: str) -> str:
+    path = workdir / "config" / name
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    return f"config/{name}"
+
+
+def tiny() -> dict:
+    return yaml.safe_load((REPO / "config" / "tiny.yaml").read_text())
+
+
+def slurm_args(status_command: str | None) -> list[str]:
+    """The profile plus the test's overrides (quick status checks, short latency wait).
+
+    status_command None keeps the profile's (squeue)."""
+    args = ["--profile", "profiles/slurm", "--slurm-init-seconds-before-status-checks", "1",
+            "--latency-wait", "5", "--slurm-keep-successful-logs", "--retries", "0"]
+    if status_command:
+        args += ["--slurm-status-command", status_command]
+    return args
+
+
+def snakemake_cmd(timeout_s: int, *args: str) -> list[str]:
+    return ["timeout", "-s", "INT", "-k", "30", str(timeout_s), SNAKEMAKE, *args]
+
+
+def run(workdir: Path, timeout_s: int, *args: str, check: bool = True):
+    proc = subprocess.run(snakemake_cmd(timeout_s, *args), cwd=workdir, capture_output=True,
+                          text=True, env=env())
+    if check and proc.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed (rc {proc.returncode}):\n"
+                             f"{proc.stdout[-5000:]}\n{proc.stderr[-10000:]}")
+    return proc
+
+
+_SUBMITTED = re.compile(r"submitted with SLURM jobid (\d+)")
+
+
+def submitted_ids(text: str) -> list[str]:
+    return _SUBMITTED.findall(text)
+
+
+def expected_submissions(dry_run_text: str) -> int:
+    """SLURM jobs a dry run announces: group jobs plus ungrouped non-local jobs."""
+    groups = len(re.findall(r"Group job \S+ \(jobs in lexicogr\. order\)", dry_run_text))
+    single = [m for m in re.findall(r"^rule (\w+):\s*$", dry_run_text, re.M) if m != "all"]
+    return groups + len(single)
+
+
+def slurm_states(ids: list[str], accounting: bool) -> dict[str, str]:
+    if accounting:
+        deadline = time.time() + 60  # slurmctld hands job records to slurmdbd asynchronously
+        while True:
+            out = subprocess.run(["sacct", "-n", "-X", "-P", "-o", "JobID,State", "-j",
+                                  ",".join(ids)], capture_output=True, text=True,
+                                 check=True).stdout
+            states = dict(line.split("|", 1) for line in out.splitlines() if "|" in line)
+            if all(states.get(i) == "COMPLETED" for i in ids) or time.time() > deadline:
+                return states
+            time.sleep(1)
+    # squeue keeps finished jobs for MinJobAge (300 s in the local slurm.conf)
+    out = subprocess.run(["squeue", "-h", "-t", "all", "-o", "%i|%T", "-j", ",".join(ids)],
+                         capture_output=True, text=True, check=True).stdout
+    return dict(line.split("|", 1) for line in out.splitlines() if "|" in line)
+
+
+def assert_same_results(a: Path, b: Path, pattern: str = "results/**/*") -> int:
+    """Every parquet/npz/csv file under a equals the one under b (data, not file bytes)."""
+    files = sorted(p.relative_to(a) for p in a.glob(pattern)
+                   if p.suffix in {".parquet", ".npz", ".csv"} and "checkpoints" not in p.parts)
+    other = sorted(p.relative_to(b) for p in b.glob(pattern)
+                   if p.suffix in {".parquet", ".npz", ".csv"} and "checkpoints" not in p.parts)
+    assert files == other, set(files) ^ set(other)
+    for rel in files:
+        if rel.suffix == ".parquet":
+            pd.testing.assert_frame_equal(pd.read_parquet(a / rel), pd.read_parquet(b / rel),
+                                          check_exact=True, obj=str(rel))
+        elif rel.suffix == ".npz":
+            with np.load(a / rel) as x, np.load(b / rel) as y:
+                assert sorted(x.files) == sorted(y.files), rel
+                for k in x.files:
+                    assert np.array_equal(x[k], y[k]), f"{rel}:{k} differs"
+                    assert x[k].dtype == y[k].dtype, f"{rel}:{k} dtype"
+        else:
+            assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
+    return len(files)
+
+
+def assert_same_torch(a: Path, b: Path) -> None:
+    import torch
+
+    def same(x, y, where):
+        if isinstance(x, torch.Tensor):
+            assert isinstance(y, torch.Tensor) and x.dtype == y.dtype and torch.equal(x, y), where
+        elif isinstance(x, dict):
+            assert isinstance(y, dict) and x.keys() == y.keys(), where
+            for k in x:
+                same(x[k], y[k], f"{where}.{k}")
+        elif isinstance(x, list | tuple):
+            assert len(x) == len(y), where
+            for i, (u, v) in enumerate(zip(x, y, strict=True)):
+                same(u, v, f"{where}[{i}]")
+        elif isinstance(x, np.ndarray):
+            assert np.array_equal(x, y), where
+        else:
+            assert x == y or (x != x and y != y), where  # NaN == NaN here
+
+    same(torch.load(a, map_location="cpu", weights_only=False),
+         torch.load(b, map_location="cpu", weights_only=False), a.name)
+
+
+# --------------------------------------------------------------------------------------------
+# Fixtures
+# --------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def slurm() -> dict:
+    """Start (or re-check) the local SLURM; report whether sacct works."""
+    proc = subprocess.run(["bash", str(START)], capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, f"start-local-slurm.sh failed:\n{proc.stdout}\n{proc.stderr}"
+    sacct = subprocess.run(["sacct", "-n", "-X", "-S", "now-1hours"], capture_output=True,
+                           text=True)
+    accounting = sacct.returncode == 0 and "disabled" not in sacct.stdout + sacct.stderr
+    # the plugin's default status path (sacct) where accounting runs, else squeue
+    return {"accounting": accounting, "status_command": "sacct" if accounting else "squeue"}
+
+
+# --------------------------------------------------------------------------------------------
+# Tests
+# --------------------------------------------------------------------------------------------
+def test_tiny_through_slurm_equals_local(slurm, tmp_path):
+    local = copy_workflow(tmp_path / "local")
+    cluster = copy_workflow(tmp_path / "slurm")
+    t0 = time.time()
+    # the reference run, beside the cluster run
+    local_proc = subprocess.Popen(snakemake_cmd(900, "--cores", "1", "--configfile",
+                                                "config/tiny.yaml"),
+                                  cwd=local, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                  text=True, env=env())
+    try:
+        args = [*slurm_args(slurm["status_command"]), "--configfile", "config/tiny.yaml"]
+        dry = run(cluster, 300, *args, "-n")
+        expected = expected_submissions(dry.stdout + dry.stderr)
+        proc = run(cluster, 1200, *args)
+        log = proc.stdout + proc.stderr
+    finally:
+        local_out, _ = local_proc.communicate(timeout=1200)
+    assert local_proc.returncode == 0, local_out[-10000:]
+    print(f"tiny config through SLURM and locally: {time.time() - t0:.0f} s")
+
+    # every job went through sbatch, bundled as the dry run said, and SLURM ran them all
+    ids = submitted_ids(log)
+    assert len(ids) == expected, (len(ids), expected, log[-5000:])
+    assert "Group job" in dry.stdout + dry.stderr, "the profile's groups were not applied"
+    states = slurm_states(ids, slurm["accounting"])
+    assert all(states.get(i) == "COMPLETED" for i in ids), states
+    logs = list((cluster / ".snakemake" / "slurm_logs").rglob("*.log"))
+    assert len(logs) == len(ids), sorted(map(str, logs))
+    assert any(p.parts[-2].startswith("group_") or "group_" in str(p) for p in logs), logs
+
+    # the same results as the local run
+    n = assert_same_results(cluster, local)
+    assert n > 20, n
+    assert (cluster / "results" / "figures").is_dir()
+
+
+def _slurm_jobs_of_run() -> list[tuple[str, str, str]]:
+    out = subprocess.run(["squeue", "-h", "-o", "%i|%T|%k"], capture_output=True, text=True,
+                         check=True).stdout
+    return [tuple(line.split("|", 2)) for line in out.splitlines() if line.count("|") == 2]
+
+
+def _checkpoints(train_dir: Path) -> list[str]:
+    d = train_dir / "checkpoints"
+    return sorted(p.name for p in d.glob("ckpt-*.pt")) if d.is_dir() else []
+
+
+def test_scancel_then_resume_is_bit_identical(slurm, tmp_path):
+    cfg = tiny()
+    # long enough to cancel it mid-run (about 40 s at ~80 episodes/s), checkpoints often
+    cfg["training"].update(episodes=3000, checkpoint_every=50)
+    cfg["studies"] = {"trajectories": cfg["studies"]["trajectories"]}
+    target = f"{TRAIN_DIR}/policy.npz"
+
+    reference = copy_workflow(tmp_path / "uninterrupted")
+    cluster = copy_workflow(tmp_path / "cancelled")
+    for d in (reference, cluster):
+        name = write_config(d, cfg, "resume.yaml")
+    t0 = time.time()
+    ref_proc = subprocess.Popen(snakemake_cmd(900, "--cores", "1", target, "--configfile", name),
+                                cwd=reference, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True, env=env())
+
+    # The profile's status command (squeue): with sacct, plugin 2.8.0 takes a cancelled job
+    # ("CANCELLED by 0") for a running one and waits forever. The target goes before
+    # --configfile, which takes several values.
+    args = [*slurm_args(None), target, "--configfile", name]
+    out_path = tmp_path / "first_run.log"
+    with out_path.open("w") as out:
+        first = subprocess.Popen(snakemake_cmd(600, *args), cwd=cluster, stdout=out,
+                                 stderr=subprocess.STDOUT, text=True, env=env())
+    train_dir = cluster / TRAIN_DIR
+    job_id = None
+    deadline = time.time() + 300
+    try:
+        while time.time() < deadline:
+            assert first.poll() is None, "Snakemake ended before the cancel:\n" + \
+                out_path.read_text()[-5000:]
+            running = [j for j, state, comment in _slurm_jobs_of_run()
+                       if state == "RUNNING" and comment.startswith("rule_train")]
+            ckpts = _checkpoints(train_dir)
+            # the job is running and has written a checkpoint beyond the first one
+            if running and len(ckpts) >= 2:
+                job_id = running[0]
+                break
+            time.sleep(0.2)
+        assert job_id is not None, "no running training job with checkpoints:\n" + \
+            out_path.read_text()[-5000:]
+        subprocess.run(["scancel", job_id], check=True)
+        cancelled_at = _checkpoints(train_dir)
+        rc = first.wait(timeout=300)
+    finally:
+        if first.poll() is None:
+            first.kill()
+    first_log = out_path.read_text()
+    assert rc != 0, first_log[-5000:]
+    assert f"SLURM jobid {job_id}" in first_log
+    assert not (train_dir / "policy.npz").exists(), "the cancelled job left an output"
+    # Snakemake's clean-up of the failed job's outputs left the checkpoints alone
+    kept = _checkpoints(train_dir)
+    assert kept, "checkpoints were removed"
+    assert max(kept) >= max(cancelled_at), (cancelled_at, kept)
+    if slurm["accounting"]:
+        deadline = time.time() + 60
+        state = ""
+        while time.time() < deadline and not state.startswith("CANCELLED"):
+            state = subprocess.run(["sacct", "-n", "-X", "-P", "-o", "State", "-j", job_id],
+                                   capture_output=True, text=True).stdout.strip()
+            time.sleep(0.5)
+        assert state.startswith("CANCELLED"), state
+
+    # resubmit: the training resumes from its last checkpoint
+    second = run(cluster, 600, *args, "--rerun-incomplete")
+    assert submitted_ids(second.stdout + second.stderr), "nothing was resubmitted"
+    train_log = (cluster / "logs" / "train" / "omega=1" / "pe_train=inf" / "seed=0.log")
+    resumed = re.findall(r"resuming .* from episode (\d+)", train_log.read_text())
+    assert resumed, train_log.read_text()[-3000:]
+    assert int(resumed[-1]) >= 50, resumed
+    assert int(resumed[-1]) < cfg["training"]["episodes"], resumed
+
+    ref_out, _ = ref_proc.communicate(timeout=900)
+    assert ref_proc.returncode == 0, ref_out[-10000:]
+    print(f"cancel + resume through SLURM: {time.time() - t0:.0f} s, "
+          f"resumed from episode {resumed[-1]}")
+    assert "resuming" not in (reference / "logs" / "train" / "omega=1" / "pe_train=inf" /
+                              "seed=0.log").read_text()
+    # bit-identical to the uninterrupted run
+    assert assert_same_results(cluster, reference, f"{TRAIN_DIR}/*") == 2
+    assert_same_torch(cluster / TRAIN_DIR / "policy.pt", reference / TRAIN_DIR / "policy.pt")
