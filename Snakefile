@@ -40,4 +40,5 @@ rule all:
         [f"results/figures/{f}.{ext}" for f in FIGURES for ext in ("png", "pdf")],
         [t for s in STUDY_NAMES for t in study_tables(s, "summary", "esm")],
         ["results/tables/optimality.csv"] if "trajectories" in STUDY_NAMES else [],
+        ["results/tables/claims.csv"] if CLAIM_STUDIES else [],
         [wg.paths_file(r) for r in RUNS],

@@ -44,9 +44,12 @@ def _per_seed(df: pd.DataFrame, stat: Callable[[pd.DataFrame], tuple[float, bool
     """Apply stat to each seed's rows: returns (values, holds) over seeds."""
     values, holds = [], []
     for _, part in df.groupby("seed"):
-        v, h = stat(part)
+        try:
+            v, h = stat(part)
+        except (ValueError, IndexError, KeyError, ZeroDivisionError):
+            v, h = math.nan, False  # e.g. no radius reached the wall: the claim cannot hold
         values.append(v)
-        holds.append(h)
+        holds.append(bool(h))
     return values, holds
 
 

@@ -110,6 +110,17 @@ def discounted_returns(traj: np.ndarray, rewards: np.ndarray, gamma: float,
     return out
 
 
+def greedy_target_time(policy: NumpyPolicy, physics: PhysicsParams, omega: float,
+                       a_p: float = 1.0) -> float:
+    """Noise-free arrival time in the target disc under the greedy policy (inf if missed).
+
+    The training MDP's objective (T_DRL of Fig. 3, compared with A*'s target time).
+    """
+    ep = run_episode(policy, training_integrator(physics, omega, math.inf, a_p), 1, 1.0,
+                     np.random.default_rng(0), greedy=True)  # greedy and noise-free: no draws
+    return float(ep.end_time[0]) if ep.outcome[0] == TARGET else math.inf
+
+
 def run_fingerprint(physics: PhysicsParams, training: TrainingParams, omega: float,
                     pe_train: float, seed: int) -> str:
     """Identity of a training run: checkpoints of another configuration are never resumed."""

@@ -73,3 +73,12 @@ def test_one_seed_failing_makes_the_claim_fail():
                                None, None))
     row = got[("2 Fig.4a interior minimum of <T_w>(a_p)", "a*_p")]
     assert row.n_seeds == 2 and not row.holds
+
+
+def test_a_seed_without_wall_arrivals_does_not_hold_and_does_not_crash():
+    summary = _summary(math.inf, lambda a: 2.0 + abs(a - 0.6), lambda a: 0.01, seeds=(0,))
+    summary["frac_wall"] = 0.0
+    summary["T_w_mean"] = math.nan
+    got = _by_claim(claim_rows({"sorting": StudyTables(summary=summary)}, None, None))
+    row = got[("2 Fig.4a interior minimum of <T_w>(a_p)", "a*_p")]
+    assert not row.holds and math.isnan(row.value)

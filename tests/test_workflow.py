@@ -108,8 +108,12 @@ def metric_jobs(omega, pe_train, pe_sim, seed=0, root="metrics", rules=("summary
             f"pe_sim={pe_sim}]" for r in rules}
 
 
+CLAIM_STUDIES = {"sorting", "noisy_training", "static"}  # read by the claims rule
+
+
 def aggregate(*studies):
-    return {f"aggregate[study={s}]" for s in studies}
+    jobs = {f"aggregate[study={s}]" for s in studies}
+    return jobs | ({"claims[]"} if CLAIM_STUDIES & set(studies) else set())
 
 
 def plots(*names):
@@ -163,7 +167,7 @@ def test_paper_config_job_counts(tmp_path):
         # + stokes 2 Pe_sim) x 3 seeds + dense 4 Pe_train x 3 seeds + trajectories w=1/2... -
         "rollout": 1962,
         "summary": 51, "rsm_esm": 51,
-        "aggregate": 6, "optimality": 1,
+        "aggregate": 6, "optimality": 1, "claims": 1,
         **{p: 1 for p in PLOTS},
     }
     assert not (work / "results").exists()
@@ -256,6 +260,9 @@ def test_tiny_end_to_end(tiny_run):
     opt = pd.read_csv(work / "results" / "tables" / "optimality.csv")
     assert list(opt.columns[:3]) == ["omega", "pe_train", "seed"]
     assert {"T_DRL", "T_astar", "ratio"} <= set(opt.columns)
+    claims = pd.read_csv(work / "results" / "tables" / "claims.csv")
+    assert {"claim", "statistic", "value", "holds"} <= set(claims.columns)
+    assert claims["claim"].str[0].isin(list("12345678")).all() and len(claims) >= 8
     paths = pd.read_parquet(work / "results" / "paths")
     assert {"traj", "t", "x", "y", "theta", "kind", "omega", "seed"} <= set(paths.columns)
     for run_dir in (work / "results" / "train").glob("omega=*/pe_train=*/seed=*"):
@@ -321,7 +328,7 @@ def test_adding_a_stokes_pe_sim_runs_only_stokes_rollouts(tiny_copy):
 def test_rollout_setting_reruns_rollouts_never_training(tiny_copy):
     cfg = tiny_with(lambda c: c["rollout"].update(trajectories=30))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
-    assert counts == {"rollout": 11, "summary": 6, "rsm_esm": 6, "aggregate": 6,
+    assert counts == {"rollout": 11, "summary": 6, "rsm_esm": 6, "aggregate": 6, "claims": 1,
                       "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
                       "plot_noise_scaling": 1}
 
@@ -329,7 +336,7 @@ def test_rollout_setting_reruns_rollouts_never_training(tiny_copy):
 def test_path_setting_reruns_paths_only(tiny_copy):
     cfg = tiny_with(lambda c: c["rollout"].update(n_paths=3))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
-    assert counts == {"paths": 4, "optimality": 1, "plot_fig3": 1, "plot_fig6": 1}
+    assert counts == {"paths": 4, "optimality": 1, "claims": 1, "plot_fig3": 1, "plot_fig6": 1}
 
 
 def test_plot_setting_reruns_plots_only(tiny_copy):
@@ -342,7 +349,7 @@ def test_plot_setting_reruns_plots_only(tiny_copy):
 def test_metric_setting_reruns_rsm_and_what_follows(tiny_copy):
     cfg = tiny_with(lambda c: c["metrics"].update(bins=31))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
-    assert counts == {"rsm_esm": 6, "aggregate": 6, "plot_fig4": 1, "plot_fig5": 1,
+    assert counts == {"rsm_esm": 6, "aggregate": 6, "claims": 1, "plot_fig4": 1, "plot_fig5": 1,
                       "plot_fig6": 1, "plot_esm_vs_omega": 1, "plot_noise_scaling": 1}
 
 
@@ -353,7 +360,7 @@ def test_code_version_bump_reruns_its_stage(tiny_copy):
     rules.write_text(text.replace("METRICS_CODE_VERSION = 1\n", "METRICS_CODE_VERSION = 2\n"))
     counts = rules_of(planned(tiny_copy, "config/tiny.yaml"))
     assert counts == {"summary": 6, "rsm_esm": 6, "aggregate": 6, "optimality": 1,
-                      "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
+                      "claims": 1, "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
                       "plot_noise_scaling": 1}
 
 

@@ -2,6 +2,8 @@
 # study's own radii) and aggregated over seeds. Bump METRICS_CODE_VERSION after a change of
 # sabp/metrics.py or of these scripts that changes results.
 METRICS_CODE_VERSION = 1
+# studies whose tables the claims of the paper are checked against (sabp/claims.py)
+CLAIM_STUDIES = [s for s in ("sorting", "noisy_training", "static") if s in STUDY_NAMES]
 
 
 rule summary:
@@ -86,6 +88,7 @@ rule optimality:
     output:
         "results/tables/optimality.csv",
     params:
+        goal=ASTAR["goal"],
         code_version=METRICS_CODE_VERSION,
     log:
         "logs/tables/optimality.log",
@@ -99,3 +102,29 @@ rule optimality:
         CONDA_ENV
     script:
         "../scripts/optimality.py"
+
+
+rule claims:
+    input:
+        tables=[t for s in CLAIM_STUDIES for t in study_tables(s, "summary", "esm", "rsm")],
+        optimality=(
+            ["results/tables/optimality.csv"] if "trajectories" in STUDY_NAMES else []
+        ),
+        paths=study_paths_files("static") if "static" in STUDY_NAMES else [],
+    output:
+        "results/tables/claims.csv",
+    params:
+        pe_sim_noisy=100.0,  # the paper's noisy simulation (Fig. 4d-f, 5b-d)
+        code_version=METRICS_CODE_VERSION,
+    log:
+        "logs/tables/claims.log",
+    benchmark:
+        "logs/benchmarks/tables/claims.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/claims.py"

@@ -3,6 +3,8 @@
 # Bump ROLLOUT_CODE_VERSION after a change of sabp/rollout.py, sabp/env.py or sabp/physics.py
 # that changes results (reruns rollouts, paths and everything downstream, never training).
 ROLLOUT_CODE_VERSION = 1
+# Bump PATHS_CODE_VERSION after a change of workflow/scripts/paths.py (reruns paths onward).
+PATHS_CODE_VERSION = 2
 
 
 rule rollout:
@@ -36,7 +38,7 @@ rule paths:
     params:
         physics=PHYSICS,
         paths={"n_paths": ROLLOUT["n_paths"], "root_seed": ROLLOUT["root_seed"], "a_p": TRAIN_A_P},
-        code_version=ROLLOUT_CODE_VERSION,
+        code_version=(ROLLOUT_CODE_VERSION, PATHS_CODE_VERSION),
     log:
         "logs/paths/omega={omega}/pe_train={pe_train}/seed={seed}.log",
     benchmark:

@@ -10,6 +10,7 @@ from sabp.params import PhysicsParams, parse_pe
 from sabp.policy import NumpyPolicy
 from sabp.rollout import simulate
 from sabp.seeding import rng_for
+from sabp.training import greedy_target_time
 from sabp.workflow_grid import omega_rad
 
 snakemake = globals()["snakemake"]
@@ -38,7 +39,9 @@ row = greedy_df.iloc[0]
 greedy = {"T_w": float(row["T_w"]), "Y_w": float(row["Y_w"]),
           "reached_wall": bool(row["reached_wall"]),
           "reached_target": bool(row["reached_target"]), "outcome": str(row["outcome"]),
-          "T_end": float(row["T_end"])}
+          "T_end": float(row["T_end"]),
+          # the training objective: time to the target disc (inf if the greedy path misses it)
+          "T_target": greedy_target_time(policy, physics, omega, a_p)}
 write_parquet(paths, snakemake.output[0], {
     "stage": "paths", "keys": keys, "paths": settings, "physics": physics.to_dict(),
     "greedy": greedy, "code_version": snakemake.params.code_version})
