@@ -360,8 +360,8 @@ def test_code_version_bump_reruns_its_stage(tiny_copy):
     rules.write_text(text.replace("METRICS_CODE_VERSION = 1\n", "METRICS_CODE_VERSION = 2\n"))
     counts = rules_of(planned(tiny_copy, "config/tiny.yaml"))
     assert counts == {"summary": 6, "rsm_esm": 6, "aggregate": 6, "optimality": 1,
-                      "claims": 1, "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
-                      "plot_noise_scaling": 1}
+                      "claims": 1, "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1,
+                      "plot_esm_vs_omega": 1, "plot_noise_scaling": 1}
 
 
 def test_training_setting_retrains(tiny_copy):
