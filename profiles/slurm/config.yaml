@@ -22,9 +22,8 @@ default-resources:
   runtime: 60
 
 # Size of one submitted job. The plugin runs the jobs of a group one after another inside
-# the allocation, so a group asks for 1 CPU and the sum of its jobs' runtimes. Caveat:
-# `cores` also caps every rule's threads (astar asks for 2 and gets 1 here); raise it with
-# `--cores 2` if that matters more than the exact group sizes.
+# the allocation, so a group asks for 1 CPU and the sum of its jobs' runtimes. `cores` also
+# caps every rule's threads (all rules use 1 now); raise it if a rule ever asks for more.
 cores: 1
 
 # Bundling: each (training run, pe_sim) component -- its rollouts over all radii plus the
@@ -38,6 +37,7 @@ groups:
   paths: paths
   aggregate: finish
   optimality: finish
+  claims: finish
   plot_fig3: finish
   plot_fig4: finish
   plot_fig5: finish
