@@ -1,8 +1,8 @@
 """The workflow on a real (local, single-node) SLURM through `--profile profiles/slurm`.
 
 Skipped unless SABP_TEST_SLURM=1 (then tests/slurm/start-local-slurm.sh installs and starts
-SLURM as needed) or the local SLURM written by that script is already up. .ci/slurm.sh runs
-this file. Two tests:
+SLURM as needed) or the local SLURM written by that script is already up. .ci/run starts
+SLURM and runs this file with the rest of the suite. Two tests:
 
 * the tiny config through sbatch (jobs and group jobs checked with sacct, or squeue when
   accounting is off) gives the same results as a local `snakemake --cores 2` run;

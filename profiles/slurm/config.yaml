@@ -50,19 +50,6 @@ group-components:
   paths: 1000
   finish: 1000
 
-# A rollout of 10000 trajectories takes 2-3 s of CPU (measured; the rule's runtime=60 is a
-# placeholder), so the rollout-stage resources are set to what a bundle of ~200 of them needs
-# in series, overhead included (each job in a bundle starts Python anew: ~5-10 s).
-set-resources:
-  rollout:
-    runtime: 2
-  summary:
-    runtime: 2
-  rsm_esm:
-    runtime: 2
-  paths:
-    runtime: 2
-
 # A job killed by the scheduler (preemption, node failure) is requeued by SLURM; a failed job
 # is resubmitted once by Snakemake (attempt 2: train's runtime grows with `attempt`). Training
 # resumes from results/train/.../checkpoints/, which Snakemake never deletes (not an output).

@@ -20,7 +20,7 @@ rule summary:
     threads: 1
     resources:
         mem_mb=2000,
-        runtime=10,
+        runtime=2,
     conda:
         CONDA_ENV
     script:
@@ -44,7 +44,7 @@ rule rsm_esm:
     threads: 1
     resources:
         mem_mb=2000,
-        runtime=10,
+        runtime=2,
     conda:
         CONDA_ENV
     script:

@@ -23,7 +23,7 @@ rule rollout:
     threads: 1
     resources:
         mem_mb=1500,
-        runtime=60,
+        runtime=2,  # minutes: 2-3 CPU s measured for 10,000 trajectories
     conda:
         CONDA_ENV
     script:
@@ -46,7 +46,7 @@ rule paths:
     threads: 1
     resources:
         mem_mb=1000,
-        runtime=10,
+        runtime=2,
     conda:
         CONDA_ENV
     script:
