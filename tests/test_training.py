@@ -142,3 +142,20 @@ def test_short_training_without_barrier_learns_to_reach_target(tmp_path):
     assert log["success_rate"].iloc[:100].mean() < 0.5
     assert log["success_rate"].iloc[-100:].mean() > 0.9
     assert log["mean_arrival_time"].iloc[-100:].mean() < 1.5 * (50 - 2.0) / physics.v0
+
+
+def test_outputs_are_written_atomically_with_normal_permissions(tmp_path):
+    import stat
+
+    from sabp.io import atomic_write_text
+
+    out = atomic_write_text(tmp_path / "a" / "b.txt", "hello")
+    assert out.read_text() == "hello"
+    assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~_current_umask()
+    assert [p.name for p in out.parent.iterdir()] == ["b.txt"]  # no temporary left behind
+
+
+def _current_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
