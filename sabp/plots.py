@@ -400,7 +400,9 @@ def _draw_trajectory_panel(
             zorder=3,
             label="DRL (A2C)" if i == 0 else None,
         )
-        t_drl.append(float(p["t"].iloc[-1]))
+        # the time A* is compared with (T_target, the training objective, when the workflow
+        # supplies it; else the path's end, the wall crossing)
+        t_drl.append(float(p["T_target"].iloc[0]) if "T_target" in p else float(p["t"].iloc[-1]))
     if t_drl:
         txt = f"$\\mathcal{{T}}_{{\\rm DRL}} = {np.mean(t_drl):.3f}$"
         if len(t_drl) > 1:

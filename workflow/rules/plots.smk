@@ -1,7 +1,7 @@
 # The figures (seaborn), PNG and PDF, all in the report. Each plot rule gets the plot settings
 # only. Bump PLOTS_CODE_VERSION after a change of sabp/plots.py or workflow/scripts/plot.py to
 # redraw every figure (nothing upstream reruns).
-PLOTS_CODE_VERSION = 1
+PLOTS_CODE_VERSION = 2
 
 
 rule plot_fig3:

@@ -50,8 +50,14 @@ if rule == "plot_fig3":
     astar_times = pd.DataFrame([{"omega": key_columns(p)["omega"],
                                  "T_astar": float(read_provenance(p)["T_astar"])}
                                 for p in inp.astar])
-    plots.plot_trajectories(with_keys(inp.paths), astar_paths, astar_times, physics(),
-                            out_stem, settings)
+    learned = with_keys(inp.paths)
+    # T_DRL beside T_A*: the greedy path's time to the target disc (as in optimality.csv)
+    t_target = {tuple(key_columns(p).values()): read_provenance(p)["greedy"]["T_target"]
+                for p in inp.paths}
+    key_names = list(key_columns(inp.paths[0])) if inp.paths else []
+    learned["T_target"] = [t_target[tuple(row)] for row in learned[key_names].itertuples(
+        index=False)] if inp.paths else []
+    plots.plot_trajectories(learned, astar_paths, astar_times, physics(), out_stem, settings)
 elif rule == "plot_fig4":
     m = snakemake.params.metrics  # the histograms of Fig. 4b/e use the metrics' bins and range
     settings.update(bins=int(m["bins"]), t_max=float(m["t_max"]),
