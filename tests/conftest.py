@@ -1,4 +1,6 @@
 import math
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,3 +24,19 @@ def constant_policy(physics: PhysicsParams, action: int = 0, hidden: int = 4) ->
 @pytest.fixture
 def physics() -> PhysicsParams:
     return PhysicsParams()
+
+
+REPO = Path(__file__).resolve().parents[1]
+WORKFLOW = ["Snakefile", "workflow", "config", "profiles"]  # what a workflow run needs
+
+
+def copy_workflow(dst: Path) -> Path:
+    """A copy of the workflow (not the package: that is installed) to run in isolation."""
+    dst.mkdir(parents=True, exist_ok=True)
+    for name in WORKFLOW:
+        src = REPO / name
+        if src.is_dir():
+            shutil.copytree(src, dst / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, dst / name)
+    return dst

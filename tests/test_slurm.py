@@ -28,11 +28,12 @@ import pandas as pd
 import pytest
 import yaml
 
+from tests.conftest import copy_workflow
+
 REPO = Path(__file__).resolve().parents[1]
 START = REPO / "tests" / "slurm" / "start-local-slurm.sh"
 SLURM_CONF = Path("/etc/slurm/slurm.conf")
 MARKER = "# Written by sabp tests/slurm/start-local-slurm.sh"
-WORKFLOW = ["Snakefile", "workflow", "config", "profiles"]
 BIN = Path(sys.executable).parent
 SNAKEMAKE = str(BIN / "snakemake")
 TRAIN_DIR = "results/train/omega=1/pe_train=inf/seed=0"
@@ -69,17 +70,6 @@ if not _wanted():
 def env() -> dict:
     return {**os.environ, "PATH": f"{BIN}:{os.environ.get('PATH', '/usr/bin:/bin')}",
             "PYTHONHASHSEED": "0", "SABP_SLURM_PARTITION": "debug"}
-
-
-def copy_workflow(dst: Path) -> Path:
-    dst.mkdir(parents=True, exist_ok=True)
-    for name in WORKFLOW:
-        src = REPO / name
-        if src.is_dir():
-            shutil.copytree(src, dst / name, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy2(src, dst / name)
-    return dst
 
 
 def write_config(workdir: Path, cfg: dict, name: str) -> str:

@@ -22,8 +22,9 @@ import pandas as pd
 import pytest
 import yaml
 
+from tests.conftest import copy_workflow
+
 REPO = Path(__file__).resolve().parents[1]
-WORKFLOW = ["Snakefile", "workflow", "config", "profiles"]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 TINY = yaml.safe_load((REPO / "config" / "tiny.yaml").read_text())
 FIGURES = ["fig3_trajectories", "fig4_sorting", "fig5_esm", "fig6_static", "training_curves",
@@ -37,17 +38,6 @@ pytestmark = pytest.mark.skipif(not Path(SNAKEMAKE).exists(), reason="snakemake 
 # --------------------------------------------------------------------------------------------
 # Helpers
 # --------------------------------------------------------------------------------------------
-def copy_workflow(dst: Path) -> Path:
-    dst.mkdir(parents=True, exist_ok=True)
-    for name in WORKFLOW:
-        src = REPO / name
-        if src.is_dir():
-            shutil.copytree(src, dst / name, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy2(src, dst / name)
-    return dst
-
-
 def write_config(workdir: Path, cfg: dict, name: str = "test.yaml") -> str:
     path = workdir / "config" / name
     path.write_text(yaml.safe_dump(cfg, sort_keys=False))
