@@ -80,11 +80,12 @@ def claim_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | None,
     if not opt.empty:
         o = opt[np.isinf(opt["pe_train"].astype(float))]
         o = o[o["omega"].astype(float) > 0]
-        rows.append(_row("1 Fig.3 T_DRL/T_A* in [0.98, 1.02]", "max |T_DRL/T_A* - 1|",
+        rows.append(_row("1 Fig.3 T_DRL/T_A* in [0.98, 1.02]", "|T_DRL/T_A* - 1| per run",
                          list((o["ratio"] - 1).abs()), list(o["ratio"].between(0.98, 1.02)),
-                         "every noise-free run, omega in {pi/2, pi, 2pi, 4pi}"))
+                         "every noise-free run, omega in {pi/2, pi, 2pi, 4pi}; "
+                         "n_seeds counts runs"))
     else:
-        rows.append(_row("1 Fig.3 T_DRL/T_A* in [0.98, 1.02]", "max |T_DRL/T_A* - 1|", [], [],
+        rows.append(_row("1 Fig.3 T_DRL/T_A* in [0.98, 1.02]", "|T_DRL/T_A* - 1| per run", [], [],
                          "no optimality table"))
 
     sorting = studies.get("sorting", StudyTables())

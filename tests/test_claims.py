@@ -45,7 +45,7 @@ def test_claims_hold_on_data_shaped_like_the_paper():
     got = _by_claim(table)
     assert got[("2 Fig.4a interior minimum of <T_w>(a_p)", "a*_p")].value == 0.6
     assert got[("2 Fig.4a interior minimum of <T_w>(a_p)", "a*_p")].holds
-    assert got[("1 Fig.3 T_DRL/T_A* in [0.98, 1.02]", "max |T_DRL/T_A* - 1|")].holds
+    assert got[("1 Fig.3 T_DRL/T_A* in [0.98, 1.02]", "|T_DRL/T_A* - 1| per run")].holds
     assert got[("4 Fig.4a spread of T_w grows above a*_p", "Spearman(std T_w, a_p)")].holds
     assert got[("4 Fig.4b histograms at a_p = 2 and 3 overlap", "RSM(2, 3)")].holds
     esm_row = got[("5 Fig.5a mean ESM falls as Pe_sim: inf -> 100 -> 10",
@@ -60,7 +60,7 @@ def test_claims_fail_when_the_data_contradict_them():
     opt = pd.DataFrame({"omega": [1.0], "pe_train": [math.inf], "seed": [0], "ratio": [1.05]})
     got = _by_claim(claim_rows({"sorting": StudyTables(summary=summary, esm=esm)}, opt, None))
     assert not got[("2 Fig.4a interior minimum of <T_w>(a_p)", "a*_p")].holds
-    assert not got[("1 Fig.3 T_DRL/T_A* in [0.98, 1.02]", "max |T_DRL/T_A* - 1|")].holds
+    assert not got[("1 Fig.3 T_DRL/T_A* in [0.98, 1.02]", "|T_DRL/T_A* - 1| per run")].holds
     assert not got[("5 Fig.5a mean ESM falls as Pe_sim: inf -> 100 -> 10",
                     "mean ESM(inf) - mean ESM(lowest Pe_sim)")].holds
     assert not got[("4 Fig.4a spread of T_w grows above a*_p", "Spearman(std T_w, a_p)")].holds
