@@ -106,7 +106,7 @@ def test_checkpoints_of_another_configuration_are_not_resumed(tmp_path, physics)
 def test_sigkill_at_any_point_then_rerun_is_bit_identical(tmp_path):
     """Kill the CLI with SIGKILL mid-run (twice), rerun: identical to an uninterrupted run."""
     cfg = tmp_path / "cfg.yaml"
-    cfg.write_text("training:\n  episodes: 80\n  checkpoint_every: 10\n  hidden: [16, 16]\n"
+    cfg.write_text("training:\n  episodes: 300\n  checkpoint_every: 10\n  hidden: [16, 16]\n"
                    "  learning_rate: 0.001\n")
     cmd = [sys.executable, "-m", "sabp", "train", "--config", str(cfg), "--omega", "1",
            "--pe-train", "inf", "--seed", "5"]
@@ -116,12 +116,15 @@ def test_sigkill_at_any_point_then_rerun_is_bit_identical(tmp_path):
         proc = subprocess.Popen(cmd + ["--outdir", str(run)], stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL)
         deadline = time.time() + 120
-        n0 = len(list_checkpoints(run / "checkpoints"))
-        while time.time() < deadline and len(list_checkpoints(run / "checkpoints")) <= n0:
-            time.sleep(0.05)
+        before = _newest_checkpoint(run)
+        # wait for a checkpoint newer than the one resumed from (old ones are pruned, so
+        # compare episodes, not counts), then kill between two checkpoints
+        while time.time() < deadline and _newest_checkpoint(run) <= before:
+            time.sleep(0.02)
         time.sleep(0.137)  # somewhere between two checkpoints, possibly inside a write
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()
+        assert proc.returncode == -signal.SIGKILL, "the run ended before it was killed"
     assert not (run / "policy.npz").exists()
     subprocess.run(cmd + ["--outdir", str(run)], check=True, capture_output=True)
     a, b = _npz_arrays(tmp_path / "full" / "policy.npz"), _npz_arrays(run / "policy.npz")
@@ -130,6 +133,11 @@ def test_sigkill_at_any_point_then_rerun_is_bit_identical(tmp_path):
             np.testing.assert_array_equal(a[k], b[k])
     pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "full" / "train_log.parquet"),
                                   pd.read_parquet(run / "train_log.parquet"))
+
+
+def _newest_checkpoint(run) -> int:
+    found = list_checkpoints(run / "checkpoints")
+    return int(found[0].name[len("ckpt-"):-len(".pt")]) if found else 0
 
 
 @pytest.mark.slow
