@@ -50,13 +50,6 @@ def force(params: PhysicsParams, omega: float, x, y, t):
     return mag * dx, mag * dy
 
 
-def drift_velocity(params: PhysicsParams, omega: float, a_p: float, x, y, t):
-    """Barrier drift F / gamma_T on a particle of radius a_p, in our velocity units."""
-    fx, fy = force(params, omega, x, y, t)
-    scale = params.v0 / (params.friction_ratio * a_p)
-    return scale * fx, scale * fy
-
-
 _CHUNK = 256  # particles advanced together (their state stays in L1 cache)
 # exp(-z) for 0 <= z <= _FAST_EXP_ZMAX as (Taylor_14(-z / 16))^16: pure arithmetic, so the
 # force loop vectorises (libm's exp does not); relative error below 5e-15.
