@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -142,7 +142,6 @@ class TrainingParams:
     keep_checkpoints: int = 3
     grad_clip: float = 0.0  # 0 = no clipping
     state_input: str = "xyt"  # decision 6: "xyt" (Appendix A) or "xy" (Sec. Methods)
-    extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for name in ("episodes", "trajectories_per_episode", "checkpoint_every",
