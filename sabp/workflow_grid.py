@@ -240,3 +240,18 @@ def key_columns(path: str) -> dict[str, Any]:
         if name in raw:
             out[name] = conv(raw[name])
     return out
+
+
+
+def read_with_keys(paths: Iterable[str]):
+    """Concatenate Parquet result files, the keys of their paths (key_columns) as the
+    leading columns; an empty DataFrame for no paths."""
+    import pandas as pd  # here, not at module level: the Snakefile imports this module
+
+    parts = []
+    for p in paths:
+        df = pd.read_parquet(p)
+        for i, (k, v) in enumerate(key_columns(p).items()):
+            df.insert(i, k, v)
+        parts.append(df)
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()

@@ -100,3 +100,20 @@ def test_radii_of_group_is_the_union_over_studies():
     group = wg.GroupKey(wg.RunKey(1.0, math.inf, 0), math.inf)
     assert wg.radii_of_group(cfg, group) == [1.0, 2.0, 3.0]
     assert [k.a_p for k in wg.rollout_keys(cfg, "trajectories")] == [1.0]
+
+
+def test_read_with_keys_adds_path_keys_as_leading_columns(tmp_path):
+    import pandas as pd
+
+    files = []
+    for seed in (0, 1):
+        f = tmp_path / wg.paths_file(wg.RunKey(0.5, math.inf, seed))
+        f.parent.mkdir(parents=True)
+        pd.DataFrame({"t": [0.0, 0.1], "y": [float(seed), 2.0]}).to_parquet(f)
+        files.append(str(f))
+    df = wg.read_with_keys(files)
+    assert list(df.columns) == ["omega", "pe_train", "seed", "t", "y"]
+    assert df["seed"].tolist() == [0, 0, 1, 1]
+    assert df["y"].tolist() == [0.0, 2.0, 1.0, 2.0]
+    assert df["pe_train"].map(math.isinf).all() and (df["omega"] == 0.5).all()
+    assert wg.read_with_keys([]).empty

@@ -7,7 +7,7 @@ import pandas as pd
 from sabp import plots
 from sabp.io import read_provenance
 from sabp.params import PhysicsParams, parse_pe
-from sabp.workflow_grid import key_columns
+from sabp.workflow_grid import key_columns, read_with_keys
 
 snakemake = globals()["snakemake"]
 sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
@@ -23,17 +23,6 @@ for _k in ("fig5_pe_sim", "fig5_pe_train"):
 out_stem = str(Path(snakemake.output.png).with_suffix(""))
 
 
-def with_keys(paths):
-    """Concatenate result files, the keys of their paths as columns."""
-    parts = []
-    for p in paths:
-        df = pd.read_parquet(p)
-        for i, (k, v) in enumerate(key_columns(p).items()):
-            df.insert(i, k, v)
-        parts.append(df)
-    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
-
-
 def tables(paths):
     """Study tables (already tidy), concatenated without the rows two studies share."""
     frames = [pd.read_parquet(p) for p in paths]
@@ -46,11 +35,11 @@ def physics():
 
 rule = snakemake.rule
 if rule == "plot_fig3":
-    astar_paths = with_keys(inp.astar)
+    astar_paths = read_with_keys(inp.astar)
     astar_times = pd.DataFrame([{"omega": key_columns(p)["omega"],
                                  "T_astar": float(read_provenance(p)["T_astar"])}
                                 for p in inp.astar])
-    learned = with_keys(inp.paths)
+    learned = read_with_keys(inp.paths)
     # T_DRL beside T_A*: the greedy path's time to the target disc (as in optimality.csv)
     t_target = {tuple(key_columns(p).values()): read_provenance(p)["greedy"]["T_target"]
                 for p in inp.paths}
@@ -62,15 +51,15 @@ elif rule == "plot_fig4":
     m = snakemake.params.metrics  # the histograms of Fig. 4b/e use the metrics' bins and range
     settings.update(bins=int(m["bins"]), t_max=float(m["t_max"]),
                     t_min=None if m["t_min"] == "auto" else float(m["t_min"]))
-    plots.plot_fig4(tables(inp.summary), tables(inp.rsm), with_keys(inp.rollouts), out_stem,
+    plots.plot_fig4(tables(inp.summary), tables(inp.rsm), read_with_keys(inp.rollouts), out_stem,
                     settings)
 elif rule == "plot_fig5":
     plots.plot_fig5(tables(inp.esm), tables(inp.summary), out_stem, settings)
 elif rule == "plot_fig6":
-    plots.plot_fig6(with_keys(inp.paths), tables(inp.summary), tables(inp.esm), physics(),
+    plots.plot_fig6(read_with_keys(inp.paths), tables(inp.summary), tables(inp.esm), physics(),
                     out_stem, settings)
 elif rule == "plot_training_curves":
-    plots.plot_training_curves(with_keys(inp.logs), out_stem, settings)
+    plots.plot_training_curves(read_with_keys(inp.logs), out_stem, settings)
 elif rule == "plot_esm_vs_omega":
     plots.plot_esm_vs_omega(tables(inp.esm), out_stem, settings)
 elif rule == "plot_noise_scaling":
