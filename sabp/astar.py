@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from sabp.params import PhysicsParams
-from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, WALL, Integrator
+from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, WALL, Integrator, force_factor
 
 GOALS = ("target", "wall")
 
@@ -123,7 +123,10 @@ def max_drift(physics: PhysicsParams, a_p: float = 1.0) -> float:
     """Largest barrier drift speed on a particle of radius a_p (inside the cutoff)."""
     s, rc = physics.sigma, physics.cutoff_radius
     r = s if rc >= s else rc  # r exp(-r^2 / 2 s^2) peaks at r = s
-    return physics.drift_coefficient / a_p * r / s**2 * math.exp(-(r * r) / (2.0 * s * s))
+    if physics.U0 == 0:
+        return 0.0
+    # the kernel's Gaussian (physics.drift_factor): |drift| = kappa / a_p * r * force / U0
+    return physics.drift_coefficient / a_p / physics.U0 * r * float(force_factor(physics, r * r))
 
 
 def max_speed(physics: PhysicsParams, a_p: float = 1.0) -> float:

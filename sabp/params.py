@@ -17,9 +17,8 @@ import numpy as np
 HEADING_NOISE_MODES = ("persistent", "reset")
 NOISE_SCALINGS = ("fixed", "stokes")
 ACTION_SETS = ("full_circle", "half_circle")
+STATE_INPUTS = ("xyt", "xy", "xyt_phase")  # network inputs (docs/physics.md, decision 6)
 
-# Largest |grad exp(-r^2 / 2 sigma^2)| is exp(-1/2) / sigma, reached at r = sigma.
-_MAX_GAUSS_SLOPE_TIMES_SIGMA = math.exp(-0.5)
 
 
 @dataclass(frozen=True)
@@ -93,7 +92,12 @@ class PhysicsParams:
     @property
     def barrier_strength(self) -> float:
         """lambda: the largest barrier drift on a unit particle, as a fraction of v0."""
-        return self.drift_coefficient * _MAX_GAUSS_SLOPE_TIMES_SIGMA / self.sigma / self.v0
+        from sabp.physics import force_factor  # the kernel's Gaussian (physics imports params)
+
+        # |drift| = kappa r g(r) / sigma^2 (g the Gaussian) peaks at r = sigma
+        r = self.sigma
+        return (self.drift_coefficient / self.U0 * r * float(force_factor(self, r * r))
+                / self.v0) if self.U0 > 0 else 0.0
 
     def target_radius(self, a_p: float) -> float:
         return self.target_radius_factor * a_p
@@ -141,7 +145,12 @@ class TrainingParams:
     checkpoint_every: int = 500
     keep_checkpoints: int = 3
     grad_clip: float = 0.0  # 0 = no clipping
-    state_input: str = "xyt"  # decision 6: "xyt" (Appendix A) or "xy" (Sec. Methods)
+    state_input: str = "xyt"  # decision 6: "xyt" (Appendix A), "xy" (Sec. Methods), "xyt_phase"
+    gae_lambda: float = 1.0  # 1 = Monte-Carlo advantage G_t - V (the paper); < 1: GAE
+    normalize_advantage: bool = False  # policy advantage scaled to mean 0, std 1 per batch
+    learning_rate_final: float | None = None  # linear schedule to this value (None: constant)
+    entropy_weight_final: float | None = None  # linear schedule to this value (None: constant)
+    anneal_episodes: int | None = None  # schedules reach their final value here (None: the end)
 
     def __post_init__(self) -> None:
         for name in ("episodes", "trajectories_per_episode", "checkpoint_every",
@@ -156,10 +165,41 @@ class TrainingParams:
             raise ValueError(f"training.learning_rate must be > 0, got {self.learning_rate!r}")
         if self.a_p <= 0:
             raise ValueError(f"training.a_p must be > 0, got {self.a_p!r}")
-        if self.state_input not in ("xyt", "xy"):
-            raise ValueError(f"training.state_input must be 'xyt' or 'xy', got "
+        if self.state_input not in STATE_INPUTS:
+            raise ValueError(f"training.state_input must be one of {STATE_INPUTS}, got "
                              f"{self.state_input!r}")
+        for name in ("entropy_weight", "value_loss_weight", "grad_clip"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"training.{name} must be >= 0, got {getattr(self, name)!r}")
+        if not self.policy_loss_weight > 0:
+            raise ValueError(f"training.policy_loss_weight must be > 0, got "
+                             f"{self.policy_loss_weight!r}")
+        if not self.reward_scale > 0:
+            raise ValueError(f"training.reward_scale must be > 0, got {self.reward_scale!r}")
+        if not 0 <= self.gae_lambda <= 1:
+            raise ValueError(f"training.gae_lambda must be in [0, 1], got {self.gae_lambda!r}")
+        if self.learning_rate_final is not None and not self.learning_rate_final >= 0:
+            raise ValueError(f"training.learning_rate_final must be >= 0, got "
+                             f"{self.learning_rate_final!r}")
+        if self.entropy_weight_final is not None and not self.entropy_weight_final >= 0:
+            raise ValueError(f"training.entropy_weight_final must be >= 0, got "
+                             f"{self.entropy_weight_final!r}")
+        if self.anneal_episodes is not None:
+            v = self.anneal_episodes
+            if int(v) != v or not 1 <= v <= self.episodes:
+                raise ValueError(f"training.anneal_episodes must be an integer in [1, "
+                                 f"training.episodes = {self.episodes}], got {v!r}")
+            object.__setattr__(self, "anneal_episodes", int(v))
+        if int(self.hidden[0]) < 1 or len(self.hidden) != 2 or int(self.hidden[1]) < 1:
+            raise ValueError(f"training.hidden must be two positive layer sizes, got "
+                             f"{list(self.hidden)!r}")
+        object.__setattr__(self, "normalize_advantage", bool(self.normalize_advantage))
         object.__setattr__(self, "hidden", tuple(int(h) for h in self.hidden))
+
+    @property
+    def anneal_until(self) -> int:
+        """Episode at which the learning-rate and entropy schedules reach their final value."""
+        return self.anneal_episodes or self.episodes
 
     @classmethod
     def from_dict(cls, d: dict[str, Any] | None) -> TrainingParams:

@@ -13,6 +13,7 @@ import math
 import numba as nb
 import numpy as np
 
+from sabp.fastmath import EXP_NEG_ZMAX, exp_neg, sincos
 from sabp.params import PhysicsParams
 
 # Event codes written by the integrator (per particle, per decision step).
@@ -35,8 +36,7 @@ def potential(params: PhysicsParams, omega: float, x, y, t):
     """U(x, t) = U0 exp(-|x - x_c|^2 / 2 sigma^2) inside the cutoff, 0 outside."""
     cx, cy = barrier_center(params, omega, t)
     r2 = (np.asarray(x) - cx) ** 2 + (np.asarray(y) - cy) ** 2
-    u = params.U0 * np.exp(-r2 / (2.0 * params.sigma**2))
-    return np.where(r2 <= params.cutoff_radius**2, u, 0.0)
+    return params.sigma**2 * force_factor(params, r2)
 
 
 def force(params: PhysicsParams, omega: float, x, y, t):
@@ -44,29 +44,53 @@ def force(params: PhysicsParams, omega: float, x, y, t):
     cx, cy = barrier_center(params, omega, t)
     dx = np.asarray(x, dtype=float) - cx
     dy = np.asarray(y, dtype=float) - cy
-    r2 = dx * dx + dy * dy
-    mag = params.U0 / params.sigma**2 * np.exp(-r2 / (2.0 * params.sigma**2))
-    mag = np.where(r2 <= params.cutoff_radius**2, mag, 0.0)
+    mag = force_factor(params, dx * dx + dy * dy)
     return mag * dx, mag * dy
 
 
 _CHUNK = 256  # particles advanced together (their state stays in L1 cache)
-# exp(-z) for 0 <= z <= _FAST_EXP_ZMAX as (Taylor_14(-z / 16))^16: pure arithmetic, so the
-# force loop vectorises (libm's exp does not); relative error below 5e-15.
-_FAST_EXP_ZMAX = 8.0
-_EXP_COEFFS = tuple(1.0 / math.factorial(k) for k in range(15))
 
 
-@nb.njit(inline="always", fastmath=False)
-def _exp_neg(z):
-    w = -z * 0.0625
-    p = _EXP_COEFFS[14]
-    for k in range(13, -1, -1):
-        p = p * w + _EXP_COEFFS[k]
-    p = p * p
-    p = p * p
-    p = p * p
-    return p * p
+@nb.njit(inline="always")
+def drift_factor(r2, scale, inv_two_sigma2, cutoff2, fast_exp):
+    """The Gaussian barrier, written once: scale exp(-r2 / 2 sigma^2) inside the cutoff, else 0.
+
+    With scale = kappa / (a_p sigma^2) the drift is factor * (x - x_c) (the kernel, A*'s
+    bound); with scale = U0 / sigma^2 the force (``force``, ``potential``,
+    ``barrier_strength``). ``fast_exp`` (the whole cutoff disc within exp_neg's range) picks
+    the polynomial exp, which lets the kernel's loop vectorise; otherwise libm's exp.
+    """
+    if fast_exp:
+        g = exp_neg(min(r2 * inv_two_sigma2, EXP_NEG_ZMAX))
+    else:
+        g = math.exp(-r2 * inv_two_sigma2)
+    return scale * g if r2 <= cutoff2 else 0.0
+
+
+@nb.njit(cache=True)
+def _drift_factor_array(r2, scale, inv_two_sigma2, cutoff2, fast_exp):
+    out = np.empty(r2.shape)
+    flat_in = r2.ravel()
+    flat_out = out.ravel()
+    for i in range(flat_in.shape[0]):
+        flat_out[i] = drift_factor(flat_in[i], scale, inv_two_sigma2, cutoff2, fast_exp)
+    return out
+
+
+def barrier_constants(params: PhysicsParams) -> tuple[float, float, bool]:
+    """(1 / 2 sigma^2, R_c^2, fast_exp) of ``drift_factor`` for these physics."""
+    inv_two_sigma2 = 1.0 / (2.0 * params.sigma**2)
+    cutoff2 = params.cutoff_radius**2
+    return inv_two_sigma2, cutoff2, cutoff2 * inv_two_sigma2 <= EXP_NEG_ZMAX
+
+
+def force_factor(params: PhysicsParams, r2) -> np.ndarray:
+    """|F| / r at squared distance r2 from the peak: U0 / sigma^2 exp(-r2 / 2 sigma^2)."""
+    inv_two_sigma2, cutoff2, fast = barrier_constants(params)
+    r2 = np.asarray(r2, dtype=float)
+    flat = np.ascontiguousarray(r2.reshape(-1))
+    return _drift_factor_array(flat, params.U0 / params.sigma**2, inv_two_sigma2, cutoff2,
+                               fast).reshape(r2.shape)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={'contract','nsz'})
@@ -80,14 +104,14 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
     (substeps, n), or (0, 0) for the noise-free case (no draws at all). The target disc is
     tested on every substep; the wall crossing is interpolated linearly inside the substep.
     Particles are taken a chunk at a time with the substep loop outside the particle loop, and
-    each substep has two passes: a branch-free Euler pass (vectorised by the compiler) and a
-    cheap scalar pass for the events and the heading noise.
+    each substep has three passes: a branch-free Euler pass (vectorised by the compiler), the
+    heading noise (branch-free too) and a cheap scalar pass for the events.
     """
     n = x.shape[0]
     substeps = centers_x.shape[0]
     noisy = normals.shape[0] > 0
     decay = math.exp(-alpha * dt)
-    fast_exp = cutoff2 * inv_two_sigma2 <= _FAST_EXP_ZMAX
+    fast_exp = cutoff2 * inv_two_sigma2 <= EXP_NEG_ZMAX
     f_scale = kappa_over_a * inv_sigma2
     idx = np.empty(_CHUNK, np.int64)
     xs = np.empty(_CHUNK)
@@ -95,7 +119,8 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
     xn = np.empty(_CHUNK)
     yn = np.empty(_CHUNK)
     ps = np.empty(_CHUNK)
-    ths = np.empty(_CHUNK)
+    cths = np.empty(_CHUNK)
+    sths = np.empty(_CHUNK)
     exs = np.empty(_CHUNK)
     eys = np.empty(_CHUNK)
     alive = np.empty(_CHUNK, np.bool_)
@@ -108,7 +133,8 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
                 xs[m] = x[i]
                 ys[m] = y[i]
                 ps[m] = psi[i]
-                ths[m] = theta_pref[i]
+                cths[m] = math.cos(theta_pref[i])
+                sths[m] = math.sin(theta_pref[i])
                 exs[m] = v0 * math.cos(theta_pref[i] + psi[i])
                 eys[m] = v0 * math.sin(theta_pref[i] + psi[i])
                 alive[m] = True
@@ -122,24 +148,24 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
             cys = centers_y[s]
             # pass 1: Euler step for the whole chunk (finished particles are moved too and
             # ignored; branch-free so that it vectorises)
-            if fast_exp:
+            for j in range(m):
+                ddx = xs[j] - cxs
+                ddy = ys[j] - cys
+                f = drift_factor(ddx * ddx + ddy * ddy, f_scale, inv_two_sigma2, cutoff2,
+                                 fast_exp)
+                xn[j] = xs[j] + dt * (exs[j] + f * ddx)
+                yn[j] = ys[j] + dt * (eys[j] + f * ddy)
+            # pass 2: heading noise for the next substep (branch-free, polynomial sin/cos so
+            # that it vectorises; finished particles keep their psi)
+            if noisy:
                 for j in range(m):
-                    ddx = xs[j] - cxs
-                    ddy = ys[j] - cys
-                    r2 = ddx * ddx + ddy * ddy
-                    z = min(r2 * inv_two_sigma2, _FAST_EXP_ZMAX)
-                    f = f_scale * _exp_neg(z) if r2 <= cutoff2 else 0.0
-                    xn[j] = xs[j] + dt * (exs[j] + f * ddx)
-                    yn[j] = ys[j] + dt * (eys[j] + f * ddy)
-            else:
-                for j in range(m):
-                    ddx = xs[j] - cxs
-                    ddy = ys[j] - cys
-                    r2 = ddx * ddx + ddy * ddy
-                    f = f_scale * math.exp(-r2 * inv_two_sigma2) if r2 <= cutoff2 else 0.0
-                    xn[j] = xs[j] + dt * (exs[j] + f * ddx)
-                    yn[j] = ys[j] + dt * (eys[j] + f * ddy)
-            # pass 2: events and heading noise
+                    p_new = ps[j] * decay + noise_std_exact * normals[s, idx[j]]
+                    sin_psi, cos_psi = sincos(p_new)
+                    live = alive[j]
+                    ps[j] = p_new if live else ps[j]
+                    exs[j] = v0 * (cths[j] * cos_psi - sths[j] * sin_psi) if live else exs[j]
+                    eys[j] = v0 * (sths[j] * cos_psi + cths[j] * sin_psi) if live else eys[j]
+            # pass 3: events (scalar)
             for j in range(m):
                 if not alive[j]:
                     continue
@@ -147,11 +173,6 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
                 yi = ys[j]
                 xj = xn[j]
                 yj = yn[j]
-                if noisy:
-                    p_new = ps[j] * decay + noise_std_exact * normals[s, idx[j]]
-                    ps[j] = p_new
-                    exs[j] = v0 * math.cos(ths[j] + p_new)
-                    eys[j] = v0 * math.sin(ths[j] + p_new)
                 if stop_at_wall and xj >= wall_x and xi < wall_x:
                     k = idx[j]
                     frac = (wall_x - xi) / (xj - xi)
@@ -225,6 +246,20 @@ class Integrator:
         self.noise_std_exact = (math.sqrt((1.0 - math.exp(-2.0 * a * self.dt)) / (a * self.pe))
                                 if self.noisy else 0.0)
         self._no_normals = np.zeros((0, 0))
+        # _advance's arguments that do not change from step to step, in its order: those
+        # before ``normals`` and those after it (the compiled training episode uses them too)
+        p = params
+        self.constants_before_normals = (
+            self.dt, p.v0, p.drift_coefficient / self.a_p, 1.0 / (2.0 * p.sigma**2),
+            1.0 / p.sigma**2, p.cutoff_radius**2, p.alpha, self.noise_std_exact)
+        self.constants_after_normals = (
+            p.wall_x, p.goal[0], p.goal[1], p.target_radius(self.a_p) ** 2, p.box_half_width,
+            self.stop_at_wall, self.stop_at_target)
+
+    @property
+    def grid_centers(self) -> tuple[np.ndarray, np.ndarray]:
+        """Barrier peak (x, y) on every substep of decision k: arrays (max_decisions, substeps)."""
+        return self._grid_cx, self._grid_cy
 
     def draw_normals(self, rng: np.random.Generator | None, n: int) -> np.ndarray:
         """The noise of one decision step for n particles (none when noise-free)."""
@@ -245,10 +280,6 @@ class Integrator:
             cy = p.r_orbit * np.sin(self.omega * times)
         if p.heading_noise == "reset":
             psi[active] = 0.0  # e <- e_pref at every decision (the paper's literal reading)
-        _advance(x, y, psi, theta_pref, active, float(t0), cx, cy, self.dt, p.v0,
-                 p.drift_coefficient / self.a_p, 1.0 / (2.0 * p.sigma**2), 1.0 / p.sigma**2,
-                 p.cutoff_radius**2, p.alpha, self.noise_std_exact, normals, p.wall_x,
-                 p.goal[0], p.goal[1], p.target_radius(self.a_p) ** 2, p.box_half_width,
-                 self.stop_at_wall, self.stop_at_target, event, event_time, event_y,
-                 touched_target)
-
+        _advance(x, y, psi, theta_pref, active, float(t0), cx, cy,
+                 *self.constants_before_normals, normals, *self.constants_after_normals,
+                 event, event_time, event_y, touched_target)

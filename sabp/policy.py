@@ -10,7 +10,6 @@ step); the gradient comes from one batched forward and backward over the episode
 from __future__ import annotations
 
 import json
-import math
 import os
 from pathlib import Path
 from typing import Any
@@ -18,34 +17,52 @@ from typing import Any
 import numba as nb
 import numpy as np
 
+from sabp.fastmath import exp_neg_wide, tanh
 from sabp.io import atomic_write
-from sabp.params import PhysicsParams
+from sabp.params import STATE_INPUTS, PhysicsParams
 
 WEIGHT_NAMES = ("body.0.weight", "body.0.bias", "body.2.weight", "body.2.bias",
                 "policy_head.weight", "policy_head.bias", "value_head.weight", "value_head.bias")
 
 
+
+
 def n_features(state_input: str) -> int:
-    return 3 if state_input == "xyt" else 2
+    return {"xyt": 3, "xy": 2, "xyt_phase": 5}[state_input]
+
+
+@nb.njit(inline="always")
+def features_row(x, y, t, mode, inv_box, t_max, omega, out):
+    """One state's network input (mode = index in STATE_INPUTS)."""
+    out[0] = x * inv_box
+    out[1] = y * inv_box
+    if mode != 1:
+        out[2] = 2.0 * t / t_max - 1.0
+    if mode == 2:
+        out[3] = np.cos(omega * t)
+        out[4] = np.sin(omega * t)
+
+
+@nb.njit(cache=True, nogil=True)
+def _features(x, y, t, mode, inv_box, t_max, omega, out):
+    for i in range(x.shape[0]):
+        features_row(x[i], y[i], t, mode, inv_box, t_max, omega, out[i])
 
 
 def state_features(x: np.ndarray, y: np.ndarray, t: float, physics: PhysicsParams,
-                   state_input: str, dtype=np.float32) -> np.ndarray:
-    """Network input: position over the box half-width and, for "xyt", time mapped to [-1, 1].
-
-    The time input carries the barrier's phase (docs/physics.md, decision 6).
+                   state_input: str, omega: float, dtype=np.float32) -> np.ndarray:
+    """Network input: position over the box half-width; for "xyt", time mapped to [-1, 1];
+    for "xyt_phase" also the barrier's phase as (cos wt, sin wt) (docs/physics.md, decision 6).
     """
-    n = x.shape[0]
-    out = np.empty((n, n_features(state_input)), dtype=dtype)
-    out[:, 0] = x / physics.box_half_width
-    out[:, 1] = y / physics.box_half_width
-    if state_input == "xyt":
-        out[:, 2] = 2.0 * t / physics.t_max - 1.0
+    out = np.empty((x.shape[0], n_features(state_input)), dtype=dtype)
+    _features(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(y, dtype=float),
+              float(t), STATE_INPUTS.index(state_input), 1.0 / physics.box_half_width,
+              physics.t_max, float(omega), out)
     return out
 
 
 class NumpyPolicy:
-    """Softmax policy and value of the two-hidden-layer tanh network, in numpy."""
+    """Softmax policy and value of the two-hidden-layer tanh network, torch-free (numba)."""
 
     def __init__(self, weights: dict[str, np.ndarray], angles: np.ndarray, state_input: str,
                  physics: PhysicsParams, metadata: dict[str, Any] | None = None):
@@ -56,24 +73,31 @@ class NumpyPolicy:
         self.metadata = dict(metadata or {})
 
     # --- evaluation ---------------------------------------------------------------------
-    def _hidden(self, states: np.ndarray) -> np.ndarray:
-        w1, b1, w2, b2 = self.w[:4]
-        h = np.tanh(states @ w1.T + b1)
-        return np.tanh(h @ w2.T + b2)
+    def forward(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                   np.ndarray]:
+        """(h1, h2, logits, value) of every row of ``states`` (the kernel training uses)."""
+        states = np.ascontiguousarray(states, dtype=self.w[0].dtype)
+        n, hidden = states.shape[0], (self.w[0].shape[0], self.w[2].shape[0])
+        dtype = self.w[0].dtype
+        h1 = np.empty((n, hidden[0]), dtype)
+        h2 = np.empty((n, hidden[1]), dtype)
+        logits = np.empty((n, self.w[4].shape[0]), dtype)
+        values = np.empty(n, dtype)
+        forward_rows(states, *self.w, h1, h2, logits, values)
+        return h1, h2, logits, values
 
     def logits(self, states: np.ndarray) -> np.ndarray:
-        return self._hidden(states) @ self.w[4].T + self.w[5]
+        return self.forward(states)[2]
 
     def probabilities(self, states: np.ndarray) -> np.ndarray:
-        logits = self.logits(states)
+        logits = self.logits(states).astype(float)
         logits -= logits.max(axis=1, keepdims=True)
         p = np.exp(logits)
         p /= p.sum(axis=1, keepdims=True)
         return p
 
     def value(self, states: np.ndarray) -> np.ndarray:
-        h = self._hidden(states)
-        return (h @ self.w[6].T + self.w[7])[:, 0]
+        return self.forward(states)[3]
 
     def act(self, states: np.ndarray, uniforms: np.ndarray | None) -> np.ndarray:
         """Action indices: sampled by inverse CDF from ``uniforms``, or greedy when None."""
@@ -109,27 +133,75 @@ class NumpyPolicy:
         return cls(weights, angles, meta.pop("state_input"), physics, meta)
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(inline="always")
+def _dense(x, w, b, out, activate):
+    """out = tanh(w x + b) (activate) or w x + b, for one row x; w is (out, in) as in torch.
+
+    The dot products first, tanh in a loop of its own: both loops vectorise.
+    """
+    for j in range(w.shape[0]):
+        acc = b[j]
+        for k in range(w.shape[1]):
+            acc += w[j, k] * x[k]
+        out[j] = acc
+    if activate:
+        for j in range(w.shape[0]):
+            out[j] = tanh(out[j])
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+def forward_rows(states, w1, b1, w2, b2, wp, bp, wv, bv, h1, h2, logits, values):
+    """The network on every row of ``states``: hidden layers, policy logits and value.
+
+    The one forward pass of the project: rollouts, the training episodes (whose activations
+    the update then reuses) and the torch twin's test all go through it. ``reassoc`` lets the
+    dot products vectorise (the sums are then taken in a machine-dependent order);
+    ``error_model="numpy"`` drops the zero-division checks that would keep tanh scalar.
+    """
+    for i in range(states.shape[0]):
+        _dense(states[i], w1, b1, h1[i], True)
+        _dense(h1[i], w2, b2, h2[i], True)
+        _dense(h2[i], wp, bp, logits[i], False)
+        acc = bv[0]
+        for k in range(wv.shape[1]):
+            acc += wv[0, k] * h2[i, k]
+        values[i] = acc
+
+
+@nb.njit(inline="always")
+def sample_row(logits_row, u, weights):
+    """Inverse-CDF draw from softmax(logits_row): the first j with cdf_j >= u (u in [0, 1))."""
+    k = logits_row.shape[0]
+    top = logits_row[0]
+    for j in range(1, k):
+        top = max(top, logits_row[j])
+    total = 0.0
+    for j in range(k):
+        weights[j] = exp_neg_wide(top - logits_row[j])
+        total += weights[j]
+    threshold = u * total
+    acc = 0.0
+    for j in range(k):
+        acc += weights[j]
+        if acc >= threshold:
+            return j
+    return k - 1
+
+
+@nb.njit(inline="always")
+def argmax_row(logits_row):
+    best = 0
+    for j in range(1, logits_row.shape[0]):
+        if logits_row[j] > logits_row[best]:
+            best = j
+    return best
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _sample_categorical(logits, uniforms, out):
-    """Inverse-CDF draw from softmax(logits) per row: the first j with cdf_j >= u."""
-    n, k = logits.shape
-    weights = np.empty(k)
-    for i in range(n):
-        top = logits[i, 0]
-        for j in range(1, k):
-            top = max(top, logits[i, j])
-        total = 0.0
-        for j in range(k):
-            weights[j] = math.exp(logits[i, j] - top)
-            total += weights[j]
-        threshold = uniforms[i] * total
-        acc = 0.0
-        out[i] = k - 1
-        for j in range(k):
-            acc += weights[j]
-            if acc >= threshold:
-                out[i] = j
-                break
+    weights = np.empty(logits.shape[1])
+    for i in range(logits.shape[0]):
+        out[i] = sample_row(logits[i], uniforms[i], weights)
 
 
 def build_network(n_in: int, hidden: tuple[int, int], n_actions: int):

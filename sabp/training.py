@@ -27,18 +27,21 @@ import numpy as np
 import pandas as pd
 
 from sabp.checkpoint import load_newest_valid, save_checkpoint
-from sabp.env import Swarm, distance_to_goal
+from sabp.fastmath import exp_neg_wide
 from sabp.io import atomic_write, write_parquet
 from sabp.io import provenance as make_provenance
-from sabp.params import PhysicsParams, TrainingParams, format_key
-from sabp.physics import OUTSIDE_BOX, TARGET, TIME_LIMIT, Integrator
+from sabp.params import STATE_INPUTS, PhysicsParams, TrainingParams, format_key
+from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, TIME_LIMIT, Integrator, _advance
 from sabp.policy import (
     WEIGHT_NAMES,
     NumpyPolicy,
+    _features,
+    argmax_row,
     build_network,
+    forward_rows,
     n_features,
     numpy_views,
-    state_features,
+    sample_row,
 )
 from sabp.seeding import seed_sequence
 
@@ -46,15 +49,26 @@ REWARD_TARGET = 100.0  # +100 for reaching the target domain
 PENALTY_PER_DISTANCE = 100.0  # -100 R_g for leaving the box or running out of time
 
 LOG_COLUMNS = ("episode", "mean_return", "mean_arrival_time", "success_rate", "policy_loss",
-               "value_loss", "entropy", "total_loss")
+               "value_loss", "entropy", "total_loss", "decision_steps")
 
 
 @dataclass
 class Episode:
-    """What one episode produced: the learning batch and the statistics to log."""
+    """What one episode produced: the learning batch and the statistics to log.
 
-    states: np.ndarray  # (m, n_features) float32: every (step, trajectory) visited, in time order
+    Rows are every (step, trajectory) visited, in time order. The activations are those of
+    the forward pass that chose the actions; the weights do not change during an episode, so
+    the update reuses them instead of running the network again.
+    """
+
+    states: np.ndarray  # (m, n_features) network inputs
     actions: np.ndarray  # (m,) int64
+    rewards: np.ndarray  # (m,) unscaled
+    traj: np.ndarray  # (m,) trajectory index of each row
+    hidden1: np.ndarray  # (m, h1) activations of the forward pass
+    hidden2: np.ndarray  # (m, h2)
+    logits: np.ndarray  # (m, n_actions)
+    values: np.ndarray  # (m,) V(s) of the critic
     returns: np.ndarray  # (m,) discounted returns G_t, unscaled
     total_reward: np.ndarray  # (N,) undiscounted return per trajectory
     outcome: np.ndarray  # (N,) event codes
@@ -69,32 +83,127 @@ def training_integrator(physics: PhysicsParams, omega: float, pe: float,
 
 def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int, gamma: float,
                 rng: np.random.Generator, greedy: bool = False) -> Episode:
-    """Simulate n trajectories from S with ``policy``; rewards as in Sec. 'Utilizing DRL'."""
+    """Simulate n trajectories from S with ``policy``; rewards as in Sec. 'Utilizing DRL'.
+
+    One compiled call (``_episode``): features, forward pass, action draw, integrator and
+    rewards of every decision step. The random stream is drawn in a fixed order per step:
+    n_running uniforms for the actions, then the noise (none when noise-free or greedy
+    actions draw nothing).
+    """
     physics = integrator.params
-    swarm = Swarm(integrator, n)
-    dt = physics.decision_dt
-    angles = policy.angles
-    step_ids, step_states, step_actions, step_rewards = [], [], [], []
-    while not swarm.done:
-        feats = state_features(swarm.x, swarm.y, swarm.t, physics, policy.state_input)
-        a = policy.act(feats, None if greedy else rng.random(swarm.n_running))
-        ids, event, x_after, y_after = swarm.step(angles[a], rng)
-        r = np.full(ids.shape[0], -dt)
-        if event.any():
-            r[event == TARGET] += REWARD_TARGET
-            failed = (event == OUTSIDE_BOX) | (event == TIME_LIMIT)
-            r[failed] -= PENALTY_PER_DISTANCE * distance_to_goal(physics, x_after[failed],
-                                                                 y_after[failed])
-        step_ids.append(ids)
-        step_states.append(feats)
-        step_actions.append(a)
-        step_rewards.append(r)
-    traj = np.concatenate(step_ids)
-    rewards = np.concatenate(step_rewards)
-    return Episode(states=np.concatenate(step_states), actions=np.concatenate(step_actions),
-                   returns=discounted_returns(traj, rewards, gamma, n),
+    w = policy.w
+    dtype = w[0].dtype
+    cap = n * physics.max_decisions
+    n_in = n_features(policy.state_input)
+    states = np.empty((cap, n_in), dtype)
+    hidden1 = np.empty((cap, w[0].shape[0]), dtype)
+    hidden2 = np.empty((cap, w[2].shape[0]), dtype)
+    logits = np.empty((cap, w[4].shape[0]), dtype)
+    values = np.empty(cap, dtype)
+    actions = np.empty(cap, np.int64)
+    rewards = np.empty(cap)
+    traj = np.empty(cap, np.int64)
+    outcome = np.empty(n, np.int8)
+    end_time = np.empty(n)
+    end_xy = np.empty((n, 2))
+    grid_cx, grid_cy = integrator.grid_centers
+    m = _episode(
+        n, *w, policy.angles, STATE_INPUTS.index(policy.state_input),
+        1.0 / physics.box_half_width, physics.t_max, integrator.omega, grid_cx, grid_cy,
+        integrator.constants_before_normals, integrator.constants_after_normals,
+        integrator.noisy, physics.heading_noise == "reset", physics.substeps,
+        physics.decision_dt, physics.max_decisions, physics.start[0], physics.start[1],
+        REWARD_TARGET, PENALTY_PER_DISTANCE, greedy, rng,
+        states, hidden1, hidden2, logits, values, actions, rewards, traj, outcome, end_time,
+        end_xy)
+    rewards, traj = rewards[:m], traj[:m]
+    return Episode(states=states[:m], actions=actions[:m], rewards=rewards, traj=traj,
+                   hidden1=hidden1[:m], hidden2=hidden2[:m], logits=logits[:m],
+                   values=values[:m], returns=discounted_returns(traj, rewards, gamma, n),
                    total_reward=np.bincount(traj, weights=rewards, minlength=n),
-                   outcome=swarm.outcome, end_time=swarm.end_time)
+                   outcome=outcome, end_time=end_time)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+def _episode(n, w1, b1, w2, b2, wp, bp, wv, bv, angles, feature_mode, inv_box, t_max, omega,
+             grid_cx, grid_cy, before_normals, after_normals, noisy, reset_psi, substeps,
+             decision_dt, max_decisions, start_x, start_y, reward_target, penalty, greedy, rng,
+             states, hidden1, hidden2, logits, values, actions, rewards, traj, outcome,
+             end_time, end_xy):
+    """The episode loop of ``run_episode``, compiled; returns the number of rows written."""
+    goal_x = after_normals[1]
+    goal_y = after_normals[2]
+    dt = decision_dt
+    # running particles, compact
+    ids = np.arange(n)
+    x = np.full(n, start_x)
+    y = np.full(n, start_y)
+    psi = np.zeros(n)
+    theta = np.empty(n)
+    active = np.ones(n, np.bool_)
+    event = np.zeros(n, np.int8)
+    event_time = np.zeros(n)
+    event_y = np.zeros(n)
+    touched = np.zeros(n, np.bool_)
+    no_normals = np.zeros((0, 0))
+    cdf_scratch = np.empty(wp.shape[0])
+    n_run = n
+    row = 0
+    step = 0
+    while n_run > 0:
+        t = step * dt
+        r0 = row
+        _features(x[:n_run], y[:n_run], t, feature_mode, inv_box, t_max, omega,
+                  states[r0:r0 + n_run])
+        forward_rows(states[r0:r0 + n_run], w1, b1, w2, b2, wp, bp, wv, bv,
+                     hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run], logits[r0:r0 + n_run],
+                     values[r0:r0 + n_run])
+        if greedy:
+            for i in range(n_run):
+                actions[r0 + i] = argmax_row(logits[r0 + i])
+        else:
+            u = rng.random(n_run)
+            for i in range(n_run):
+                actions[r0 + i] = sample_row(logits[r0 + i], u[i], cdf_scratch)
+        for i in range(n_run):
+            theta[i] = angles[actions[r0 + i]]
+        normals = rng.standard_normal((substeps, n_run)) if noisy else no_normals
+        if reset_psi:
+            psi[:n_run] = 0.0
+        event[:n_run] = 0
+        touched[:n_run] = False
+        _advance(x[:n_run], y[:n_run], psi[:n_run], theta[:n_run], active[:n_run], t,
+                 grid_cx[step], grid_cy[step], *before_normals, normals, *after_normals,
+                 event[:n_run], event_time[:n_run], event_y[:n_run], touched[:n_run])
+        step += 1
+        keep = 0
+        for i in range(n_run):
+            ev = event[i]
+            if ev == RUNNING and step >= max_decisions:
+                ev = TIME_LIMIT
+                event_time[i] = step * dt
+            r = -dt
+            if ev == TARGET:
+                r += reward_target
+            elif ev == OUTSIDE_BOX or ev == TIME_LIMIT:
+                r -= penalty * math.hypot(x[i] - goal_x, y[i] - goal_y)
+            rewards[r0 + i] = r
+            traj[r0 + i] = ids[i]
+            if ev == RUNNING:
+                ids[keep] = ids[i]
+                x[keep] = x[i]
+                y[keep] = y[i]
+                psi[keep] = psi[i]
+                keep += 1
+            else:
+                k = ids[i]
+                outcome[k] = ev
+                end_time[k] = event_time[i]
+                end_xy[k, 0] = x[i]
+                end_xy[k, 1] = y[i]
+        row += n_run
+        n_run = keep
+    return row
 
 
 @nb.njit(cache=True)
@@ -119,6 +228,192 @@ def greedy_target_time(policy: NumpyPolicy, physics: PhysicsParams, omega: float
     ep = run_episode(policy, training_integrator(physics, omega, math.inf, a_p), 1, 1.0,
                      np.random.default_rng(0), greedy=True)  # greedy and noise-free: no draws
     return float(ep.end_time[0]) if ep.outcome[0] == TARGET else math.inf
+
+
+# --- the A2C update ---------------------------------------------------------------------------
+
+
+class Parameters:
+    """The actor-critic's weights in one flat vector, with a view per tensor (torch's names,
+    order and shapes, ``WEIGHT_NAMES``), so that the optimiser is one loop over the vector."""
+
+    def __init__(self, shapes: list[tuple[int, ...]], dtype=np.float32):
+        self.shapes = [tuple(s) for s in shapes]
+        sizes = [int(np.prod(s)) for s in self.shapes]
+        self.flat = np.zeros(sum(sizes), dtype)
+        offsets = np.cumsum([0, *sizes])
+        self.views = [self.flat[o:o + n].reshape(s)
+                      for o, n, s in zip(offsets[:-1], sizes, self.shapes, strict=True)]
+
+    def like(self, dtype=np.float64) -> Parameters:
+        return Parameters(self.shapes, dtype)
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        return dict(zip(WEIGHT_NAMES, self.views, strict=True))
+
+
+@dataclass
+class Adam:
+    """torch.optim.Adam (no weight decay, no amsgrad), on flat vectors."""
+
+    m: np.ndarray
+    v: np.ndarray
+    step: int = 0
+    beta1: float = 0.9
+    beta2: float = 0.999
+    eps: float = 1e-8
+
+    @classmethod
+    def zeros(cls, n: int) -> Adam:
+        return cls(np.zeros(n), np.zeros(n))
+
+    def update(self, params: np.ndarray, grad: np.ndarray, lr: float) -> None:
+        self.step += 1
+        _adam_step(params, grad, self.m, self.v, self.step, lr, self.beta1, self.beta2,
+                   self.eps)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _adam_step(params, grad, m, v, step, lr, beta1, beta2, eps):
+    # torch's formulation: step_size = lr / bc1, denominator sqrt(v) / sqrt(bc2) + eps
+    step_size = lr / (1.0 - beta1**step)
+    sqrt_bc2 = math.sqrt(1.0 - beta2**step)
+    for i in range(params.shape[0]):
+        m[i] = beta1 * m[i] + (1.0 - beta1) * grad[i]
+        v[i] = beta2 * v[i] + (1.0 - beta2) * grad[i] * grad[i]
+        params[i] -= step_size * m[i] / (math.sqrt(v[i]) / sqrt_bc2 + eps)
+
+
+@nb.njit(cache=True, nogil=True)
+def gae_advantages(traj, rewards, values, gamma, lam, n):
+    """A_t = sum_k (gamma lam)^k delta_{t+k}, delta_t = r_t + gamma V(s_{t+1}) - V(s_t).
+
+    Rows in time order per trajectory; V = 0 after a terminal state (the target, leaving the
+    box, the time limit: all terminal in the paper's MDP). lam = 1 gives the Monte-Carlo
+    advantage G_t - V(s_t) of the paper's Appendix A.
+    """
+    adv = np.empty(rewards.shape[0])
+    next_value = np.zeros(n)
+    acc = np.zeros(n)
+    for i in range(rewards.shape[0] - 1, -1, -1):
+        k = traj[i]
+        v = values[i]
+        acc[k] = rewards[i] + gamma * next_value[k] - v + gamma * lam * acc[k]
+        adv[i] = acc[k]
+        next_value[k] = v
+    return adv
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+def _output_gradients(logits, values, actions, adv_policy, value_target, coef_policy,
+                      coef_value, coef_entropy, d_logits, d_values):
+    """Mean losses over the rows, and the gradient of
+    coef_policy L_pi + coef_value L_V - coef_entropy H with respect to the network's outputs:
+    L_pi = -mean(ln pi(a|s) A), L_V = mean((target - V)^2), H = mean entropy of pi(.|s).
+    d/dz_j: coef_policy A (p_j - [j = a]) + coef_entropy p_j (ln p_j + H_s), over m rows.
+    """
+    m, n_act = logits.shape
+    inv_m = 1.0 / m
+    logp = np.empty(n_act)
+    prob = np.empty(n_act)
+    policy_loss = 0.0
+    value_loss = 0.0
+    entropy = 0.0
+    for s in range(m):
+        top = logits[s, 0]
+        for j in range(1, n_act):
+            top = max(top, logits[s, j])
+        total = 0.0
+        for j in range(n_act):
+            prob[j] = exp_neg_wide(top - logits[s, j])
+            total += prob[j]
+        inv_total = 1.0 / total
+        log_z = top + math.log(total)
+        h = 0.0
+        for j in range(n_act):
+            prob[j] *= inv_total
+            logp[j] = logits[s, j] - log_z
+            h -= prob[j] * logp[j]
+        a = actions[s]
+        adv = adv_policy[s]
+        resid = value_target[s] - values[s]
+        policy_loss -= logp[a] * adv
+        value_loss += resid * resid
+        entropy += h
+        for j in range(n_act):
+            d_logits[s, j] = inv_m * prob[j] * (coef_policy * adv + coef_entropy * (logp[j] + h))
+        d_logits[s, a] -= inv_m * coef_policy * adv
+        d_values[s] = -2.0 * inv_m * coef_value * resid
+    return policy_loss * inv_m, value_loss * inv_m, entropy * inv_m
+
+
+def _backpropagate(ep: Episode, params: Parameters, d_logits: np.ndarray, d_values: np.ndarray,
+                   grad: Parameters) -> None:
+    """Gradient of the weights from the output gradients, through the two tanh layers, from
+    the episode's activations (matrix products over all rows at once: BLAS)."""
+    w1, b1, w2, b2, wp, bp, wv, bv = params.views
+    g1, gb1, g2, gb2, gp, gbp, gv, gbv = grad.views
+    h1, h2 = ep.hidden1, ep.hidden2
+    gp[...] = d_logits.T @ h2
+    gbp[...] = d_logits.sum(axis=0)
+    gv[...] = d_values[None, :] @ h2
+    gbv[...] = d_values.sum()
+    d_h2 = d_logits @ wp + d_values[:, None] * wv
+    d_h2 *= 1.0 - h2 * h2
+    g2[...] = d_h2.T @ h1
+    gb2[...] = d_h2.sum(axis=0)
+    d_h1 = d_h2 @ w2
+    d_h1 *= 1.0 - h1 * h1
+    g1[...] = d_h1.T @ ep.states
+    gb1[...] = d_h1.sum(axis=0)
+
+
+def schedule(start: float, final: float | None, episode: int, anneal_episodes: int) -> float:
+    """Linear from ``start`` at episode 0 to ``final`` at ``anneal_episodes``, then constant
+    (None: constant ``start``)."""
+    if final is None:
+        return start
+    return start + (final - start) * min(episode / anneal_episodes, 1.0)
+
+
+def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
+               training: TrainingParams, episode: int) -> tuple[float, float, float, float]:
+    """One A2C step on one episode's batch; returns (policy, value, entropy, total) losses.
+
+    1. advantages: GAE(lambda) on the scaled rewards and the critic's values (lambda = 1:
+       A = G_t - V(s_t), the paper's Appendix A); the critic's target is A + V;
+    2. the policy's advantage, optionally normalised over the batch (mean 0, std 1);
+    3. losses and gradient of w_pi L_pi + w_V L_V - w_H H (entropy weight on its schedule);
+    4. gradient clipping by global norm (if ``grad_clip`` > 0);
+    5. Adam with the learning rate on its schedule.
+    """
+    n = ep.total_reward.shape[0]
+    values = ep.values.astype(np.float64)
+    adv = gae_advantages(ep.traj, ep.rewards * training.reward_scale, values, training.gamma,
+                         training.gae_lambda, n)
+    value_target = adv + values
+    adv_policy = adv
+    if training.normalize_advantage and adv.shape[0] > 1:
+        adv_policy = (adv - adv.mean()) / (adv.std() + 1e-8)
+    entropy_weight = schedule(training.entropy_weight, training.entropy_weight_final, episode,
+                              training.anneal_until)
+    d_logits = np.empty_like(ep.logits)
+    d_values = np.empty_like(ep.values)
+    policy_loss, value_loss, entropy = _output_gradients(
+        ep.logits, ep.values, ep.actions, adv_policy, value_target,
+        training.policy_loss_weight, training.value_loss_weight, entropy_weight, d_logits,
+        d_values)
+    _backpropagate(ep, params, d_logits, d_values, grad)
+    if training.grad_clip > 0:
+        norm = float(np.sqrt(np.dot(grad.flat, grad.flat)))
+        if norm > training.grad_clip:
+            grad.flat *= training.grad_clip / (norm + 1e-6)  # as torch's clip_grad_norm_
+    adam.update(params.flat, grad.flat,
+                schedule(training.learning_rate, training.learning_rate_final, episode,
+                         training.anneal_until))
+    total = (training.policy_loss_weight * policy_loss + training.value_loss_weight * value_loss
+             - entropy_weight * entropy)
+    return policy_loss, value_loss, entropy, total
 
 
 def run_fingerprint(physics: PhysicsParams, training: TrainingParams, omega: float,
@@ -153,9 +448,6 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     Writes ``policy.pt`` (state dict + metadata), ``policy.npz`` (torch-free weights) and
     ``train_log.parquet`` (one row per episode) into ``outdir``.
     """
-    import torch
-
-    torch.set_num_threads(1)  # one core per training job, and run-to-run reproducible sums
     outdir = Path(outdir)
     ckdir = outdir / "checkpoints"
     fingerprint = run_fingerprint(physics, training, omega, pe_train, seed)
@@ -163,10 +455,10 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     torch_seed_seq, episode_seq = seq.spawn(2)
 
     angles = physics.action_angles()
-    torch.manual_seed(int(torch_seed_seq.generate_state(1, dtype=np.uint64)[0] >> 1))
-    net = build_network(n_features(training.state_input), training.hidden, angles.shape[0])
-    # fused: one kernel for all parameters (a third of the per-episode update cost here)
-    opt = torch.optim.Adam(net.parameters(), lr=training.learning_rate, fused=True)
+    params = initial_parameters(n_features(training.state_input), training.hidden,
+                                angles.shape[0], torch_seed_seq)
+    grad = params.like(np.float64)
+    adam = Adam.zeros(params.flat.shape[0])
     rng = np.random.Generator(np.random.PCG64(episode_seq))
     log: list[tuple] = []
     start_episode = 0
@@ -174,77 +466,72 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
 
     state = load_newest_valid(ckdir, fingerprint)
     if state is not None:
-        net.load_state_dict(state["model"])
-        opt.load_state_dict(state["optimizer"])
+        params.flat[:] = state["params"]
+        adam = Adam(state["adam_m"].copy(), state["adam_v"].copy(), int(state["adam_step"]))
         rng.bit_generator.state = state["numpy_rng"]
-        torch.set_rng_state(state["torch_rng"])
         log = [tuple(row) for row in state["log"]]
         start_episode = resumed_from = int(state["episode"])
         print(f"sabp: resuming {outdir} from episode {start_episode}", file=sys.stderr)
 
-    policy = NumpyPolicy(numpy_views(net), angles, training.state_input, physics)
+    policy = NumpyPolicy(params.as_dict(), angles, training.state_input, physics)  # live views
     integrator = training_integrator(physics, omega, pe_train, training.a_p)
     t_start = time.perf_counter()
     for episode in range(start_episode, training.episodes):
         ep = run_episode(policy, integrator, training.trajectories_per_episode, training.gamma,
                          rng)
-        states = torch.from_numpy(ep.states)
-        actions = torch.from_numpy(ep.actions)
-        returns = torch.from_numpy((ep.returns * training.reward_scale).astype(np.float32))
-        logits, values = net(states)
-        logp = torch.log_softmax(logits, dim=1)
-        logp_taken = logp.gather(1, actions[:, None])[:, 0]
-        advantage = returns - values
-        policy_loss = -(logp_taken * advantage.detach()).mean()
-        entropy = -(logp.exp() * logp).sum(dim=1).mean()
-        value_loss = advantage.pow(2).mean()
-        total = (training.policy_loss_weight * policy_loss
-                 + training.value_loss_weight * value_loss
-                 - training.entropy_weight * entropy)
-        opt.zero_grad(set_to_none=True)
-        total.backward()
-        if training.grad_clip > 0:
-            torch.nn.utils.clip_grad_norm_(net.parameters(), training.grad_clip)
-        opt.step()
-
+        losses = a2c_update(params, grad, adam, ep, training, episode)
         success = ep.outcome == TARGET
         log.append((episode, float(ep.total_reward.mean()),
                     float(ep.end_time[success].mean()) if success.any() else math.nan,
-                    float(success.mean()), policy_loss.item(), value_loss.item(),
-                    entropy.item(), total.item()))
+                    float(success.mean()), *losses, int(ep.rewards.shape[0])))
         done = episode + 1
         if done % training.checkpoint_every == 0 or done == training.episodes:
             save_checkpoint(ckdir, done, {
-                "fingerprint": fingerprint, "episode": done, "model": net.state_dict(),
-                "optimizer": opt.state_dict(), "numpy_rng": rng.bit_generator.state,
-                "torch_rng": torch.get_rng_state(), "log": log,
+                "fingerprint": fingerprint, "episode": done, "params": params.flat.copy(),
+                "adam_m": adam.m.copy(), "adam_v": adam.v.copy(), "adam_step": adam.step,
+                "numpy_rng": rng.bit_generator.state, "log": log,
             }, keep=training.keep_checkpoints)
         if progress_every and done % progress_every == 0:
             rate = (done - start_episode) / (time.perf_counter() - t_start)
             recent = log[-progress_every:]
             print(f"episode {done}: success {np.mean([r[3] for r in recent]):.2f} "
-                  f"arrival {pd.Series([r[2] for r in recent]).mean():.3f} "
+                  f"arrival {np.nanmean([r[2] for r in recent]):.3f} "
                   f"({rate:.0f} episodes/s)", file=sys.stderr)
 
     meta = {**(provenance or {}), "omega": float(omega), "pe_train": format_key(pe_train),
             "seed": int(seed), "episodes": training.episodes, "fingerprint": fingerprint,
             "training": training.to_dict()}
-    return TrainResult(*_write_outputs(outdir, net, policy, log, physics, meta),
+    return TrainResult(*_write_outputs(outdir, params, policy, log, physics, meta),
                        episodes_run=training.episodes - start_episode, resumed_from=resumed_from)
 
 
-def _write_outputs(outdir: Path, net, policy: NumpyPolicy, log: list[tuple],
+def initial_parameters(n_in: int, hidden: tuple[int, int], n_actions: int,
+                       seed_seq: np.random.SeedSequence) -> Parameters:
+    """torch's default initialisation of the network (nn.Linear), seeded from ``seed_seq``."""
+    import torch
+
+    torch.manual_seed(int(seed_seq.generate_state(1, dtype=np.uint64)[0] >> 1))
+    net = build_network(n_in, hidden, n_actions)
+    views = numpy_views(net)
+    params = Parameters([views[k].shape for k in WEIGHT_NAMES])
+    for dst, k in zip(params.views, WEIGHT_NAMES, strict=True):
+        dst[...] = views[k]
+    return params
+
+
+def _write_outputs(outdir: Path, params: Parameters, policy: NumpyPolicy, log: list[tuple],
                    physics: PhysicsParams, meta: dict[str, Any]) -> tuple[Path, Path, Path]:
     import torch
 
     meta = make_provenance(**meta, physics=physics.to_dict())
-    state_dict = {k: v.detach().clone() for k, v in net.state_dict().items()}
+    state_dict = {k: torch.from_numpy(v.copy()) for k, v in params.as_dict().items()}
     pt = atomic_write(outdir / "policy.pt",
                       lambda tmp: torch.save({"state_dict": state_dict, "metadata": meta}, tmp))
     frozen = NumpyPolicy({k: v.copy() for k, v in zip(WEIGHT_NAMES, policy.w, strict=True)},
                          policy.angles, policy.state_input, physics, meta)
     npz = frozen.save(outdir / "policy.npz")
-    log_df = pd.DataFrame(log, columns=list(LOG_COLUMNS)).astype({"episode": "int64"})
+    log_df = pd.DataFrame(log, columns=list(LOG_COLUMNS)).astype({"episode": "int64",
+                                                                    "decision_steps": "int64"})
     log_path = write_parquet(log_df, outdir / "train_log.parquet", meta)
     return pt, npz, log_path
 

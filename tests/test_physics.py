@@ -121,3 +121,52 @@ def test_free_flight_times_to_target_and_wall(a_p):
     t_target = (50.0 - a_p / 2) / p.v0
     assert np.all(ep.end_time >= t_target - 1e-12)
     assert np.all(ep.end_time < t_target + p.substep_dt + 1e-12)
+
+
+@pytest.mark.parametrize("cutoff", [20.0, 45.0])  # 20: polynomial exp; 45: libm's exp
+def test_one_kernel_substep_is_dt_times_v0_e_plus_force_over_gamma(cutoff):
+    """The kernel's Gaussian is physics.force: x' = x + dt (v0 e + F / gamma_T) (one substep),
+    inside the disc, at its edge and outside it."""
+    from sabp.physics import _drift_factor_array, barrier_constants, force
+
+    p = PhysicsParams(cutoff_radius=cutoff, substeps=1, decision_dt=1e-3)
+    fast = barrier_constants(p)[2]
+    assert fast == (cutoff == 20.0)
+    omega, a_p, theta = math.pi, 0.7, 0.3
+    integ = Integrator(p, omega, a_p, math.inf, stop_at_wall=False, stop_at_target=False)
+    cx, cy = p.r_orbit, 0.0  # the peak at t = 0
+    r = np.array([0.0, 3.0, 10.0, 19.9, cutoff - 1e-9, cutoff, cutoff + 1e-9, 22.0])
+    x0 = cx + r * math.cos(2.0)  # all inside the box (|x|, |y| <= 26)
+    y0 = cy + r * math.sin(2.0)
+    x, y = x0.copy(), y0.copy()
+    n = r.shape[0]
+    integ.advance(x, y, np.zeros(n), np.full(n, theta), np.ones(n, bool), 0.0,
+                  integ.draw_normals(None, n), np.zeros(n, np.int8), np.zeros(n), np.zeros(n),
+                  np.zeros(n, bool))
+    fx, fy = force(p, omega, x0, y0, 0.0)
+    gamma = p.friction_ratio * a_p / p.v0  # F / gamma in units of v0: kappa / a_p (x - x_c) ...
+    dt = p.substep_dt
+    np.testing.assert_allclose(x, x0 + dt * (p.v0 * math.cos(theta) + fx / gamma), rtol=0,
+                               atol=1e-13)
+    np.testing.assert_allclose(y, y0 + dt * (p.v0 * math.sin(theta) + fy / gamma), rtol=0,
+                               atol=1e-13)
+    mag = np.hypot(fx, fy)
+    assert (mag[r > cutoff] == 0).all() and (mag[(r > 0) & (r < cutoff)] > 0).all()
+    # the Gaussian itself against libm on both branches, and the cutoff (r2 <= R_c^2)
+    r2 = r * r
+    inside = r2 <= cutoff**2
+    g = _drift_factor_array(r2, 1.0, 1 / (2 * p.sigma**2), cutoff**2, fast)
+    np.testing.assert_allclose(g, np.where(inside, np.exp(-r2 / (2 * p.sigma**2)), 0.0),
+                               rtol=5e-15, atol=0)
+
+
+def test_barrier_strength_and_astar_bound_use_the_kernel_gaussian():
+    from sabp.astar import max_drift
+
+    p = PhysicsParams()
+    assert p.barrier_strength == pytest.approx(
+        p.drift_coefficient * math.exp(-0.5) / p.sigma / p.v0, rel=1e-14)
+    assert max_drift(p, 1.0) == pytest.approx(p.barrier_strength * p.v0, rel=1e-14)
+    short = PhysicsParams(cutoff_radius=5.0)  # the drift peaks at the cutoff, r = 5 < sigma
+    assert max_drift(short, 2.0) == pytest.approx(
+        short.drift_coefficient / 2.0 * 5.0 / 100.0 * math.exp(-25.0 / 200.0), rel=1e-14)

@@ -1,0 +1,195 @@
+"""The compiled learner against torch (forward, gradient, Adam) and the episode against Swarm."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from sabp.env import Swarm
+from sabp.params import PhysicsParams, TrainingParams
+from sabp.physics import TARGET
+from sabp.policy import WEIGHT_NAMES, NumpyPolicy, build_network, n_features, state_features
+from sabp.training import (
+    Adam,
+    _backpropagate,
+    _output_gradients,
+    a2c_update,
+    gae_advantages,
+    initial_parameters,
+    run_episode,
+    schedule,
+    training_integrator,
+)
+
+
+def _net_and_params(state_input="xyt", hidden=(16, 16), seed=0):
+    n_in = n_features(state_input)
+    params = initial_parameters(n_in, hidden, 64, np.random.SeedSequence(seed))
+    rng = np.random.default_rng(seed)
+    params.flat[:] += 0.3 * rng.standard_normal(params.flat.shape[0]).astype(np.float32)
+    net = build_network(n_in, hidden, 64)
+    net.load_state_dict({k: torch.from_numpy(v.copy()) for k, v in params.as_dict().items()})
+    return net, params
+
+
+@pytest.mark.parametrize("state_input", ["xyt", "xy", "xyt_phase"])
+def test_forward_matches_torch_to_float_rounding(physics, state_input):
+    net, params = _net_and_params(state_input)
+    policy = NumpyPolicy(params.as_dict(), physics.action_angles(), state_input, physics)
+    rng = np.random.default_rng(1)
+    feats = state_features(rng.uniform(-26, 26, 200), rng.uniform(-26, 26, 200), 3.7, physics,
+                           state_input, math.pi)
+    _, _, logits, values = policy.forward(feats)
+    with torch.no_grad():
+        t_logits, t_values = net(torch.from_numpy(feats))
+    # float32 sums taken in another order, and tanh to within an ulp: a few float32 ulps
+    np.testing.assert_allclose(logits, t_logits.numpy(), rtol=1e-5, atol=2e-6)
+    np.testing.assert_allclose(values, t_values.numpy(), rtol=1e-5, atol=2e-6)
+    np.testing.assert_allclose(policy.probabilities(feats), torch.softmax(t_logits, 1).numpy(),
+                               rtol=1e-5, atol=1e-7)
+
+
+def test_phase_features_carry_the_barrier_phase(physics):
+    f = state_features(np.array([13.0]), np.array([-26.0]), 0.25, physics, "xyt_phase",
+                       2 * math.pi)
+    np.testing.assert_allclose(f[0], [0.5, -1.0, 2 * 0.25 / physics.t_max - 1, 0.0, 1.0],
+                               atol=1e-7)
+
+
+def _episode_batch(physics, params, state_input="xyt", pe=math.inf):
+    policy = NumpyPolicy(params.as_dict(), physics.action_angles(), state_input, physics)
+    return run_episode(policy, training_integrator(physics, math.pi, pe, 1.0), 6, 0.99,
+                       np.random.default_rng(3))
+
+
+@pytest.mark.parametrize("normalize", [False, True])
+def test_gradient_matches_torch_autograd(physics, normalize):
+    net, params = _net_and_params()
+    ep = _episode_batch(physics, params)
+    training = TrainingParams(entropy_weight=0.05, value_loss_weight=0.5, gae_lambda=0.9,
+                              normalize_advantage=normalize, hidden=(16, 16))
+    # the update's own inputs, then torch's autograd on the same loss
+    values = ep.values.astype(np.float64)
+    adv = gae_advantages(ep.traj, ep.rewards * training.reward_scale, values, training.gamma,
+                         training.gae_lambda, 6)
+    target = adv + values
+    adv_pi = (adv - adv.mean()) / (adv.std() + 1e-8) if normalize else adv
+    d_logits = np.empty_like(ep.logits)
+    d_values = np.empty_like(ep.values)
+    grad = params.like()
+    losses = _output_gradients(ep.logits, ep.values, ep.actions, adv_pi, target, 1.0, 0.5, 0.05,
+                               d_logits, d_values)
+    _backpropagate(ep, params, d_logits, d_values, grad)
+
+    logits, v = net(torch.from_numpy(ep.states))
+    logp = torch.log_softmax(logits, 1)
+    policy_loss = -(logp.gather(1, torch.from_numpy(ep.actions)[:, None])[:, 0]
+                    * torch.from_numpy(adv_pi.astype(np.float32))).mean()
+    value_loss = (torch.from_numpy(target.astype(np.float32)) - v).pow(2).mean()
+    entropy = -(logp.exp() * logp).sum(1).mean()
+    (policy_loss + 0.5 * value_loss - 0.05 * entropy).backward()
+    np.testing.assert_allclose(losses, [policy_loss.item(), value_loss.item(), entropy.item()],
+                               rtol=1e-5)
+    torch_grads = dict(net.named_parameters())
+    for name, g in zip(WEIGHT_NAMES, grad.views, strict=True):
+        ref = torch_grads[name].grad.numpy()
+        np.testing.assert_allclose(g, ref, rtol=1e-4, atol=1e-6 * np.abs(ref).max(),
+                                   err_msg=name)
+
+
+def test_adam_matches_torch():
+    rng = np.random.default_rng(0)
+    p0 = rng.standard_normal(50).astype(np.float32)
+    ours = p0.copy()
+    adam = Adam.zeros(50)
+    theirs = torch.nn.Parameter(torch.from_numpy(p0.copy()))
+    opt = torch.optim.Adam([theirs], lr=3e-3)
+    for _ in range(30):
+        g = rng.standard_normal(50)
+        adam.update(ours, g, 3e-3)
+        theirs.grad = torch.from_numpy(g.astype(np.float32))
+        opt.step()
+    np.testing.assert_allclose(ours, theirs.detach().numpy(), rtol=1e-5, atol=1e-6)
+
+
+def test_gae_with_lambda_one_is_the_monte_carlo_advantage():
+    from sabp.training import discounted_returns
+
+    rng = np.random.default_rng(0)
+    traj = np.array([0, 1, 2, 0, 1, 0, 0])
+    rewards = rng.standard_normal(7)
+    values = rng.standard_normal(7)
+    adv = gae_advantages(traj, rewards, values, 0.9, 1.0, 3)
+    np.testing.assert_allclose(adv, discounted_returns(traj, rewards, 0.9, 3) - values,
+                               atol=1e-12)
+    # lambda = 0: the one-step TD error
+    td = gae_advantages(traj, rewards, values, 0.9, 0.0, 3)
+    assert td[0] == pytest.approx(rewards[0] + 0.9 * values[3] - values[0])
+    assert td[6] == pytest.approx(rewards[6] - values[6])  # terminal row
+
+
+def test_schedules_are_linear_then_constant():
+    assert schedule(1.0, None, 500, 100) == 1.0
+    assert schedule(1.0, 0.0, 0, 100) == 1.0
+    assert schedule(1.0, 0.0, 50, 100) == pytest.approx(0.5)
+    assert schedule(1.0, 0.0, 100, 100) == 0.0
+    assert schedule(1.0, 0.0, 1000, 100) == 0.0
+
+
+@pytest.mark.parametrize("pe", [math.inf, 30.0])
+def test_compiled_episode_equals_swarm_stepping(physics, pe):
+    """The training episode is the rollout machinery (Swarm + Integrator), step for step."""
+    _, params = _net_and_params()
+    policy = NumpyPolicy(params.as_dict(), physics.action_angles(), "xyt", physics)
+    integ = training_integrator(physics, math.pi, pe, 1.0)
+    ep = run_episode(policy, integ, 5, 0.99, np.random.default_rng(7))
+
+    rng = np.random.default_rng(7)
+    swarm = Swarm(integ, 5)
+    rows = []
+    while not swarm.done:
+        feats = state_features(swarm.x, swarm.y, swarm.t, physics, "xyt", math.pi)
+        a = policy.act(feats, rng.random(swarm.n_running))
+        rows.append((swarm.ids.copy(), feats, a))
+        swarm.step(policy.angles[a], rng)
+    np.testing.assert_array_equal(np.concatenate([r[0] for r in rows]), ep.traj)
+    np.testing.assert_array_equal(np.concatenate([r[1] for r in rows]), ep.states)
+    np.testing.assert_array_equal(np.concatenate([r[2] for r in rows]), ep.actions)
+    np.testing.assert_array_equal(swarm.outcome, ep.outcome)
+    np.testing.assert_array_equal(swarm.end_time, ep.end_time)
+
+
+def test_a2c_update_moves_the_critic_towards_its_targets(physics):
+    """One small step on one batch lowers that batch's value loss (same targets)."""
+    _, params = _net_and_params()
+    ep = _episode_batch(physics, params)
+    training = TrainingParams(learning_rate=1e-4, hidden=(16, 16))
+    target = ep.returns * training.reward_scale  # lambda = 1: the critic's target is G_t
+    before = a2c_update(params, params.like(), Adam.zeros(params.flat.shape[0]), ep, training,
+                        0)
+    policy = NumpyPolicy(params.as_dict(), physics.action_angles(), "xyt", physics)
+    after = np.mean((target - policy.value(ep.states)) ** 2)
+    assert before[1] == pytest.approx(np.mean((target - ep.values) ** 2), rel=1e-5)
+    assert after < before[1]
+
+
+def test_training_params_reject_settings_that_cannot_learn():
+    for bad, key in (({"episodes": 0}, "episodes"), ({"entropy_weight": -1e-3}, "entropy_weight"),
+                     ({"anneal_episodes": 0}, "anneal_episodes"),
+                     ({"episodes": 100, "anneal_episodes": 200}, "anneal_episodes"),
+                     ({"gae_lambda": 1.5}, "gae_lambda"),
+                     ({"learning_rate_final": -1.0}, "learning_rate_final"),
+                     ({"state_input": "xyz"}, "state_input")):
+        with pytest.raises(ValueError, match=f"training.{key}"):
+            TrainingParams(**bad)
+
+
+def test_greedy_episode_reaches_target_without_barrier():
+    from tests.conftest import constant_policy
+
+    p = PhysicsParams(U0=0.0)
+    ep = run_episode(constant_policy(p, 0), training_integrator(p, math.pi, math.inf, 1.0), 3,
+                     0.99, np.random.default_rng(0), greedy=True)
+    assert (ep.outcome == TARGET).all()
+    assert ep.rewards[-1] == pytest.approx(100.0 - p.decision_dt)
