@@ -39,6 +39,6 @@ rule all:
     input:
         [f"results/figures/{f}.{ext}" for f in FIGURES for ext in ("png", "pdf")],
         [t for s in STUDY_NAMES for t in study_tables(s, "summary", "esm")],
-        ["results/tables/optimality.csv"] if "trajectories" in STUDY_NAMES else [],
+        ["results/tables/optimality.csv"] if NOISE_FREE_RUNS else [],
         ["results/tables/claims.csv"] if CLAIM_STUDIES else [],
         [wg.paths_file(r) for r in RUNS],

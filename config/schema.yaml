@@ -93,9 +93,12 @@ properties:
       trajectories_per_episode: {type: integer, minimum: 1}
       gamma: {type: number, exclusiveMinimum: 0, maximum: 1}
       learning_rate: {$ref: "#/$defs/positive"}
-      policy_loss_weight: {type: number}
-      value_loss_weight: {type: number}
-      entropy_weight: {type: number}
+      policy_loss_weight: {type: number, exclusiveMinimum: 0}
+      value_loss_weight: {type: number, minimum: 0}
+      entropy_weight:
+        description: entropy weight at episode 0 (xi of Appendix A, decision 5)
+        type: number
+        minimum: 0
       reward_scale: {$ref: "#/$defs/positive"}
       hidden:
         type: array
@@ -106,7 +109,30 @@ properties:
       checkpoint_every: {type: integer, minimum: 1}
       keep_checkpoints: {type: integer, minimum: 1}
       grad_clip: {type: number, minimum: 0}
-      state_input: {type: string, enum: [xyt, xy]}
+      state_input:
+        description: network input (decision 6); xyt_phase adds the barrier phase (cos wt, sin wt)
+        type: string
+        enum: [xyt, xy, xyt_phase]
+      gae_lambda:
+        description: GAE lambda of the advantage; 1 = the paper's Monte-Carlo G_t - V
+        type: number
+        minimum: 0
+        maximum: 1
+      normalize_advantage:
+        description: scale the policy's advantages to mean 0, std 1 in each episode's batch
+        type: boolean
+      learning_rate_final:
+        description: learning rate reached linearly at anneal_episodes (null = constant)
+        type: [number, "null"]
+        minimum: 0
+      entropy_weight_final:
+        description: entropy weight reached linearly at anneal_episodes (null = constant)
+        type: [number, "null"]
+        minimum: 0
+      anneal_episodes:
+        description: episode at which the schedules reach their final values (null = the last)
+        type: [integer, "null"]
+        minimum: 1
   rollout:
     type: object
     default: {}
@@ -144,6 +170,16 @@ properties:
       t_max:
         $ref: "#/$defs/positive"
         default: 20.0
+      optimality_tolerance:
+        description: >-
+          a noise-free training has converged when T_DRL / T_A* <= 1 + tolerance (rotating
+          barrier) or 1 + static (w = 0); optimality.csv's `converged` column
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          rotating: {type: number, minimum: 0, default: 0.02}
+          static: {type: number, minimum: 0, default: 0.05}
   astar:
     type: object
     default: {}

@@ -3,7 +3,7 @@
 libm's exp and tanh are scalar calls that stop the compiler from vectorising a loop; these
 are pure arithmetic. Accuracy: ``exp_neg`` relative error below 5e-15 on [0, 8];
 ``exp_neg_wide`` below 5e-14 on [0, 64] (and exp(-64) beyond, where any caller's result no
-longer changes); ``tanh`` below 1e-13 (absolute), far below float32 rounding.
+longer changes); ``tanh`` below 3e-7 (absolute; the network it serves is float32).
 """
 
 from __future__ import annotations
@@ -14,9 +14,14 @@ import numba as nb
 
 EXP_NEG_ZMAX = 8.0  # exp_neg is valid on [0, EXP_NEG_ZMAX]
 _EXP_COEFFS = tuple(1.0 / math.factorial(k) for k in range(15))
-# odd Taylor coefficients of tanh up to x^11 (used for |x| < _TANH_SERIES_MAX)
-_TANH_SERIES = (1.0, -1.0 / 3.0, 2.0 / 15.0, -17.0 / 315.0, 62.0 / 2835.0, -1382.0 / 155925.0)
-_TANH_SERIES_MAX = 0.0625
+# tanh(x) = x P(x^2) / Q(x^2) on |x| <= _TANH_CLAMP: the rational approximation of Eigen's
+# generic_fast_tanh_float (float32 accuracy), evaluated in float64
+_TANH_CLAMP = 7.90531110763549805
+_TANH_P = (4.89352455891786e-03, 6.37261928875436e-04, 1.48572235717979e-05,
+           5.12229709037114e-08, -8.60467152213735e-11, 2.00018790482477e-13,
+           -2.76076847742355e-16)
+_TANH_Q = (4.89352518554385e-03, 2.26843463243900e-03, 1.18534705686654e-04,
+           1.19825839466702e-06)
 
 
 @nb.njit(inline="always")
@@ -43,17 +48,16 @@ def exp_neg_wide(z):
 
 @nb.njit(inline="always")
 def tanh(x):
-    """tanh(x) in float64: a Taylor series near 0, (1 - e) / (1 + e), e = exp(-2|x|), beyond."""
-    ax = abs(x)
-    e = exp_neg_wide(2.0 * ax)
-    far = (1.0 - e) / (1.0 + e)
-    x2 = ax * ax
-    near = _TANH_SERIES[5]
-    for k in range(4, -1, -1):
-        near = near * x2 + _TANH_SERIES[k]
-    near *= ax
-    t = near if ax < _TANH_SERIES_MAX else far
-    return t if x >= 0.0 else -t
+    """tanh(x) for the float32 network: absolute error below 3e-7 (a few float32 ulps)."""
+    c = min(max(x, -_TANH_CLAMP), _TANH_CLAMP)
+    c2 = c * c
+    p = _TANH_P[6]
+    for k in range(5, -1, -1):
+        p = p * c2 + _TANH_P[k]
+    q = _TANH_Q[3]
+    for k in range(2, -1, -1):
+        q = q * c2 + _TANH_Q[k]
+    return c * p / q
 
 
 _TWO_PI_HI = 6.283185307179586  # 2 pi split in two (Cody-Waite) for the range reduction

@@ -11,6 +11,7 @@ columns ``omega``, ``pe_train``, ``seed``, ``pe_sim``, ``a_p`` (and ``noise_scal
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -386,3 +387,34 @@ def aggregate_over_seeds(
             )
     out["n_seeds"] = out["n_seeds"].astype(np.int64)
     return out[out_cols]
+
+
+# --- optimality of the noise-free trainings ------------------------------------------------
+OPTIMALITY_COLUMNS = ("omega", "pe_train", "seed", "goal", "T_DRL", "reached_target", "T_w",
+                      "Y_w", "T_astar", "ratio", "bar", "converged")
+
+
+def optimality_table(greedy: Sequence[dict], t_astar: dict[float, float], goal: str,
+                     tolerance_rotating: float = 0.02,
+                     tolerance_static: float = 0.05) -> pd.DataFrame:
+    """One row per noise-free training: greedy T_DRL against A*'s T_A* at the same omega.
+
+    ``greedy``: dicts with the run's keys (``omega`` in units of pi, ``pe_train``, ``seed``)
+    and the greedy path's record (``T_target``, ``T_w``, ``Y_w``, ``reached_wall``,
+    ``reached_target``: the ``greedy`` provenance of a paths file). Like with like: A*'s goal
+    is the target disc or the wall. ``converged``: ratio <= bar = 1 + tolerance, the static
+    barrier (omega = 0) with its own tolerance.
+    """
+    rows = []
+    for g in greedy:
+        t_drl = g["T_target"] if goal == "target" else (
+            g["T_w"] if g["reached_wall"] else math.inf)
+        ta = t_astar[g["omega"]]
+        ratio = t_drl / ta if ta > 0 else math.nan
+        bar = 1.0 + (tolerance_static if g["omega"] == 0 else tolerance_rotating)
+        rows.append({"omega": g["omega"], "pe_train": g["pe_train"], "seed": g["seed"],
+                     "goal": goal, "T_DRL": t_drl, "reached_target": g["reached_target"],
+                     "T_w": g["T_w"], "Y_w": g["Y_w"], "T_astar": ta, "ratio": ratio,
+                     "bar": bar, "converged": bool(ratio <= bar)})
+    table = pd.DataFrame(rows, columns=list(OPTIMALITY_COLUMNS))
+    return table.sort_values(["omega", "pe_train", "seed"]).reset_index(drop=True)

@@ -17,7 +17,7 @@ import numpy as np
 HEADING_NOISE_MODES = ("persistent", "reset")
 NOISE_SCALINGS = ("fixed", "stokes")
 ACTION_SETS = ("full_circle", "half_circle")
-STATE_INPUTS = ("xyt", "xy", "xyt_phase")  # network inputs (docs/physics.md, decision 6)
+STATE_INPUTS = ("xyt", "xy", "xyt_phase", "xy_phase")  # network inputs (docs/physics.md, decision 6)
 
 
 

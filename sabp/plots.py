@@ -1093,3 +1093,47 @@ def plot_noise_scaling(
             fontsize="small",
         )
         return _save(fig, out_stem, s)
+
+
+def plot_optimality(
+    table: pd.DataFrame, out_stem: str | os.PathLike, settings: dict[str, Any] | None = None
+) -> list[Path]:
+    """T_DRL / T_A* of every noise-free training (``metrics.optimality_table``), one point
+    per seed at each omega; the convergence bar as a line, runs that miss it in red."""
+    s = _settings(settings)
+    width = s["fig_width"]
+    with plt.rc_context(_rc(s)):
+        fig, ax = plt.subplots(figsize=(width * 0.6, width * 0.35), layout="constrained")
+        if _empty(table):
+            _no_data(ax, "no noise-free training")
+            return _save(fig, out_stem, s)
+        omegas = sorted(table["omega"].unique())
+        pos = {w: i for i, w in enumerate(omegas)}
+        rng = np.random.default_rng(0)  # horizontal jitter only, so seeds do not overlap
+        x = np.array([pos[w] for w in table["omega"]]) + rng.uniform(-0.15, 0.15, len(table))
+        ratio = table["ratio"].to_numpy(dtype=float)
+        shown = np.where(np.isfinite(ratio), ratio, np.nan)
+        ok = table["converged"].to_numpy(dtype=bool)
+        ax.scatter(x[ok], shown[ok], color=_colors(s, 1)[0], s=18, label="converged")
+        missed = ~ok
+        if missed.any():
+            top = np.nanmax(shown) if np.isfinite(shown).any() else 1.1
+            y_missed = np.where(np.isfinite(shown), shown, top)
+            ax.scatter(x[missed], y_missed[missed], color="red", marker="x", s=30,
+                       label=f"missed the bar ({int(missed.sum())})")
+            for xi, yi, seed in zip(x[missed], y_missed[missed], table["seed"][missed],
+                                    strict=True):
+                ax.annotate(f"seed {int(seed)}", (xi, yi), fontsize="xx-small", color="red",
+                            xytext=(3, 3), textcoords="offset points")
+        for w in omegas:
+            bar = float(table.loc[table["omega"] == w, "bar"].iloc[0])
+            ax.hlines(bar, pos[w] - 0.35, pos[w] + 0.35, colors="0.4", linestyles="--", lw=1)
+        ax.axhline(1.0, color="0.7", lw=0.8)
+        ax.set_xticks(range(len(omegas)), [fmt_omega(w) for w in omegas])
+        ax.set_xlabel("ω")
+        ax.set_ylabel(r"$\mathcal{T}_{DRL} / \mathcal{T}_{A^*}$")
+        ax.legend(fontsize="x-small", loc="upper left")
+        n_missed = int(missed.sum())
+        ax.set_title(f"optimality of every noise-free training: {len(table) - n_missed} of "
+                     f"{len(table)} within the bar (dashed)", fontsize="small")
+        return _save(fig, out_stem, s)

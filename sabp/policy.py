@@ -1,10 +1,10 @@
-"""The actor-critic network and its torch-free twin.
+"""The actor-critic network: torch's definition and the compiled forward pass everyone runs.
 
-``ActorCritic`` (torch) is trained; ``NumpyPolicy`` evaluates the same weights with numpy only,
-so the simulation stage never imports torch (``import torch`` alone costs about a second and
-rollout jobs are many and short). During training the episode is also run with
-``NumpyPolicy`` on views of the live torch parameters (no autograd, no framework overhead per
-step); the gradient comes from one batched forward and backward over the episode's states.
+``build_network`` (torch) defines the architecture and its initialisation, and is the
+reference the tests compare with. ``forward_rows`` (numba) is the one forward pass that runs:
+``NumpyPolicy`` (the torch-free policy of the simulation stage; ``import torch`` alone costs
+about a second and rollout jobs are many and short) and the training episode, which keeps the
+activations for the update (``sabp.training``). Weights keep torch's names and layout.
 """
 
 from __future__ import annotations
@@ -28,19 +28,22 @@ WEIGHT_NAMES = ("body.0.weight", "body.0.bias", "body.2.weight", "body.2.bias",
 
 
 def n_features(state_input: str) -> int:
-    return {"xyt": 3, "xy": 2, "xyt_phase": 5}[state_input]
+    return {"xyt": 3, "xy": 2, "xyt_phase": 5, "xy_phase": 4}[state_input]
 
 
 @nb.njit(inline="always")
 def features_row(x, y, t, mode, inv_box, t_max, omega, out):
-    """One state's network input (mode = index in STATE_INPUTS)."""
+    """One state's network input (mode = index in STATE_INPUTS: xyt, xy, xyt_phase, xy_phase)."""
     out[0] = x * inv_box
     out[1] = y * inv_box
-    if mode != 1:
+    if mode == 0 or mode == 2:
         out[2] = 2.0 * t / t_max - 1.0
     if mode == 2:
         out[3] = np.cos(omega * t)
         out[4] = np.sin(omega * t)
+    if mode == 3:
+        out[2] = np.cos(omega * t)
+        out[3] = np.sin(omega * t)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -52,7 +55,8 @@ def _features(x, y, t, mode, inv_box, t_max, omega, out):
 def state_features(x: np.ndarray, y: np.ndarray, t: float, physics: PhysicsParams,
                    state_input: str, omega: float, dtype=np.float32) -> np.ndarray:
     """Network input: position over the box half-width; for "xyt", time mapped to [-1, 1];
-    for "xyt_phase" also the barrier's phase as (cos wt, sin wt) (docs/physics.md, decision 6).
+    "xyt_phase" adds the barrier's phase (cos wt, sin wt); "xy_phase" is position and phase
+    without the clock (docs/physics.md, decision 6).
     """
     out = np.empty((x.shape[0], n_features(state_input)), dtype=dtype)
     _features(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(y, dtype=float),

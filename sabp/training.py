@@ -1,9 +1,12 @@
 """A2C training of the steering policy, with checkpoints and exact resume.
 
 One episode = N trajectories from S with the current policy, run to termination (target disc,
-leaving the box, or T_max). The episode is simulated with numpy on views of the live weights
-(no autograd per step); then one batched forward and backward pass over all of the episode's
-states gives the loss of the paper's Appendix A and one optimiser step follows.
+leaving the box, or T_max), in one compiled call (``_episode``: features, forward pass, action
+draw, the shared integrator ``sabp.physics._advance``, rewards). The update (``a2c_update``)
+then backpropagates the loss of the paper's Appendix A by hand through the episode's own
+activations (the weights do not change during an episode) and takes one Adam step; torch only
+initialises the weights and writes ``policy.pt``. The tests check the forward pass, the
+gradient and Adam against torch (``tests/test_learner.py``).
 
 Exact resume: a checkpoint (every ``checkpoint_every`` episodes, atomic, checksummed) holds
 the weights, the optimiser state, the episode counter, the numpy generator state and the log

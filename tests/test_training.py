@@ -51,7 +51,7 @@ def test_numpy_policy_matches_torch(tmp_path, physics):
     net.load_state_dict(saved["state_dict"])
     rng = np.random.default_rng(0)
     feats = state_features(rng.uniform(-26, 26, 50), rng.uniform(-26, 26, 50), 3.0, physics,
-                           "xyt")
+                           "xyt", math.pi)
     with torch.no_grad():
         logits, value = net(torch.from_numpy(feats))
     np.testing.assert_allclose(npol.probabilities(feats), torch.softmax(logits, 1).numpy(),

@@ -28,9 +28,9 @@ REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 TINY = yaml.safe_load((REPO / "config" / "tiny.yaml").read_text())
 FIGURES = ["fig3_trajectories", "fig4_sorting", "fig5_esm", "fig6_static", "training_curves",
-           "esm_vs_omega", "noise_scaling"]
+           "optimality", "esm_vs_omega", "noise_scaling"]
 PLOTS = {"plot_fig3", "plot_fig4", "plot_fig5", "plot_fig6", "plot_training_curves",
-         "plot_esm_vs_omega", "plot_noise_scaling"}
+         "plot_optimality", "plot_esm_vs_omega", "plot_noise_scaling"}
 
 pytestmark = pytest.mark.skipif(not Path(SNAKEMAKE).exists(), reason="snakemake not installed")
 
@@ -152,7 +152,7 @@ def test_paper_config_job_counts(tmp_path):
         # runs: omega in {0, 1/4, 1/2, 1, 2, 4} at Pe_train = inf, and 7 finite Pe_train at
         # omega = 1 (noisy training and its dense set), times 3 seeds
         "train": 39, "paths": 39,
-        "astar": 4,  # the trajectories study's omegas
+        "astar": 6,  # every omega of a noise-free training (optimality.csv covers them all)
         # 50 radii x (sorting 3 Pe_sim + noisy 3 new Pe_train + static w=0 + scan 4 new w
         # + stokes 2 Pe_sim) x 3 seeds + dense 4 Pe_train x 3 seeds + trajectories w=1/2... -
         "rollout": 1962,

@@ -22,6 +22,7 @@ ROLLOUTS = wg.rollout_keys(config)
 ROLLOUTS_OF_STUDY = {s: wg.rollout_keys(config, s) for s in STUDY_NAMES}
 GROUPS = sorted({k.group for k in ROLLOUTS})
 RUNS = sorted({g.run for g in GROUPS})
+NOISE_FREE_RUNS = [r for r in RUNS if math.isinf(r.pe_train)]  # optimality.csv covers these
 RADII_OF_GROUP = {}
 for _k in ROLLOUTS:
     RADII_OF_GROUP.setdefault(_k.group, []).append(_k.a_p)

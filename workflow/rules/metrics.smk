@@ -83,12 +83,17 @@ rule aggregate:
 
 rule optimality:
     input:
-        paths=study_paths_files("trajectories"),
-        astar=study_astar_files("trajectories"),
+        paths=[wg.paths_file(r) for r in NOISE_FREE_RUNS],
+        astar=wg.unique(wg.astar_file(r.omega) for r in NOISE_FREE_RUNS),
     output:
-        "results/tables/optimality.csv",
+        report(
+            "results/tables/optimality.csv",
+            category="Tables",
+            caption="../report/optimality.rst",
+        ),
     params:
         goal=ASTAR["goal"],
+        tolerance=METRICS["optimality_tolerance"],
         code_version=METRICS_CODE_VERSION,
     log:
         "logs/tables/optimality.log",
@@ -108,7 +113,7 @@ rule claims:
     input:
         tables=[t for s in CLAIM_STUDIES for t in study_tables(s, "summary", "esm", "rsm")],
         optimality=(
-            ["results/tables/optimality.csv"] if "trajectories" in STUDY_NAMES else []
+            ["results/tables/optimality.csv"] if NOISE_FREE_RUNS else []
         ),
         paths=study_paths_files("static") if "static" in STUDY_NAMES else [],
     output:

@@ -123,6 +123,28 @@ rule plot_training_curves:
         "../scripts/plot.py"
 
 
+rule plot_optimality:
+    input:
+        table="results/tables/optimality.csv",
+    output:
+        **figure_outputs("optimality", "Optimality of every training"),
+    params:
+        settings=PLOTS,
+        code_version=PLOTS_CODE_VERSION,
+    log:
+        "logs/figures/optimality.log",
+    benchmark:
+        "logs/benchmarks/figures/optimality.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/plot.py"
+
+
 rule plot_esm_vs_omega:
     input:
         esm=study_tables("omega_scan", "esm"),
@@ -175,7 +197,12 @@ FIGURE_STUDIES = {
     "fig5_esm": ["sorting", "noisy_training"],
     "fig6_static": ["static"],
     "training_curves": [],
+    "optimality": [],  # drawn when the config has noise-free trainings
     "esm_vs_omega": ["omega_scan"],
     "noise_scaling": ["sorting", "stokes_sorting"],
 }
-FIGURES = [f for f, need in FIGURE_STUDIES.items() if all(s in STUDY_NAMES for s in need)]
+FIGURES = [
+    f
+    for f, need in FIGURE_STUDIES.items()
+    if all(s in STUDY_NAMES for s in need) and (f != "optimality" or NOISE_FREE_RUNS)
+]

@@ -2,7 +2,7 @@
 # greedy path per trained run (Fig. 3, Fig. 6a, the optimality table) is the `paths` rule.
 # Bump ROLLOUT_CODE_VERSION after a change of sabp/rollout.py, sabp/env.py or sabp/physics.py
 # that changes results (reruns rollouts, paths and everything downstream, never training).
-ROLLOUT_CODE_VERSION = 1
+ROLLOUT_CODE_VERSION = 2
 # Bump PATHS_CODE_VERSION after a change of workflow/scripts/paths.py (reruns paths onward).
 PATHS_CODE_VERSION = 2
 

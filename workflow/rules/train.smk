@@ -1,7 +1,7 @@
 # Training: one A2C run per (omega, pe_train, seed); torch, one core.
 # Bump TRAIN_CODE_VERSION to retrain everything after a change of sabp/training.py (or the
 # script) that changes results: the workflow does not rerun on code edits (docs/workflow.md).
-TRAIN_CODE_VERSION = 1
+TRAIN_CODE_VERSION = 2
 
 
 rule train:

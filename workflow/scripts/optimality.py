@@ -1,10 +1,8 @@
 """Snakemake script of rule optimality: greedy noise-free DRL time against A* per run."""
-import math
 import sys
 
-import pandas as pd
-
 from sabp.io import atomic_write_text, read_provenance
+from sabp.metrics import optimality_table
 from sabp.workflow_grid import key_columns
 
 snakemake = globals()["snakemake"]
@@ -12,19 +10,12 @@ sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM1
 
 t_astar = {key_columns(p)["omega"]: float(read_provenance(p)["T_astar"])
            for p in snakemake.input.astar}
-goal = snakemake.params.goal
-rows = []
-for p in snakemake.input.paths:
-    keys = key_columns(p)
-    greedy = read_provenance(p)["greedy"]
-    # like with like: A*'s goal (config astar.goal) is the target disc or the wall
-    t_drl = greedy["T_target"] if goal == "target" else (
-        greedy["T_w"] if greedy["reached_wall"] else math.inf)
-    ta = t_astar[keys["omega"]]
-    rows.append({"omega": keys["omega"], "pe_train": keys["pe_train"], "seed": keys["seed"],
-                 "goal": goal, "T_DRL": t_drl, "reached_target": greedy["reached_target"],
-                 "T_w": greedy["T_w"], "Y_w": greedy["Y_w"], "T_astar": ta,
-                 "ratio": t_drl / ta if ta > 0 else math.nan})
-table = pd.DataFrame(rows).sort_values(["omega", "pe_train", "seed"])
+greedy = [{**key_columns(p), **read_provenance(p)["greedy"]} for p in snakemake.input.paths]
+tol = snakemake.params.tolerance
+table = optimality_table(greedy, t_astar, snakemake.params.goal, tol["rotating"], tol["static"])
 atomic_write_text(snakemake.output[0], table.to_csv(index=False))
 print(table.to_string(index=False))
+missed = table[~table["converged"]]
+for row in missed.itertuples():
+    print(f"NOT CONVERGED: omega={row.omega} pi, seed={row.seed}: T_DRL / T_A* = "
+          f"{row.ratio:.4f} > {row.bar:.2f}")

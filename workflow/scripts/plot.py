@@ -60,6 +60,8 @@ elif rule == "plot_fig6":
                     out_stem, settings)
 elif rule == "plot_training_curves":
     plots.plot_training_curves(read_with_keys(inp.logs), out_stem, settings)
+elif rule == "plot_optimality":
+    plots.plot_optimality(pd.read_csv(inp.table), out_stem, settings)
 elif rule == "plot_esm_vs_omega":
     plots.plot_esm_vs_omega(tables(inp.esm), out_stem, settings)
 elif rule == "plot_noise_scaling":
