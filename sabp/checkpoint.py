@@ -1,8 +1,13 @@
 """Checksummed, atomically written checkpoint files.
 
 Format: the magic ``SABPCKP1``, the sha256 of the payload (32 bytes), then the payload (a
-``torch.save`` of a dict). A truncated or corrupt file fails the checksum and is skipped in
-favour of the previous one.
+``torch.save`` of a dict that holds the run's ``fingerprint``). A truncated or corrupt file
+fails the checksum and is skipped in favour of the previous one.
+
+Names: ``ckpt-<episode, 9 digits>-<first 16 hex digits of the fingerprint>.pt``, so runs of
+different configurations in one folder never overwrite or prune each other's checkpoints.
+Files named ``ckpt-<episode>.pt`` (written before the fingerprint was in the name) are still
+read; their owner is known only from their payload.
 """
 
 from __future__ import annotations
@@ -18,27 +23,41 @@ from typing import Any
 from sabp.io import atomic_write_bytes
 
 MAGIC = b"SABPCKP1"
-_NAME = re.compile(r"^ckpt-(\d{9})\.pt$")
+TAG_LENGTH = 16  # hex digits of the fingerprint in the file name
+_NAME = re.compile(rf"^ckpt-(\d{{9}})(?:-([0-9a-f]{{{TAG_LENGTH}}}))?\.pt$")
 
 
 class CorruptCheckpoint(Exception):
     pass
 
 
-def checkpoint_path(directory: Path, episode: int) -> Path:
-    return Path(directory) / f"ckpt-{episode:09d}.pt"
+def checkpoint_path(directory: str | os.PathLike, episode: int, fingerprint: str) -> Path:
+    return Path(directory) / f"ckpt-{episode:09d}-{fingerprint[:TAG_LENGTH]}.pt"
+
+
+def checkpoint_episode(path: str | os.PathLike) -> int:
+    """The episode a checkpoint file was written at (from its name)."""
+    return int(_NAME.match(Path(path).name).group(1))
+
+
+def _name_tag(path: Path) -> str | None:
+    """The fingerprint prefix in a checkpoint's name (None for the old, untagged names)."""
+    return _NAME.match(path.name).group(2)
 
 
 def save_checkpoint(directory: str | os.PathLike, episode: int, state: dict[str, Any],
                     keep: int) -> Path:
+    """Write ``state`` (with its ``fingerprint``) and prune this run's own older checkpoints
+    to the newest ``keep``; checkpoints of other configurations are never deleted."""
     import torch
 
+    fingerprint = state["fingerprint"]
     buf = io.BytesIO()
     torch.save(state, buf)
     payload = buf.getvalue()
-    path = atomic_write_bytes(checkpoint_path(Path(directory), episode),
+    path = atomic_write_bytes(checkpoint_path(directory, episode, fingerprint),
                               MAGIC + hashlib.sha256(payload).digest() + payload)
-    for old in list_checkpoints(directory)[keep:]:
+    for old in own_checkpoints(directory, fingerprint)[keep:]:
         old.unlink(missing_ok=True)
     return path
 
@@ -56,28 +75,59 @@ def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
 
 
 def list_checkpoints(directory: str | os.PathLike) -> list[Path]:
-    """Checkpoint files, newest (highest episode) first."""
+    """Checkpoint files of every configuration, newest (highest episode) first."""
     directory = Path(directory)
     if not directory.is_dir():
         return []
     found = [p for p in directory.iterdir() if _NAME.match(p.name)]
-    return sorted(found, key=lambda p: p.name, reverse=True)
+    return sorted(found, key=lambda p: (checkpoint_episode(p), p.name), reverse=True)
+
+
+def own_checkpoints(directory: str | os.PathLike, fingerprint: str) -> list[Path]:
+    """The checkpoint files of the run with ``fingerprint``, newest first: those whose name
+    carries its tag, and old untagged ones whose payload holds its fingerprint."""
+    tag = fingerprint[:TAG_LENGTH]
+    out = []
+    for path in list_checkpoints(directory):
+        name_tag = _name_tag(path)
+        if name_tag == tag or (name_tag is None and _payload_fingerprint(path) == fingerprint):
+            out.append(path)
+    return out
+
+
+def _payload_fingerprint(path: Path) -> str | None:
+    try:
+        return load_checkpoint(path).get("fingerprint")
+    except (CorruptCheckpoint, OSError):
+        return None
 
 
 def load_newest_valid(directory: str | os.PathLike, fingerprint: str) -> dict[str, Any] | None:
     """The newest checkpoint that passes the checksum and belongs to this run, else None.
 
-    Corrupt files and checkpoints of another configuration are reported on stderr and skipped.
+    Corrupt files are reported on stderr and skipped. Checkpoints of another configuration
+    are reported on stderr and kept (never resumed, never pruned by this run).
     """
+    tag = fingerprint[:TAG_LENGTH]
+    candidates = []
     for path in list_checkpoints(directory):
+        if _name_tag(path) in (tag, None):
+            candidates.append(path)
+        else:
+            _report_foreign(path)
+    for path in candidates:
         try:
             state = load_checkpoint(path)
         except CorruptCheckpoint as err:
             print(f"sabp: skipping checkpoint: {err}", file=sys.stderr)
             continue
         if state.get("fingerprint") != fingerprint:
-            print(f"sabp: skipping checkpoint {path}: made with another configuration",
-                  file=sys.stderr)
+            _report_foreign(path)
             continue
         return state
     return None
+
+
+def _report_foreign(path: Path) -> None:
+    print(f"sabp: skipping checkpoint {path}: made with another configuration (kept; "
+          "delete it if that configuration is not needed any more)", file=sys.stderr)

@@ -1,14 +1,18 @@
 """Atomic file writes and Parquet files with provenance metadata.
 
 Every file is written to a temporary name in the target directory and renamed into place,
-so a killed job never leaves a file that looks complete. Parquet files carry a JSON
-provenance record under the schema metadata key ``sabp`` (see ``read_provenance``).
+so a killed job never leaves a file that looks complete; the temporary files a killed write
+leaves behind (``.<name>.XXXXXXXX.tmp``) are removed by the next write of the same target.
+Parquet files carry a JSON provenance record under the schema metadata key ``sabp`` (see
+``read_provenance``); ``read_parquet`` names an unreadable file and the fix in one line.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
+import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -24,11 +28,16 @@ PROVENANCE_KEY = b"sabp"
 
 
 def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
-    """Call ``write(tmp_path)`` then rename the temporary file onto ``path``."""
+    """Call ``write(tmp_path)`` then rename the temporary file onto ``path``.
+
+    Temporaries of earlier writes of the same ``path`` (left by a killed process) are deleted
+    first; those of other targets are never touched. One writer per target is assumed.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
+    remove_stale_temporaries(path, keep=Path(tmp))
     try:
         write(tmp)
         with open(tmp, "rb+") as fh:
@@ -40,6 +49,27 @@ def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
             os.unlink(tmp)
         raise
     return path
+
+
+def temporary_pattern(path: str | os.PathLike) -> re.Pattern[str]:
+    """Names of the temporaries ``atomic_write`` makes for ``path``: ``.<name>.<8 chars>.tmp``
+    (``tempfile.mkstemp``'s random part), so ``a.png``'s never match ``a.png.x``'s."""
+    return re.compile(rf"^\.{re.escape(Path(path).name)}\.[a-z0-9_]{{8}}\.tmp$")
+
+
+def remove_stale_temporaries(path: str | os.PathLike, keep: Path | None = None) -> list[Path]:
+    """Delete the temporaries of ``path`` that a killed write left (all but ``keep``)."""
+    path = Path(path)
+    pattern = temporary_pattern(path)
+    removed = []
+    for p in path.parent.iterdir():
+        if pattern.match(p.name) and p != keep:
+            p.unlink(missing_ok=True)
+            removed.append(p)
+    if removed:
+        print(f"sabp: removed {len(removed)} temporary file(s) of an interrupted write of "
+              f"{path}", file=sys.stderr)
+    return removed
 
 
 def _umask() -> int:
@@ -74,6 +104,23 @@ def write_parquet(df: pd.DataFrame, path: str | os.PathLike,
                                       sort_keys=True).encode()
     table = table.replace_schema_metadata(meta)
     return atomic_write(path, lambda tmp: pq.write_table(table, tmp))
+
+
+class CorruptFile(ValueError):
+    """A result file that cannot be read; the message names it and the fix."""
+
+
+def read_parquet(path: str | os.PathLike, **kwargs: Any) -> pd.DataFrame:
+    """``pandas.read_parquet``, but an unreadable (truncated, corrupt) file raises
+    ``CorruptFile`` with a one-line message: the file and the fix (delete it and rerun)."""
+    try:
+        return pd.read_parquet(path, **kwargs)
+    except FileNotFoundError:
+        raise
+    except (pa.ArrowException, OSError) as err:
+        reason = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise CorruptFile(f"corrupt result file {path} ({type(err).__name__}: {reason}); "
+                          "delete it and rerun to recompute it") from None
 
 
 def read_provenance(path: str | os.PathLike) -> dict[str, Any]:

@@ -248,10 +248,33 @@ def read_with_keys(paths: Iterable[str]):
     leading columns; an empty DataFrame for no paths."""
     import pandas as pd  # here, not at module level: the Snakefile imports this module
 
+    from sabp.io import read_parquet
+
     parts = []
     for p in paths:
-        df = pd.read_parquet(p)
+        df = read_parquet(p)
         for i, (k, v) in enumerate(key_columns(p).items()):
             df.insert(i, k, v)
         parts.append(df)
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+
+
+# --------------------------------------------------------------------------------------------
+# Scripts
+# --------------------------------------------------------------------------------------------
+def script_log(path: str, mode: str = "w") -> None:
+    """Send a workflow script's stdout and stderr to its rule's log file; a ``CorruptFile``
+    (an unreadable input) ends the script with its one-line message instead of a traceback."""
+    import sys
+
+    from sabp.io import CorruptFile
+
+    sys.stdout = sys.stderr = open(path, mode, buffering=1)  # noqa: SIM115
+
+    def hook(exc_type, exc, tb) -> None:
+        if issubclass(exc_type, CorruptFile):
+            print(f"sabp: error: {exc}", file=sys.stderr)
+        else:
+            sys.__excepthook__(exc_type, exc, tb)
+
+    sys.excepthook = hook

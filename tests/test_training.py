@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sabp.checkpoint import list_checkpoints
+from sabp.checkpoint import checkpoint_episode, list_checkpoints
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.policy import NumpyPolicy, state_features
 from sabp.training import train
@@ -137,7 +137,7 @@ def test_sigkill_at_any_point_then_rerun_is_bit_identical(tmp_path):
 
 def _newest_checkpoint(run) -> int:
     found = list_checkpoints(run / "checkpoints")
-    return int(found[0].name[len("ckpt-"):-len(".pt")]) if found else 0
+    return checkpoint_episode(found[0]) if found else 0
 
 
 @pytest.mark.slow

@@ -1,15 +1,14 @@
 """Snakemake script of rule aggregate: one study's tidy tables (its own rows only) and their
 aggregation over seeds. The study's rows are named by its rollout files' paths (not read)."""
-import sys
 
 import pandas as pd
 
-from sabp.io import write_parquet
+from sabp.io import read_parquet, write_parquet
 from sabp.metrics import aggregate_over_seeds, esm_table
-from sabp.workflow_grid import key_columns
+from sabp.workflow_grid import key_columns, script_log
 
 snakemake = globals()["snakemake"]
-sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
+script_log(snakemake.log[0])
 
 GROUP = ["noise_scaling", "omega", "pe_train", "seed", "pe_sim"]
 selected = {tuple(key_columns(p)[k] for k in [*GROUP, "a_p"]) for p in snakemake.input.rollouts}
@@ -19,7 +18,7 @@ def tidy(paths, radius_cols=("a_p",)):
     parts = []
     for p in paths:
         keys = key_columns(p)
-        df = pd.read_parquet(p)
+        df = read_parquet(p)
         group = tuple(keys[k] for k in GROUP)
         keep = pd.Series(True, index=df.index)
         for col in radius_cols:

@@ -1,12 +1,11 @@
 """Snakemake script of rule astar: the shortest-time path at one omega (sabp.astar)."""
-import sys
 
 from sabp.astar import AStarResolution, run_astar
 from sabp.params import PhysicsParams
-from sabp.workflow_grid import omega_rad
+from sabp.workflow_grid import omega_rad, script_log
 
 snakemake = globals()["snakemake"]
-sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
+script_log(snakemake.log[0])
 
 settings = snakemake.params.astar
 physics = PhysicsParams.from_dict(snakemake.params.physics)

@@ -1,14 +1,13 @@
 """Snakemake script of rule optimality: greedy noise-free DRL time against A* per run."""
 import math
-import sys
 
 import pandas as pd
 
 from sabp.io import atomic_write_text, read_provenance
-from sabp.workflow_grid import key_columns
+from sabp.workflow_grid import key_columns, script_log
 
 snakemake = globals()["snakemake"]
-sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
+script_log(snakemake.log[0])
 
 t_astar = {key_columns(p)["omega"]: float(read_provenance(p)["T_astar"])
            for p in snakemake.input.astar}

@@ -1,7 +1,6 @@
 """Snakemake script of rule paths: the greedy noise-free path of a trained run (kind "greedy",
 traj 0) and n_paths sampled noise-free paths (kind "sample", traj 1..n_paths)."""
 import math
-import sys
 
 import pandas as pd
 
@@ -11,10 +10,10 @@ from sabp.policy import NumpyPolicy
 from sabp.rollout import simulate
 from sabp.seeding import rng_for
 from sabp.training import greedy_target_time
-from sabp.workflow_grid import omega_rad
+from sabp.workflow_grid import omega_rad, script_log
 
 snakemake = globals()["snakemake"]
-sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
+script_log(snakemake.log[0])
 
 wc = snakemake.wildcards
 settings = snakemake.params.paths

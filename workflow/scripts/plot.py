@@ -1,16 +1,15 @@
 """Snakemake script of the plot_* rules: read the tidy tables, call sabp.plots."""
-import sys
 from pathlib import Path
 
 import pandas as pd
 
 from sabp import plots
-from sabp.io import read_provenance
+from sabp.io import read_parquet, read_provenance
 from sabp.params import PhysicsParams, parse_pe
-from sabp.workflow_grid import key_columns, read_with_keys
+from sabp.workflow_grid import key_columns, read_with_keys, script_log
 
 snakemake = globals()["snakemake"]
-sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
+script_log(snakemake.log[0])
 
 inp = snakemake.input
 settings = dict(snakemake.params.settings)
@@ -25,7 +24,7 @@ out_stem = str(Path(snakemake.output.png).with_suffix(""))
 
 def tables(paths):
     """Study tables (already tidy), concatenated without the rows two studies share."""
-    frames = [pd.read_parquet(p) for p in paths]
+    frames = [read_parquet(p) for p in paths]
     return pd.concat(frames, ignore_index=True).drop_duplicates(ignore_index=True)
 
 

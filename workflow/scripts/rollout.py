@@ -1,15 +1,14 @@
 """Snakemake script of rule rollout: n trajectories of one radius (sabp.rollout.simulate)."""
-import sys
 
 from sabp.io import write_parquet
 from sabp.params import PhysicsParams, parse_pe
 from sabp.policy import NumpyPolicy
 from sabp.rollout import simulate
 from sabp.seeding import rng_for
-from sabp.workflow_grid import noise_scaling_of_dir, omega_rad
+from sabp.workflow_grid import noise_scaling_of_dir, omega_rad, script_log
 
 snakemake = globals()["snakemake"]
-sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
+script_log(snakemake.log[0])
 
 wc = snakemake.wildcards
 settings = snakemake.params.rollout

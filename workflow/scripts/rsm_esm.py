@@ -1,17 +1,16 @@
 """Snakemake script of rule rsm_esm: histograms, RSM and ESM of one (run, pe_sim)."""
-import sys
 
 import pandas as pd
 
-from sabp.io import write_parquet
+from sabp.io import read_parquet, write_parquet
 from sabp.metrics import metrics_by_group
-from sabp.workflow_grid import key_columns
+from sabp.workflow_grid import key_columns, script_log
 
 snakemake = globals()["snakemake"]
-sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
+script_log(snakemake.log[0])
 
 settings = snakemake.params.metrics
-rollouts = pd.concat([pd.read_parquet(p).assign(a_p=key_columns(p)["a_p"])
+rollouts = pd.concat([read_parquet(p).assign(a_p=key_columns(p)["a_p"])
                       for p in snakemake.input], ignore_index=True)
 t_min = None if settings["t_min"] == "auto" else float(settings["t_min"])
 m = metrics_by_group(rollouts, group_keys=[], t_min=t_min, t_max=float(settings["t_max"]),

@@ -1,16 +1,15 @@
 """Snakemake script of rule summary: per-radius statistics of one (run, pe_sim)."""
-import sys
 
 import pandas as pd
 
-from sabp.io import write_parquet
+from sabp.io import read_parquet, write_parquet
 from sabp.metrics import summary_table
-from sabp.workflow_grid import key_columns
+from sabp.workflow_grid import key_columns, script_log
 
 snakemake = globals()["snakemake"]
-sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115
+script_log(snakemake.log[0])
 
-rollouts = pd.concat([pd.read_parquet(p).assign(a_p=key_columns(p)["a_p"])
+rollouts = pd.concat([read_parquet(p).assign(a_p=key_columns(p)["a_p"])
                       for p in snakemake.input], ignore_index=True)
 table = summary_table(rollouts, by=("a_p",))
 write_parquet(table, snakemake.output[0], {

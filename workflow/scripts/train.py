@@ -1,13 +1,12 @@
 """Snakemake script of rule train: one A2C run (sabp.training.train)."""
-import sys
 from pathlib import Path
 
 from sabp.params import PhysicsParams, TrainingParams, parse_pe
 from sabp.training import train
-from sabp.workflow_grid import omega_rad
+from sabp.workflow_grid import omega_rad, script_log
 
 snakemake = globals()["snakemake"]
-sys.stdout = sys.stderr = open(snakemake.log[0], "a", buffering=1)  # noqa: SIM115
+script_log(snakemake.log[0], "a")
 
 wc = snakemake.wildcards
 physics = PhysicsParams.from_dict(snakemake.params.physics)
