@@ -1,9 +1,10 @@
 # sabp: training -> per-radius rollouts -> RSM/ESM -> the paper's figures (docs/workflow.md).
 import os
 
+from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
-from sabp.workflow_grid import coerce_numbers
+from sabp.workflow_grid import ConfigError, check_config, check_yaml, coerce_numbers
 
 min_version("9.0")
 
@@ -11,15 +12,24 @@ min_version("9.0")
 # A --configfile that defines `studies` is a whole config (quick.yaml, tiny.yaml); otherwise
 # the paper's config/config.yaml is loaded and --config/--configfile values overlay it.
 if "studies" not in config:
+    DEFAULT_CONFIG = os.path.join(workflow.basedir, "config", "config.yaml")
+    try:
+        check_yaml(DEFAULT_CONFIG)  # a syntax error names its line (Snakemake's does not)
+    except ConfigError as err:
+        raise WorkflowError(f"Error in config: {err}") from None
 
-    configfile: os.path.join(workflow.basedir, "config", "config.yaml")
+    configfile: DEFAULT_CONFIG
 
 
 # YAML 1.1 reads 1e2 as a string; numbers in scientific notation become floats here.
 _coerced = coerce_numbers(dict(config))
 config.clear()
 config.update(_coerced)
-validate(config, os.path.join(workflow.basedir, "config", "schema.yaml"), set_default=True)
+SCHEMA = os.path.join(workflow.basedir, "config", "schema.yaml")
+try:  # NaN, the schema, and the rules across keys (sabp.workflow_grid.check_config)
+    check_config(config, lambda c: validate(c, SCHEMA, set_default=True))
+except ConfigError as err:
+    raise WorkflowError(f"Error in config: {err}") from None
 
 
 include: "workflow/rules/common.smk"

@@ -5,12 +5,26 @@ description: >
   omega is in units of pi; Pe values are numbers > 0 or the string "inf".
 
 $defs:
-  positive:
+  not_nan:
+    # NaN fails every comparison, so it passes minimum/maximum tests (and `<= 0` checks in
+    # code); it is the only number that passes both of these, which no other number can.
+    not: {minimum: 1, maximum: 0}
+  finite:
+    description: a finite number (NaN and infinities are rejected)
     type: number
+    $ref: "#/$defs/not_nan"
+    minimum: -1.7976931348623157e+308
+    maximum: 1.7976931348623157e+308
+  nonnegative:
+    $ref: "#/$defs/finite"
+    minimum: 0
+  positive:
+    $ref: "#/$defs/finite"
     exclusiveMinimum: 0
   pe:
+    description: a Peclet number > 0; inf (.inf or "inf") means no noise
     anyOf:
-      - {type: number, exclusiveMinimum: 0}
+      - {type: number, exclusiveMinimum: 0, $ref: "#/$defs/not_nan"}
       - {type: string, enum: ["inf"]}
   pe_list:
     type: array
@@ -29,7 +43,7 @@ $defs:
         description: barrier angular velocities in units of pi (1 = pi)
         type: array
         minItems: 1
-        items: {type: number, minimum: 0}
+        items: {$ref: "#/$defs/nonnegative"}
       pe_train: {$ref: "#/$defs/pe_list"}
       pe_sim: {$ref: "#/$defs/pe_list"}
       a_p: {$ref: "#/$defs/radius_list"}
@@ -53,7 +67,7 @@ $defs:
     type: array
     minItems: 2
     maxItems: 2
-    items: {type: number}
+    items: {$ref: "#/$defs/finite"}
 
 type: object
 additionalProperties: false
@@ -66,15 +80,15 @@ properties:
     additionalProperties: false
     properties:
       v0: {$ref: "#/$defs/positive"}
-      U0: {type: number, minimum: 0}
+      U0: {$ref: "#/$defs/nonnegative"}
       friction_ratio: {$ref: "#/$defs/positive"}
-      r_orbit: {type: number, minimum: 0}
+      r_orbit: {$ref: "#/$defs/nonnegative"}
       cutoff_radius: {$ref: "#/$defs/positive"}
       sigma: {$ref: "#/$defs/positive"}
       alpha: {$ref: "#/$defs/positive"}
       start: {$ref: "#/$defs/pair"}
       goal: {$ref: "#/$defs/pair"}
-      wall_x: {type: number}
+      wall_x: {$ref: "#/$defs/finite"}
       box_half_width: {$ref: "#/$defs/positive"}
       t_max: {$ref: "#/$defs/positive"}
       decision_dt: {$ref: "#/$defs/positive"}
@@ -91,11 +105,11 @@ properties:
     properties:
       episodes: {type: integer, minimum: 1}
       trajectories_per_episode: {type: integer, minimum: 1}
-      gamma: {type: number, exclusiveMinimum: 0, maximum: 1}
+      gamma: {$ref: "#/$defs/positive", maximum: 1}
       learning_rate: {$ref: "#/$defs/positive"}
-      policy_loss_weight: {type: number}
-      value_loss_weight: {type: number}
-      entropy_weight: {type: number}
+      policy_loss_weight: {$ref: "#/$defs/finite"}
+      value_loss_weight: {$ref: "#/$defs/finite"}
+      entropy_weight: {$ref: "#/$defs/finite"}
       reward_scale: {$ref: "#/$defs/positive"}
       hidden:
         type: array
@@ -105,7 +119,7 @@ properties:
       a_p: {$ref: "#/$defs/positive"}
       checkpoint_every: {type: integer, minimum: 1}
       keep_checkpoints: {type: integer, minimum: 1}
-      grad_clip: {type: number, minimum: 0}
+      grad_clip: {$ref: "#/$defs/nonnegative"}
       state_input: {type: string, enum: [xyt, xy]}
   rollout:
     type: object
@@ -139,7 +153,7 @@ properties:
         description: lower edge of the T_w histograms; "auto" = smallest mean T_w over the radii
         default: auto
         anyOf:
-          - {type: number, minimum: 0}
+          - {$ref: "#/$defs/nonnegative"}
           - {type: string, enum: [auto]}
       t_max:
         $ref: "#/$defs/positive"
@@ -178,7 +192,7 @@ properties:
           palette: {type: string}
           context: {type: string, enum: [paper, notebook, talk, poster]}
           style: {type: string, enum: [white, dark, whitegrid, darkgrid, ticks]}
-          omega: {type: number, minimum: 0}
+          omega: {$ref: "#/$defs/nonnegative"}
           pe_train: {$ref: "#/$defs/pe"}
           noise_scaling: {type: string, enum: [fixed, stokes]}
           pe_sim_noisy: {$ref: "#/$defs/pe"}
@@ -193,12 +207,12 @@ properties:
             type: array
             minItems: 2
             maxItems: 2
-            items: {type: number, minimum: 0}
+            items: {$ref: "#/$defs/nonnegative"}
           path_a_p: {$ref: "#/$defs/positive"}
           trajectory_omegas:
             anyOf:
               - {type: "null"}
-              - {type: array, minItems: 1, items: {type: number, minimum: 0}}
+              - {type: array, minItems: 1, items: {$ref: "#/$defs/nonnegative"}}
           grid_points: {type: integer, minimum: 10}
           rolling_window: {type: integer, minimum: 1}
           rsm_cmap: {type: string}

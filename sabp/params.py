@@ -47,6 +47,7 @@ class PhysicsParams:
     action_set: str = "full_circle"  # decision 4
 
     def __post_init__(self) -> None:
+        check_finite(self, "physics")
         for name in ("v0", "friction_ratio", "sigma", "cutoff_radius", "t_max", "decision_dt",
                      "box_half_width"):
             if not getattr(self, name) > 0:
@@ -144,6 +145,7 @@ class TrainingParams:
     state_input: str = "xyt"  # decision 6: "xyt" (Appendix A) or "xy" (Sec. Methods)
 
     def __post_init__(self) -> None:
+        check_finite(self, "training")
         for name in ("episodes", "trajectories_per_episode", "checkpoint_every",
                      "keep_checkpoints"):
             v = getattr(self, name)
@@ -171,6 +173,25 @@ class TrainingParams:
         return out
 
 
+def check_finite(params: Any, section: str) -> None:
+    """Every numeric field of a params dataclass (default a number or a tuple of numbers)
+    must hold finite numbers: NaN passes every ``<= 0`` test, so it is stopped here, once.
+    (No field of these dataclasses gives infinity a meaning; Pe is not one of them.)"""
+    for f in dataclasses.fields(params):
+        value, default = getattr(params, f.name), f.default
+        if isinstance(default, tuple):
+            items = value if isinstance(value, (tuple, list)) else [value]
+        elif isinstance(default, (int, float)) and not isinstance(default, bool):
+            items = [value]
+        else:
+            continue
+        for v in items:
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+                raise ValueError(f"{section}.{f.name} must be a number, got {value!r}")
+            if not math.isfinite(v):
+                raise ValueError(f"{section}.{f.name} must be a finite number, got {value!r}")
+
+
 def _from_dict(cls, d: dict[str, Any] | None, section: str):
     d = dict(d or {})
     names = {f.name for f in dataclasses.fields(cls)}
@@ -183,15 +204,20 @@ def _from_dict(cls, d: dict[str, Any] | None, section: str):
     return cls(**d)
 
 
-def parse_pe(value: Any) -> float:
-    """Peclet number from config or the command line: a positive number or 'inf'."""
-    if isinstance(value, str):
-        if value.strip().lower() in ("inf", "infinity", "none"):
-            return math.inf
-        value = float(value)
-    pe = float(value)
-    if not pe > 0:
-        raise ValueError(f"Peclet number must be > 0 (or 'inf'), got {value!r}")
+def parse_pe(value: Any, name: str = "Peclet number") -> float:
+    """Peclet number from config or the command line: a positive number or 'inf' (no noise).
+
+    NaN and anything that is not a number are rejected; ``name`` (the key or option) is named
+    in the message.
+    """
+    if isinstance(value, str) and value.strip().lower() in ("inf", "infinity", "none"):
+        return math.inf
+    try:
+        pe = float(value)
+    except (TypeError, ValueError):
+        pe = math.nan
+    if not pe > 0:  # NaN too
+        raise ValueError(f"{name} must be a number > 0 or 'inf', got {value!r}")
     return pe
 
 

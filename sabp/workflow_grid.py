@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from itertools import product
 from typing import Any
@@ -40,6 +40,73 @@ def coerce_numbers(obj: Any) -> Any:
     if isinstance(obj, str) and _SCI.match(obj.strip()):
         return float(obj)
     return obj
+
+
+MIN_DECISIONS = 10  # an episode of fewer decisions than this is not a steering problem
+
+
+class ConfigError(ValueError):
+    """A config the schema accepts but the workflow cannot run (check_config)."""
+
+
+def check_yaml(path: str) -> None:
+    """Raise ConfigError naming the line and column of a YAML syntax error in ``path``
+    (Snakemake's own message for a config file that does not parse names neither)."""
+    import yaml
+
+    with open(path) as fh:
+        text = fh.read()
+    try:
+        yaml.safe_load(text)
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark or err.context_mark
+        where = f", line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ConfigError(f"{path}{where}: YAML syntax error: {err.problem or err}") from None
+
+
+def nan_keys(obj: Any, prefix: str = "") -> list[str]:
+    """Dotted keys of the NaN values in a config (``a.b[2]`` for list items)."""
+    if isinstance(obj, Mapping):
+        return [k for key, v in obj.items()
+                for k in nan_keys(v, f"{prefix}.{key}" if prefix else str(key))]
+    if isinstance(obj, list):
+        return [k for i, v in enumerate(obj) for k in nan_keys(v, f"{prefix}[{i}]")]
+    return [prefix] if isinstance(obj, float) and math.isnan(obj) else []
+
+
+def check_config(config: Mapping[str, Any],
+                 validate: Callable[[Mapping[str, Any]], None] | None = None) -> None:
+    """Check a config before any job (the Snakefile calls it): NaN values first (named by
+    key; a schema's message for them is obscure), then ``validate`` (the schema, which also
+    sets defaults), then the rules across keys that the schema cannot express. Raises
+    ConfigError naming the keys."""
+    from sabp.params import PhysicsParams
+
+    problems = [f"{k} is NaN; expected a number" for k in nan_keys(config)]
+    if problems:  # the rules below would only compare NaN
+        raise ConfigError("; ".join(problems))
+    if validate is not None:
+        validate(config)
+    metrics = config.get("metrics") or {}
+    t_min, t_max = metrics.get("t_min", "auto"), metrics.get("t_max")
+    if t_min != "auto" and t_max is not None and not float(t_min) < float(t_max):
+        problems.append(f"metrics.t_min ({t_min}) must be below metrics.t_max ({t_max})")
+    physics = PhysicsParams.from_dict(config.get("physics"))
+    if physics.decision_dt * MIN_DECISIONS > physics.t_max:
+        problems.append(
+            f"physics.decision_dt ({physics.decision_dt:g}) must be at most physics.t_max / "
+            f"{MIN_DECISIONS} ({physics.t_max / MIN_DECISIONS:g}): an episode needs at least "
+            f"{MIN_DECISIONS} decisions")
+    studies = config.get("studies") or {}
+    hist = ((config.get("plots") or {}).get("settings") or {}).get("hist_radii")
+    if "sorting" in studies and hist is not None:  # Fig. 4 draws the sorting study's radii
+        radii = sorted({k.a_p for k in study_rollouts("sorting", studies["sorting"])})
+        missing = [a for a in hist if _canon(a) not in radii]
+        if missing:
+            problems.append(f"plots.settings.hist_radii {missing} are not radii of the study "
+                            f"sorting, which Fig. 4 draws (its a_p: {radii})")
+    if problems:
+        raise ConfigError("; ".join(problems))
 
 
 # --------------------------------------------------------------------------------------------
@@ -96,8 +163,8 @@ def study_grids(study: str, spec: Mapping[str, Any]) -> list[dict[str, list]]:
     """The product grids of one study (the main one, and the ``dense`` sub-grid if any)."""
     base = {
         "omega": [_canon(w) for w in spec["omega"]],
-        "pe_train": [_canon(parse_pe(p)) for p in spec["pe_train"]],
-        "pe_sim": [_canon(parse_pe(p)) for p in spec["pe_sim"]],
+        "pe_train": [_canon(parse_pe(p, f"studies.{study}.pe_train")) for p in spec["pe_train"]],
+        "pe_sim": [_canon(parse_pe(p, f"studies.{study}.pe_sim")) for p in spec["pe_sim"]],
         "a_p": [_canon(a) for a in spec["a_p"]],
         "seeds": [int(s) for s in spec["seeds"]],
         "noise_scaling": spec.get("noise_scaling", DEFAULT_NOISE_SCALING.get(study, FIXED)),
@@ -107,7 +174,8 @@ def study_grids(study: str, spec: Mapping[str, Any]) -> list[dict[str, list]]:
     if dense:
         sub = dict(base)
         if "pe_train" in dense:
-            sub["pe_train"] = [_canon(parse_pe(p)) for p in dense["pe_train"]]
+            sub["pe_train"] = [_canon(parse_pe(p, f"studies.{study}.dense.pe_train"))
+                               for p in dense["pe_train"]]
         if "a_p" in dense:
             sub["a_p"] = [_canon(a) for a in dense["a_p"]]
         grids.append(sub)

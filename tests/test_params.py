@@ -42,3 +42,36 @@ def test_round_trip_dicts():
     assert PhysicsParams.from_dict(p.to_dict()) == p
     t = TrainingParams(hidden=(32, 16))
     assert TrainingParams.from_dict(t.to_dict()) == t
+
+
+PHYSICS_NUMBERS = ["v0", "U0", "friction_ratio", "r_orbit", "cutoff_radius", "sigma", "alpha",
+                   "wall_x", "box_half_width", "t_max", "decision_dt", "target_radius_factor"]
+TRAINING_NUMBERS = ["gamma", "learning_rate", "policy_loss_weight", "value_loss_weight",
+                    "entropy_weight", "reward_scale", "a_p", "grad_clip", "episodes"]
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf], ids=["nan", "inf", "-inf"])
+def test_nan_and_infinity_are_rejected_and_named(bad):
+    """NaN passes every `<= 0` test; infinity means nothing in these parameters."""
+    for key in PHYSICS_NUMBERS:
+        with pytest.raises(ValueError, match=f"physics.{key} must be a finite number"):
+            PhysicsParams.from_dict({key: bad})
+    for key in ("start", "goal"):
+        with pytest.raises(ValueError, match=f"physics.{key} must be a finite number"):
+            PhysicsParams.from_dict({key: [0.0, bad]})
+    for key in TRAINING_NUMBERS:
+        with pytest.raises(ValueError, match=f"training.{key} must be a finite number"):
+            TrainingParams.from_dict({key: bad})
+
+
+def test_non_numbers_are_named():
+    with pytest.raises(ValueError, match="physics.v0 must be a number, got 'abc'"):
+        PhysicsParams.from_dict({"v0": "abc"})
+    with pytest.raises(ValueError, match="training.hidden must be a number"):
+        TrainingParams.from_dict({"hidden": [64, "x"]})
+
+
+@pytest.mark.parametrize("value", [math.nan, "nan", "abc", "-inf", -1, None])
+def test_bad_pe_names_the_key(value):
+    with pytest.raises(ValueError, match=r"pe_sim must be a number > 0 or 'inf'"):
+        parse_pe(value, "pe_sim")

@@ -3,6 +3,7 @@
 import math
 from pathlib import Path
 
+import pytest
 import yaml
 
 import sabp.workflow_grid as wg
@@ -117,3 +118,83 @@ def test_read_with_keys_adds_path_keys_as_leading_columns(tmp_path):
     assert df["y"].tolist() == [0.0, 2.0, 1.0, 2.0]
     assert df["pe_train"].map(math.isinf).all() and (df["omega"] == 0.5).all()
     assert wg.read_with_keys([]).empty
+
+
+# --------------------------------------------------------------------------------------------
+# check_config: NaN by key, the schema, and the rules across keys
+# --------------------------------------------------------------------------------------------
+def _schema_validate(cfg):
+    from snakemake.utils import validate
+
+    validate(cfg, str(REPO / "config" / "schema.yaml"), set_default=True)
+
+
+def _tiny_with(**changes):
+    cfg = load("tiny.yaml")
+    for dotted, value in changes.items():
+        *parents, last = dotted.split("__")
+        d = cfg
+        for k in parents:
+            d = d.setdefault(k, {})
+        d[last] = value
+    return cfg
+
+
+def test_shipped_configs_pass_check_config():
+    for name in ("config.yaml", "quick.yaml", "tiny.yaml"):
+        wg.check_config(load(name), _schema_validate)
+
+
+@pytest.mark.parametrize("changes,message", [
+    ({"metrics__t_min": 5.0, "metrics__t_max": 4.0}, r"metrics.t_min \(5.0\) must be below"),
+    ({"physics__decision_dt": 30.0}, r"physics.decision_dt \(30\) must be at most physics.t_max"),
+    ({"plots__settings__hist_radii": [2.0, 7.5]},
+     r"plots.settings.hist_radii \[7.5\] are not radii of the study sorting"),
+    ({"training__a_p": math.nan}, r"training.a_p is NaN"),
+    ({"studies__sorting__pe_sim": ["inf", math.nan]}, r"studies.sorting.pe_sim\[1\] is NaN"),
+])
+def test_check_config_names_the_key(changes, message):
+    with pytest.raises(wg.ConfigError, match=message):
+        wg.check_config(_tiny_with(**changes), _schema_validate)
+
+
+def test_hist_radii_default_is_checked_too():
+    cfg = _tiny_with()
+    del cfg["plots"]["settings"]["hist_radii"]  # the schema's default [2, 3]; tiny has 1, 2
+    with pytest.raises(wg.ConfigError, match=r"hist_radii \[3.0\]"):
+        wg.check_config(cfg, _schema_validate)
+
+
+@pytest.mark.parametrize("changes", [
+    {"training__a_p": math.inf}, {"physics__U0": math.inf}, {"physics__wall_x": -math.inf},
+    {"metrics__t_max": math.inf}, {"studies__sorting__a_p": [1.0, math.inf]},
+    {"studies__sorting__omega": [math.inf]}, {"physics__start": [-math.inf, 0.0]},
+    {"studies__sorting__pe_sim": [-math.inf]},
+])
+def test_schema_rejects_infinity_where_it_means_nothing(changes):
+    from snakemake.exceptions import WorkflowError
+
+    with pytest.raises(WorkflowError):
+        _schema_validate(_tiny_with(**changes))
+
+
+@pytest.mark.parametrize("key", ["training__a_p", "physics__U0", "physics__alpha",
+                                 "metrics__t_max", "studies__sorting__a_p"])
+def test_schema_rejects_nan(key):
+    """Without check_config's NaN pass, the schema alone stops NaN (it passes `minimum`)."""
+    from snakemake.exceptions import WorkflowError
+
+    value = [math.nan] if key.startswith("studies") else math.nan
+    with pytest.raises(WorkflowError):
+        _schema_validate(_tiny_with(**{key: value}))
+
+
+def test_schema_accepts_pe_infinity_as_number_and_text():
+    _schema_validate(_tiny_with(studies__sorting__pe_sim=[math.inf, "inf", 100]))
+
+
+def test_yaml_syntax_error_names_the_line(tmp_path):
+    path = tmp_path / "config.yaml"
+    path.write_text("metrics: {bins: 21}\nstudies:\n  sorting: {omega: [1, a_p: [1]}\n")
+    with pytest.raises(wg.ConfigError, match=r"config.yaml, line 3, column \d+: YAML syntax"):
+        wg.check_yaml(str(path))
