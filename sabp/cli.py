@@ -9,10 +9,65 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
 from sabp.params import PhysicsParams, TrainingParams, format_key, parse_pe
+
+
+class UsageError(Exception):
+    """A user's mistake: printed as one line (option, what is wrong, what is expected)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but an error is one line (no usage block) and exit status 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+# --- option types: argparse names the option in the message ----------------------------------
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        return math.nan
+
+
+def _finite(text: str) -> float:
+    value = _number(text)
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _positive(text: str) -> float:
+    value = _number(text)
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return value
+
+
+def _pe(text: str) -> float:
+    try:
+        return parse_pe(text, "the Peclet number")
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def _integer(minimum: int):
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, got {text!r}")
+        return value
+
+    convert.__name__ = f"integer >= {minimum}"
+    return convert
 
 
 def _load_config(path: str | None) -> dict[str, Any]:
@@ -20,8 +75,51 @@ def _load_config(path: str | None) -> dict[str, Any]:
         return {}
     import yaml
 
-    with open(path) as fh:
-        return yaml.safe_load(fh) or {}
+    expected = "expected a YAML file with 'physics' and 'training' sections"
+    try:
+        with open(path) as fh:
+            cfg = yaml.safe_load(fh) or {}
+    except OSError as err:
+        raise UsageError(f"--config {path}: {err.strerror}; {expected}") from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark else ""
+        raise UsageError(f"--config {path}:{where} YAML syntax error; {expected}") from None
+    if not isinstance(cfg, dict):
+        raise UsageError(f"--config {path}: not a mapping; {expected}")
+    return cfg
+
+
+def _output_file(path: str, option: str) -> None:
+    """Fail before any work when ``path`` cannot be written (atomic_write makes parents)."""
+    target = Path(path)
+    if target.is_dir():
+        raise UsageError(f"{option} {path}: is a directory; expected a file path")
+    _writable_dir(target.parent, option, path)
+
+
+def _writable_dir(directory: Path, option: str, shown: str) -> None:
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise UsageError(f"{option} {shown}: cannot create directory {directory} "
+                         f"({err.strerror}); expected a path in a writable directory") from None
+    try:  # as root, os.access says yes to almost anything: try it
+        with tempfile.TemporaryFile(dir=directory):
+            pass
+    except OSError as err:
+        raise UsageError(f"{option} {shown}: cannot write in {directory} ({err.strerror}); "
+                         "expected a path in a writable directory") from None
+
+
+def _load_policy(path: str):
+    from sabp.policy import NumpyPolicy, PolicyFileError
+
+    try:
+        return NumpyPolicy.load(path)
+    except PolicyFileError as err:
+        raise UsageError(f"--policy {err}; expected a policy.npz written by "
+                         "'python -m sabp train'") from None
 
 
 def _physics(cfg: dict[str, Any], overrides: list[str]) -> PhysicsParams:
@@ -47,12 +145,12 @@ def cmd_train(args: argparse.Namespace) -> int:
 
     cfg = _load_config(args.config)
     physics = _physics(cfg, args.set)
+    _writable_dir(Path(args.outdir), "--outdir", args.outdir)
     tdict = dict(cfg.get("training") or {})
     if args.episodes is not None:
         tdict["episodes"] = args.episodes
     training = TrainingParams.from_dict(tdict)
-    pe = parse_pe(args.pe_train)
-    result = train(physics, training, args.omega * math.pi, pe, args.seed, args.outdir,
+    result = train(physics, training, args.omega * math.pi, args.pe_train, args.seed, args.outdir,
                    provenance={"command": "python -m sabp train", "omega_pi": args.omega},
                    progress_every=args.progress_every)
     print(f"wrote {result.policy_pt}, {result.policy_npz}, {result.train_log}")
@@ -61,17 +159,19 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def cmd_rollout(args: argparse.Namespace) -> int:
     from sabp.io import write_parquet
-    from sabp.policy import NumpyPolicy
     from sabp.rollout import simulate
     from sabp.seeding import rng_for
 
-    policy = NumpyPolicy.load(args.policy)
+    _output_file(args.out, "--out")
+    if args.paths_out:
+        _output_file(args.paths_out, "--paths-out")
+    policy = _load_policy(args.policy)
     physics = policy.physics
     overrides = _parse_overrides(args.set)
     if overrides:
         physics = PhysicsParams.from_dict({**physics.to_dict(), **overrides})
     omega_pi = args.omega if args.omega is not None else policy.metadata["omega"] / math.pi
-    pe = parse_pe(args.pe_sim)
+    pe = args.pe_sim
     keys = {"omega": omega_pi, "pe_sim": pe, "a_p": args.a_p, "policy": Path(args.policy).name,
             "noise_scaling": physics.noise_scaling, "greedy": int(args.greedy)}
     rng = rng_for("rollout", args.seed, **keys)
@@ -90,30 +190,34 @@ def cmd_rollout(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m sabp", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="python -m sabp", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("train", help="train one A2C policy (resumes from its checkpoints)")
     p.add_argument("--config", help="YAML file with 'physics' and 'training' sections")
-    p.add_argument("--omega", type=float, required=True, help="barrier rotation, units of pi")
-    p.add_argument("--pe-train", default="inf", help="training Peclet number or 'inf'")
-    p.add_argument("--seed", type=int, default=0, help="seed index of the run")
-    p.add_argument("--episodes", type=int, help="override training.episodes")
+    p.add_argument("--omega", type=_finite, required=True, help="barrier rotation, units of pi")
+    p.add_argument("--pe-train", type=_pe, default="inf",
+                   help="training Peclet number or 'inf'")
+    p.add_argument("--seed", type=_integer(0), default=0, help="seed index of the run")
+    p.add_argument("--episodes", type=_integer(1), help="override training.episodes")
     p.add_argument("--outdir", required=True, help="directory for policy.pt, policy.npz, ...")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a physics parameter (repeatable)")
-    p.add_argument("--progress-every", type=int, default=0, help="print progress every K")
+    p.add_argument("--progress-every", type=_integer(0), default=0,
+                   help="print progress every K")
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("rollout", help="simulate a trained policy for one radius and Pe_sim")
     p.add_argument("--policy", required=True, help="policy.npz written by train")
-    p.add_argument("--a-p", type=float, required=True, help="particle radius")
-    p.add_argument("--pe-sim", default="inf", help="simulation Peclet number or 'inf'")
-    p.add_argument("--n", type=int, default=10000, help="number of trajectories")
-    p.add_argument("--seed", type=int, default=0, help="root seed")
-    p.add_argument("--omega", type=float, help="units of pi (default: the training omega)")
+    p.add_argument("--a-p", type=_positive, required=True, help="particle radius")
+    p.add_argument("--pe-sim", type=_pe, default="inf",
+                   help="simulation Peclet number or 'inf'")
+    p.add_argument("--n", type=_integer(1), default=10000, help="number of trajectories")
+    p.add_argument("--seed", type=_integer(0), default=0, help="root seed")
+    p.add_argument("--omega", type=_finite, help="units of pi (default: the training omega)")
     p.add_argument("--greedy", action="store_true", help="take the most probable angle")
-    p.add_argument("--n-paths", type=int, default=0, help="keep the paths of the first k")
+    p.add_argument("--n-paths", type=_integer(0), default=0,
+                   help="keep the paths of the first k")
     p.add_argument("--out", required=True, help="rollout Parquet file")
     p.add_argument("--paths-out", help="paths Parquet file (with --n-paths)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -126,6 +230,6 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except ValueError as err:
-        print(f"sabp: error: {err}", file=sys.stderr)
+    except (UsageError, ValueError) as err:
+        print(f"python -m sabp {args.command}: error: {err}", file=sys.stderr)
         return 2

@@ -12,6 +12,8 @@ from __future__ import annotations
 import json
 import math
 import os
+import pickle
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +44,10 @@ def state_features(x: np.ndarray, y: np.ndarray, t: float, physics: PhysicsParam
     if state_input == "xyt":
         out[:, 2] = 2.0 * t / physics.t_max - 1.0
     return out
+
+
+class PolicyFileError(ValueError):
+    """A policy file that cannot be read (the message names it and what is wrong)."""
 
 
 class NumpyPolicy:
@@ -101,10 +107,23 @@ class NumpyPolicy:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> NumpyPolicy:
-        with np.load(path) as data:
-            meta = json.loads(bytes(data["metadata_json"]).decode())
-            weights = {k: data[k].copy() for k in WEIGHT_NAMES}
-            angles = data["angles"].copy()
+        """Read a ``policy.npz``; raises ``PolicyFileError`` (one line, naming the file and
+        what is wrong) for a missing, truncated or foreign file."""
+        try:
+            with np.load(path) as data:
+                meta = json.loads(bytes(data["metadata_json"]).decode())
+                weights = {k: data[k].copy() for k in WEIGHT_NAMES}
+                angles = data["angles"].copy()
+        except FileNotFoundError:
+            raise PolicyFileError(f"{path}: no such file") from None
+        except IsADirectoryError:
+            raise PolicyFileError(f"{path}: is a directory, not a policy.npz file") from None
+        except KeyError as err:
+            raise PolicyFileError(f"{path}: not a sabp policy.npz (no entry {err})") from None
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile,
+                pickle.UnpicklingError) as err:
+            raise PolicyFileError(f"{path}: not a readable policy.npz (truncated, or another "
+                                  f"kind of file; {type(err).__name__})") from None
         physics = PhysicsParams.from_dict(meta.pop("physics"))
         return cls(weights, angles, meta.pop("state_input"), physics, meta)
 

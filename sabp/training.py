@@ -235,12 +235,15 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
 
 def _write_outputs(outdir: Path, net, policy: NumpyPolicy, log: list[tuple],
                    physics: PhysicsParams, meta: dict[str, Any]) -> tuple[Path, Path, Path]:
+    import io
+
     import torch
 
     meta = make_provenance(**meta, physics=physics.to_dict())
     state_dict = {k: v.detach().clone() for k, v in net.state_dict().items()}
-    pt = atomic_write(outdir / "policy.pt",
-                      lambda tmp: torch.save({"state_dict": state_dict, "metadata": meta}, tmp))
+    buf = io.BytesIO()  # in memory: torch.save to a path records its (temporary) name
+    torch.save({"state_dict": state_dict, "metadata": meta}, buf)
+    pt = atomic_write(outdir / "policy.pt", lambda tmp: Path(tmp).write_bytes(buf.getvalue()))
     frozen = NumpyPolicy({k: v.copy() for k, v in zip(WEIGHT_NAMES, policy.w, strict=True)},
                          policy.angles, policy.state_input, physics, meta)
     npz = frozen.save(outdir / "policy.npz")

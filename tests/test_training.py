@@ -1,3 +1,4 @@
+import hashlib
 import math
 import os
 import signal
@@ -22,6 +23,11 @@ def _npz_arrays(path):
         return {k: d[k].copy() for k in d.files}
 
 
+def _file_hashes(directory):
+    return {str(p.relative_to(directory)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(directory.rglob("*")) if p.is_file()}
+
+
 def test_training_is_deterministic_and_writes_outputs(tmp_path, physics):
     r1 = train(physics, FAST, math.pi, math.inf, 3, tmp_path / "a")
     r2 = train(physics, FAST, math.pi, math.inf, 3, tmp_path / "b")
@@ -34,6 +40,10 @@ def test_training_is_deterministic_and_writes_outputs(tmp_path, physics):
     assert {"mean_return", "mean_arrival_time", "success_rate", "policy_loss", "value_loss",
             "entropy"} <= set(log.columns)
     pd.testing.assert_frame_equal(log, pd.read_parquet(r2.train_log))
+    # byte for byte: every file of the two runs (policy.pt, policy.npz with its metadata,
+    # the log, the checkpoints) has the same sha256
+    assert _file_hashes(tmp_path / "a") == _file_hashes(tmp_path / "b")
+    assert {"policy.pt", "policy.npz", "train_log.parquet"} <= set(_file_hashes(tmp_path / "a"))
     # another seed gives another run
     r3 = train(physics, FAST, math.pi, math.inf, 4, tmp_path / "c")
     assert not np.array_equal(_npz_arrays(r3.policy_npz)["body.0.weight"], a["body.0.weight"])
