@@ -109,6 +109,17 @@ def check_config(config: Mapping[str, Any],
         raise ConfigError("; ".join(problems))
 
 
+def canonical(obj: Any) -> Any:
+    """A config value with the keys of every mapping sorted, recursively. Snakemake compares
+    a rule's params by their repr, so the same settings written in another key order (or
+    flow style, or with anchors) would otherwise rerun every job that gets them."""
+    if isinstance(obj, Mapping):
+        return {k: canonical(obj[k]) for k in sorted(obj)}
+    if isinstance(obj, list):
+        return [canonical(v) for v in obj]
+    return obj
+
+
 # --------------------------------------------------------------------------------------------
 # Keys
 # --------------------------------------------------------------------------------------------

@@ -358,3 +358,24 @@ def test_training_setting_retrains(tiny_copy):
     cfg = tiny_with(lambda c: c["training"].update(episodes=21))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
     assert counts["train"] == 4 and counts["rollout"] == 11 and "astar" not in counts
+
+
+def test_reformatted_config_reruns_nothing(tiny_copy):
+    """The same values written otherwise (keys sorted or reversed, block instead of flow
+    style, anchors and aliases, or those expanded) compare equal: nothing to do."""
+    def reverse_keys(obj):
+        if isinstance(obj, dict):
+            return {k: reverse_keys(obj[k]) for k in reversed(list(obj))}
+        return obj
+
+    shared = copy.deepcopy(TINY)
+    radii = shared["studies"]["sorting"]["a_p"]
+    shared["studies"]["static"]["a_p"] = shared["studies"]["omega_scan"]["a_p"] = radii
+    anchored = yaml.safe_dump(shared, sort_keys=True, default_flow_style=False)
+    assert "&id001" in anchored and "*id001" in anchored  # one list, aliased
+    texts = {"anchored.yaml": anchored,
+             "reversed.yaml": yaml.safe_dump(reverse_keys(TINY), sort_keys=False,
+                                             default_flow_style=True)}
+    for name, text in texts.items():
+        (tiny_copy / "config" / name).write_text(text)
+        assert planned(tiny_copy, f"config/{name}") == set(), name

@@ -27,13 +27,14 @@ for _k in ROLLOUTS:
     RADII_OF_GROUP.setdefault(_k.group, []).append(_k.a_p)
 
 # --- settings, each rule gets only its own ---------------------------------------------------
-# Training physics never carries a study's noise_scaling (it only changes rollouts).
-PHYSICS = dict(config.get("physics") or {})
-TRAINING = dict(config.get("training") or {})
-ROLLOUT = config["rollout"]
-METRICS = config["metrics"]
-ASTAR = config["astar"]
-PLOTS = config["plots"]["settings"]
+# Training physics never carries a study's noise_scaling (it only changes rollouts). Keys in
+# canonical (sorted) order: params compare by value, not by how the config was written.
+PHYSICS = wg.canonical(config.get("physics") or {})
+TRAINING = wg.canonical(config.get("training") or {})
+ROLLOUT = wg.canonical(config["rollout"])
+METRICS = wg.canonical(config["metrics"])
+ASTAR = wg.canonical(config["astar"])
+PLOTS = wg.canonical(config["plots"]["settings"])
 # Fail here, before any job, when the package rejects a setting the schema let through.
 PhysicsParams.from_dict(PHYSICS)
 TRAIN_A_P = TrainingParams.from_dict(TRAINING).a_p
