@@ -379,3 +379,32 @@ def test_reformatted_config_reruns_nothing(tiny_copy):
     for name, text in texts.items():
         (tiny_copy / "config" / name).write_text(text)
         assert planned(tiny_copy, f"config/{name}") == set(), name
+
+
+def test_after_snakemake_is_killed_unlock_and_the_same_command_recover(tiny_copy):
+    """SIGKILL the Snakemake process while a job runs: the job finishes on its own and leaves
+    an output that Snakemake marked incomplete, and the folder stays locked. `--unlock`, then
+    the same command, reruns that job (the profile's rerun-incomplete) and nothing else."""
+    import signal
+    import time
+
+    cmd = [SNAKEMAKE, "--cores", "1", "--configfile", "config/tiny.yaml"]
+    incomplete = tiny_copy / ".snakemake" / "incomplete"
+    proc = subprocess.Popen([*cmd, "--forcerun", "plot_fig5"], cwd=tiny_copy,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and not any(incomplete.glob("*")):
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)  # Snakemake only: its job goes on
+    proc.wait()
+    figures = [tiny_copy / "results" / "figures" / f"fig5_esm.{ext}" for ext in ("png", "pdf")]
+    while time.time() < deadline and not all(f.exists() for f in figures):
+        time.sleep(0.1)
+    time.sleep(1.0)
+    assert any(incomplete.glob("*")), "the job was not marked incomplete"
+    locked = snakemake(tiny_copy, *cmd[1:], check=False)  # a dry run does not lock
+    assert locked.returncode != 0 and "--unlock" in locked.stdout + locked.stderr
+    snakemake(tiny_copy, "--unlock", "--configfile", "config/tiny.yaml")
+    assert planned(tiny_copy, "config/tiny.yaml") == {"plot_fig5[]"}
+    snakemake(tiny_copy, *cmd[1:])
+    assert planned(tiny_copy, "config/tiny.yaml") == set()

@@ -4,3 +4,9 @@
 # (workflow/rules/*.smk); bump it to rerun that stage and what follows. docs/workflow.md.
 rerun-triggers: [mtime, params, input, software-env]
 printshellcmds: true
+# After an interrupted run, rerun the jobs that were running instead of stopping with
+# "IncompleteFilesException" (README, "After a crash").
+rerun-incomplete: true
+# A failed job's log (e.g. the one line naming a corrupt input file) is printed, not only
+# its path.
+show-failed-logs: true
