@@ -5,12 +5,26 @@ description: >
   omega is in units of pi; Pe values are numbers > 0 or the string "inf".
 
 $defs:
-  positive:
+  not_nan:
+    # NaN fails every comparison, so it passes minimum/maximum tests (and `<= 0` checks in
+    # code); it is the only number that passes both of these, which no other number can.
+    not: {minimum: 1, maximum: 0}
+  finite:
+    description: a finite number (NaN and infinities are rejected)
     type: number
+    $ref: "#/$defs/not_nan"
+    minimum: -1.7976931348623157e+308
+    maximum: 1.7976931348623157e+308
+  nonnegative:
+    $ref: "#/$defs/finite"
+    minimum: 0
+  positive:
+    $ref: "#/$defs/finite"
     exclusiveMinimum: 0
   pe:
+    description: a Peclet number > 0; inf (.inf or "inf") means no noise
     anyOf:
-      - {type: number, exclusiveMinimum: 0}
+      - {type: number, exclusiveMinimum: 0, $ref: "#/$defs/not_nan"}
       - {type: string, enum: ["inf"]}
   pe_list:
     type: array
@@ -29,7 +43,7 @@ $defs:
         description: barrier angular velocities in units of pi (1 = pi)
         type: array
         minItems: 1
-        items: {type: number, minimum: 0}
+        items: {$ref: "#/$defs/nonnegative"}
       pe_train: {$ref: "#/$defs/pe_list"}
       pe_sim: {$ref: "#/$defs/pe_list"}
       a_p: {$ref: "#/$defs/radius_list"}
@@ -53,7 +67,7 @@ $defs:
     type: array
     minItems: 2
     maxItems: 2
-    items: {type: number}
+    items: {$ref: "#/$defs/finite"}
 
 type: object
 additionalProperties: false
@@ -66,15 +80,15 @@ properties:
     additionalProperties: false
     properties:
       v0: {$ref: "#/$defs/positive"}
-      U0: {type: number, minimum: 0}
+      U0: {$ref: "#/$defs/nonnegative"}
       friction_ratio: {$ref: "#/$defs/positive"}
-      r_orbit: {type: number, minimum: 0}
+      r_orbit: {$ref: "#/$defs/nonnegative"}
       cutoff_radius: {$ref: "#/$defs/positive"}
       sigma: {$ref: "#/$defs/positive"}
       alpha: {$ref: "#/$defs/positive"}
       start: {$ref: "#/$defs/pair"}
       goal: {$ref: "#/$defs/pair"}
-      wall_x: {type: number}
+      wall_x: {$ref: "#/$defs/finite"}
       box_half_width: {$ref: "#/$defs/positive"}
       t_max: {$ref: "#/$defs/positive"}
       decision_dt: {$ref: "#/$defs/positive"}
@@ -91,14 +105,13 @@ properties:
     properties:
       episodes: {type: integer, minimum: 1}
       trajectories_per_episode: {type: integer, minimum: 1}
-      gamma: {type: number, exclusiveMinimum: 0, maximum: 1}
+      gamma: {$ref: "#/$defs/positive", maximum: 1}
       learning_rate: {$ref: "#/$defs/positive"}
-      policy_loss_weight: {type: number, exclusiveMinimum: 0}
-      value_loss_weight: {type: number, minimum: 0}
+      policy_loss_weight: {$ref: "#/$defs/positive"}
+      value_loss_weight: {$ref: "#/$defs/nonnegative"}
       entropy_weight:
         description: entropy weight at episode 0 (xi of Appendix A, decision 5)
-        type: number
-        minimum: 0
+        $ref: "#/$defs/nonnegative"
       reward_scale: {$ref: "#/$defs/positive"}
       hidden:
         type: array
@@ -108,31 +121,29 @@ properties:
       a_p: {$ref: "#/$defs/positive"}
       checkpoint_every: {type: integer, minimum: 1}
       keep_checkpoints: {type: integer, minimum: 1}
-      grad_clip: {type: number, minimum: 0}
+      grad_clip: {$ref: "#/$defs/nonnegative"}
       state_input:
-        description: network input (decision 6); xyt_phase adds the barrier phase (cos wt, sin wt)
+        description: >-
+          network input (decision 6): xyt (Appendix A), xy (Sec. Methods), xyt_phase and
+          xy_phase add the barrier's phase (cos wt, sin wt); xy_phase drops the clock
         type: string
-        enum: [xyt, xy, xyt_phase]
+        enum: [xyt, xy, xyt_phase, xy_phase]
       gae_lambda:
         description: GAE lambda of the advantage; 1 = the paper's Monte-Carlo G_t - V
-        type: number
-        minimum: 0
+        $ref: "#/$defs/nonnegative"
         maximum: 1
       normalize_advantage:
         description: scale the policy's advantages to mean 0, std 1 in each episode's batch
         type: boolean
       learning_rate_final:
         description: learning rate reached linearly at anneal_episodes (null = constant)
-        type: [number, "null"]
-        minimum: 0
+        anyOf: [{$ref: "#/$defs/nonnegative"}, {type: "null"}]
       entropy_weight_final:
         description: entropy weight reached linearly at anneal_episodes (null = constant)
-        type: [number, "null"]
-        minimum: 0
+        anyOf: [{$ref: "#/$defs/nonnegative"}, {type: "null"}]
       anneal_episodes:
         description: episode at which the schedules reach their final values (null = the last)
-        type: [integer, "null"]
-        minimum: 1
+        anyOf: [{type: integer, minimum: 1}, {type: "null"}]
   rollout:
     type: object
     default: {}
@@ -165,7 +176,7 @@ properties:
         description: lower edge of the T_w histograms; "auto" = smallest mean T_w over the radii
         default: auto
         anyOf:
-          - {type: number, minimum: 0}
+          - {$ref: "#/$defs/nonnegative"}
           - {type: string, enum: [auto]}
       t_max:
         $ref: "#/$defs/positive"
@@ -178,8 +189,8 @@ properties:
         default: {}
         additionalProperties: false
         properties:
-          rotating: {type: number, minimum: 0, default: 0.02}
-          static: {type: number, minimum: 0, default: 0.05}
+          rotating: {$ref: "#/$defs/nonnegative", default: 0.02}
+          static: {$ref: "#/$defs/nonnegative", default: 0.05}
   astar:
     type: object
     default: {}
@@ -214,7 +225,7 @@ properties:
           palette: {type: string}
           context: {type: string, enum: [paper, notebook, talk, poster]}
           style: {type: string, enum: [white, dark, whitegrid, darkgrid, ticks]}
-          omega: {type: number, minimum: 0}
+          omega: {$ref: "#/$defs/nonnegative"}
           pe_train: {$ref: "#/$defs/pe"}
           noise_scaling: {type: string, enum: [fixed, stokes]}
           pe_sim_noisy: {$ref: "#/$defs/pe"}
@@ -229,12 +240,12 @@ properties:
             type: array
             minItems: 2
             maxItems: 2
-            items: {type: number, minimum: 0}
+            items: {$ref: "#/$defs/nonnegative"}
           path_a_p: {$ref: "#/$defs/positive"}
           trajectory_omegas:
             anyOf:
               - {type: "null"}
-              - {type: array, minItems: 1, items: {type: number, minimum: 0}}
+              - {type: array, minItems: 1, items: {$ref: "#/$defs/nonnegative"}}
           grid_points: {type: integer, minimum: 10}
           rolling_window: {type: integer, minimum: 1}
           rsm_cmap: {type: string}

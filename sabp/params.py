@@ -17,7 +17,7 @@ import numpy as np
 HEADING_NOISE_MODES = ("persistent", "reset")
 NOISE_SCALINGS = ("fixed", "stokes")
 ACTION_SETS = ("full_circle", "half_circle")
-STATE_INPUTS = ("xyt", "xy", "xyt_phase", "xy_phase")  # network inputs (docs/physics.md, decision 6)
+STATE_INPUTS = ("xyt", "xy", "xyt_phase", "xy_phase")  # network inputs (physics.md, 6)
 
 
 
@@ -46,6 +46,7 @@ class PhysicsParams:
     action_set: str = "full_circle"  # decision 4
 
     def __post_init__(self) -> None:
+        check_finite(self, "physics")
         for name in ("v0", "friction_ratio", "sigma", "cutoff_radius", "t_max", "decision_dt",
                      "box_half_width"):
             if not getattr(self, name) > 0:
@@ -153,6 +154,7 @@ class TrainingParams:
     anneal_episodes: int | None = None  # schedules reach their final value here (None: the end)
 
     def __post_init__(self) -> None:
+        check_finite(self, "training")
         for name in ("episodes", "trajectories_per_episode", "checkpoint_every",
                      "keep_checkpoints"):
             v = getattr(self, name)
@@ -186,7 +188,7 @@ class TrainingParams:
                              f"{self.entropy_weight_final!r}")
         if self.anneal_episodes is not None:
             v = self.anneal_episodes
-            if int(v) != v or not 1 <= v <= self.episodes:
+            if not 1 <= v <= self.episodes or int(v) != v:
                 raise ValueError(f"training.anneal_episodes must be an integer in [1, "
                                  f"training.episodes = {self.episodes}], got {v!r}")
             object.__setattr__(self, "anneal_episodes", int(v))
@@ -211,6 +213,25 @@ class TrainingParams:
         return out
 
 
+def check_finite(params: Any, section: str) -> None:
+    """Every numeric field of a params dataclass (default a number or a tuple of numbers)
+    must hold finite numbers: NaN passes every ``<= 0`` test, so it is stopped here, once.
+    (No field of these dataclasses gives infinity a meaning; Pe is not one of them.)"""
+    for f in dataclasses.fields(params):
+        value, default = getattr(params, f.name), f.default
+        if isinstance(default, tuple):
+            items = value if isinstance(value, (tuple, list)) else [value]
+        elif isinstance(default, (int, float)) and not isinstance(default, bool):
+            items = [value]
+        else:
+            continue
+        for v in items:
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+                raise ValueError(f"{section}.{f.name} must be a number, got {value!r}")
+            if not math.isfinite(v):
+                raise ValueError(f"{section}.{f.name} must be a finite number, got {value!r}")
+
+
 def _from_dict(cls, d: dict[str, Any] | None, section: str):
     d = dict(d or {})
     names = {f.name for f in dataclasses.fields(cls)}
@@ -223,15 +244,20 @@ def _from_dict(cls, d: dict[str, Any] | None, section: str):
     return cls(**d)
 
 
-def parse_pe(value: Any) -> float:
-    """Peclet number from config or the command line: a positive number or 'inf'."""
-    if isinstance(value, str):
-        if value.strip().lower() in ("inf", "infinity", "none"):
-            return math.inf
-        value = float(value)
-    pe = float(value)
-    if not pe > 0:
-        raise ValueError(f"Peclet number must be > 0 (or 'inf'), got {value!r}")
+def parse_pe(value: Any, name: str = "Peclet number") -> float:
+    """Peclet number from config or the command line: a positive number or 'inf' (no noise).
+
+    NaN and anything that is not a number are rejected; ``name`` (the key or option) is named
+    in the message.
+    """
+    if isinstance(value, str) and value.strip().lower() in ("inf", "infinity", "none"):
+        return math.inf
+    try:
+        pe = float(value)
+    except (TypeError, ValueError):
+        pe = math.nan
+    if not pe > 0:  # NaN too
+        raise ValueError(f"{name} must be a number > 0 or 'inf', got {value!r}")
     return pe
 
 

@@ -524,12 +524,15 @@ def initial_parameters(n_in: int, hidden: tuple[int, int], n_actions: int,
 
 def _write_outputs(outdir: Path, params: Parameters, policy: NumpyPolicy, log: list[tuple],
                    physics: PhysicsParams, meta: dict[str, Any]) -> tuple[Path, Path, Path]:
+    import io
+
     import torch
 
     meta = make_provenance(**meta, physics=physics.to_dict())
     state_dict = {k: torch.from_numpy(v.copy()) for k, v in params.as_dict().items()}
-    pt = atomic_write(outdir / "policy.pt",
-                      lambda tmp: torch.save({"state_dict": state_dict, "metadata": meta}, tmp))
+    buf = io.BytesIO()  # in memory: torch.save to a path records its (temporary) name
+    torch.save({"state_dict": state_dict, "metadata": meta}, buf)
+    pt = atomic_write(outdir / "policy.pt", lambda tmp: Path(tmp).write_bytes(buf.getvalue()))
     frozen = NumpyPolicy({k: v.copy() for k, v in zip(WEIGHT_NAMES, policy.w, strict=True)},
                          policy.angles, policy.state_input, physics, meta)
     npz = frozen.save(outdir / "policy.npz")

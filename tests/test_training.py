@@ -1,3 +1,4 @@
+import hashlib
 import math
 import os
 import signal
@@ -9,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sabp.checkpoint import list_checkpoints
+from sabp.checkpoint import checkpoint_episode, list_checkpoints
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.policy import NumpyPolicy, state_features
 from sabp.training import train
@@ -20,6 +21,11 @@ FAST = TrainingParams(episodes=40, checkpoint_every=10, hidden=(16, 16), learnin
 def _npz_arrays(path):
     with np.load(path) as d:
         return {k: d[k].copy() for k in d.files}
+
+
+def _file_hashes(directory):
+    return {str(p.relative_to(directory)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(directory.rglob("*")) if p.is_file()}
 
 
 def test_training_is_deterministic_and_writes_outputs(tmp_path, physics):
@@ -34,6 +40,10 @@ def test_training_is_deterministic_and_writes_outputs(tmp_path, physics):
     assert {"mean_return", "mean_arrival_time", "success_rate", "policy_loss", "value_loss",
             "entropy"} <= set(log.columns)
     pd.testing.assert_frame_equal(log, pd.read_parquet(r2.train_log))
+    # byte for byte: every file of the two runs (policy.pt, policy.npz with its metadata,
+    # the log, the checkpoints) has the same sha256
+    assert _file_hashes(tmp_path / "a") == _file_hashes(tmp_path / "b")
+    assert {"policy.pt", "policy.npz", "train_log.parquet"} <= set(_file_hashes(tmp_path / "a"))
     # another seed gives another run
     r3 = train(physics, FAST, math.pi, math.inf, 4, tmp_path / "c")
     assert not np.array_equal(_npz_arrays(r3.policy_npz)["body.0.weight"], a["body.0.weight"])
@@ -137,7 +147,7 @@ def test_sigkill_at_any_point_then_rerun_is_bit_identical(tmp_path):
 
 def _newest_checkpoint(run) -> int:
     found = list_checkpoints(run / "checkpoints")
-    return int(found[0].name[len("ckpt-"):-len(".pt")]) if found else 0
+    return checkpoint_episode(found[0]) if found else 0
 
 
 @pytest.mark.slow
