@@ -2,13 +2,16 @@
 # Pe values are numbers or "inf". Jobs shared by studies run once. See docs/workflow.md.
 physics: {}            # sabp.params.PhysicsParams defaults (docs/physics.md)
 
-training:
-  episodes: 20000
+training:                 # the converging learner (docs/physics.md, "The learner");
+  episodes: 20000         # the paper's own setting: --configfile config/paper-a2c.yaml
   trajectories_per_episode: 10
   gamma: 0.99
-  learning_rate: 1.0e-3       # docs/physics.md, decision 5 (1e-4 does not learn in 20,000 episodes)
-  entropy_weight: 1.0e-3
+  learning_rate: 3.0e-3   # linearly to learning_rate_final at the last episode
+  learning_rate_final: 0.0
+  entropy_weight: 1.0e-2  # linearly to entropy_weight_final
+  entropy_weight_final: 0.0
   value_loss_weight: 0.5
+  state_input: xy_phase   # (x, y, cos wt, sin wt): decision 6
   a_p: 1.0
 
 rollout:

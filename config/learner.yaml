@@ -5,6 +5,7 @@
 # training logs the noisy ones (success rate), results/figures/training_curves.png all.
 # Add --configfile config/paper-a2c.yaml after it to run the paper's learner instead.
 physics: {}
+training: {}   # sabp.params.TrainingParams defaults: the converging learner
 rollout: {trajectories: 1000, n_paths: 5, root_seed: 0}
 metrics: {bins: 201, t_min: auto, t_max: 20.0}
 astar:

@@ -136,21 +136,24 @@ class TrainingParams:
     episodes: int = 20000
     trajectories_per_episode: int = 10  # N
     gamma: float = 0.99
-    learning_rate: float = 1e-3  # decision 5: 1e-4 did not learn in 20,000 episodes
+    # Defaults: the converging learner of docs/physics.md, "The learner" (the paper's own
+    # setting is config/paper-a2c.yaml: learning rate 1e-3 and entropy weight 1e-3, both
+    # constant, state input xyt).
+    learning_rate: float = 3e-3  # at episode 0, linearly to learning_rate_final
     policy_loss_weight: float = 1.0
     value_loss_weight: float = 0.5
-    entropy_weight: float = 1e-3
+    entropy_weight: float = 1e-2  # at episode 0, linearly to entropy_weight_final
     reward_scale: float = 0.01  # rewards are multiplied by this before learning
     hidden: tuple[int, int] = (64, 64)
     a_p: float = 1.0  # radius of the training particle
     checkpoint_every: int = 500
     keep_checkpoints: int = 3
     grad_clip: float = 0.0  # 0 = no clipping
-    state_input: str = "xyt"  # decision 6: "xyt" (Appendix A), "xy" (Sec. Methods), "xyt_phase"
+    state_input: str = "xy_phase"  # decision 6: position and barrier phase (cos wt, sin wt)
     gae_lambda: float = 1.0  # 1 = Monte-Carlo advantage G_t - V (the paper); < 1: GAE
     normalize_advantage: bool = False  # policy advantage scaled to mean 0, std 1 per batch
-    learning_rate_final: float | None = None  # linear schedule to this value (None: constant)
-    entropy_weight_final: float | None = None  # linear schedule to this value (None: constant)
+    learning_rate_final: float | None = 0.0  # linear schedule to this value (None: constant)
+    entropy_weight_final: float | None = 0.0  # linear schedule to this value (None: constant)
     anneal_episodes: int | None = None  # schedules reach their final value here (None: the end)
 
     def __post_init__(self) -> None:

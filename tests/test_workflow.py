@@ -295,7 +295,9 @@ def test_adding_a_seed_trains_only_the_new_runs(tiny_copy):
                     | {f"paths[{run(w, p, 1)}]" for w, p in new_runs}
                     | {rollout(w, p, "inf", a, seed=1) for w, p in new_runs for a in (1, 2)}
                     | metric_jobs(0, "inf", "inf", seed=1) | metric_jobs(1, "inf", "inf", seed=1)
-                    | aggregate("static") | plots("fig6", "training_curves"))
+                    | aggregate("static") | plots("fig6", "training_curves")
+                    # optimality.csv covers every noise-free training
+                    | {"optimality[]", "plot_optimality[]", "claims[]"})
 
 
 def test_adding_an_omega(tiny_copy):
@@ -304,7 +306,9 @@ def test_adding_an_omega(tiny_copy):
     assert jobs == ({f"train[{run(0.5, 'inf')}]", f"paths[{run(0.5, 'inf')}]"}
                     | {rollout(0.5, "inf", "inf", a) for a in (1, 2)}
                     | metric_jobs(0.5, "inf", "inf") | aggregate("omega_scan")
-                    | plots("esm_vs_omega", "training_curves"))
+                    | plots("esm_vs_omega", "training_curves")
+                    # a noise-free training: its A* search and the optimality table
+                    | {"astar[omega=0.5]", "optimality[]", "plot_optimality[]", "claims[]"})
 
 
 def test_adding_a_stokes_pe_sim_runs_only_stokes_rollouts(tiny_copy):
