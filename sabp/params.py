@@ -229,6 +229,8 @@ def check_finite(params: Any, section: str) -> None:
         else:
             continue
         for v in items:
+            if v is None and "None" in str(f.type):
+                continue  # optional settings (a schedule's final value): None means "off"
             if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
                 raise ValueError(f"{section}.{f.name} must be a number, got {value!r}")
             if not math.isfinite(v):

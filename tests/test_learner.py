@@ -193,3 +193,17 @@ def test_greedy_episode_reaches_target_without_barrier():
                      0.99, np.random.default_rng(0), greedy=True)
     assert (ep.outcome == TARGET).all()
     assert ep.rewards[-1] == pytest.approx(100.0 - p.decision_dt)
+
+
+def test_paper_preset_is_valid_and_differs_from_the_default():
+    import yaml
+
+    from tests.conftest import REPO
+
+    paper = TrainingParams.from_dict(yaml.safe_load((REPO / "config" / "paper-a2c.yaml")
+                                                    .read_text())["training"])
+    assert paper.learning_rate_final is None and paper.entropy_weight_final is None
+    assert paper.state_input == "xyt" and paper.learning_rate == 1e-3
+    assert schedule(paper.learning_rate, paper.learning_rate_final, 19999, 20000) == 1e-3
+    default = TrainingParams()
+    assert default.state_input == "xy_phase" and default.learning_rate_final == 0.0
