@@ -2,7 +2,7 @@
 # Pe values are numbers or "inf". Jobs shared by studies run once. See docs/workflow.md.
 physics: {}            # sabp.params.PhysicsParams defaults (docs/physics.md)
 
-training:                 # the converging learner (docs/physics.md, "The learner");
+training:                 # the default learner (docs/physics.md, "The learner");
   episodes: 20000         # the paper's own setting: --configfile config/paper-a2c.yaml
   trajectories_per_episode: 10
   gamma: 0.99

@@ -3,9 +3,10 @@
 #   snakemake --cores 2 --configfile config/learner.yaml
 # results/tables/optimality.csv (T_DRL / T_A*, `converged`) covers the noise-free runs, the
 # training logs the noisy ones (success rate), results/figures/training_curves.png all.
-# Add --configfile config/paper-a2c.yaml after it to run the paper's learner instead.
+# The paper's learner instead: --configfile config/learner.yaml config/paper-a2c.yaml (one
+# --configfile with both files: a second --configfile flag would replace the first).
 physics: {}
-training: {}   # sabp.params.TrainingParams defaults: the converging learner
+training: {}   # sabp.params.TrainingParams defaults: the default learner
 rollout: {trajectories: 1000, n_paths: 5, root_seed: 0}
 metrics: {bins: 201, t_min: auto, t_max: 20.0}
 astar:

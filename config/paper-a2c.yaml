@@ -1,7 +1,7 @@
 # The paper's own A2C setting (docs/physics.md, "The learner"), to compare with the default:
 #   snakemake --cores 2 --configfile config/paper-a2c.yaml
 # overlays these training values on config/config.yaml (every study as there). The default
-# config trains with the converging setting instead; everything else is the same.
+# config trains with the default learner instead; everything else is the same.
 training:
   learning_rate: 1.0e-3          # decision 5, reading (b) with 1e-3 (1e-4 does not learn)
   learning_rate_final: null      # constant

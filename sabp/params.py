@@ -136,7 +136,7 @@ class TrainingParams:
     episodes: int = 20000
     trajectories_per_episode: int = 10  # N
     gamma: float = 0.99
-    # Defaults: the converging learner of docs/physics.md, "The learner" (the paper's own
+    # Defaults: the learner of docs/physics.md, "The learner" (the paper's own
     # setting is config/paper-a2c.yaml: learning rate 1e-3 and entropy weight 1e-3, both
     # constant, state input xyt).
     learning_rate: float = 3e-3  # at episode 0, linearly to learning_rate_final

@@ -1132,7 +1132,7 @@ def plot_optimality(
         ax.set_xticks(range(len(omegas)), [fmt_omega(w) for w in omegas])
         ax.set_xlabel("ω")
         ax.set_ylabel(r"$\mathcal{T}_{DRL} / \mathcal{T}_{A^*}$")
-        ax.legend(fontsize="x-small", loc="upper left")
+        ax.legend(fontsize="x-small", loc="upper right")
         n_missed = int(missed.sum())
         ax.set_title(f"optimality of every noise-free training: {len(table) - n_missed} of "
                      f"{len(table)} within the bar (dashed)", fontsize="small")
