@@ -12,7 +12,7 @@ import pytest
 
 from sabp.checkpoint import checkpoint_episode, list_checkpoints
 from sabp.params import PhysicsParams, TrainingParams
-from sabp.policy import NumpyPolicy, state_features
+from sabp.policy import NumpyPolicy, n_features, state_features
 from sabp.training import train
 
 FAST = TrainingParams(episodes=40, checkpoint_every=10, hidden=(16, 16), learning_rate=1e-3)
@@ -57,11 +57,11 @@ def test_numpy_policy_matches_torch(tmp_path, physics):
     saved = torch.load(r.policy_pt, weights_only=False)
     from sabp.policy import build_network
 
-    net = build_network(3, FAST.hidden, 64)
+    net = build_network(n_features(FAST.state_input), FAST.hidden, 64)
     net.load_state_dict(saved["state_dict"])
     rng = np.random.default_rng(0)
     feats = state_features(rng.uniform(-26, 26, 50), rng.uniform(-26, 26, 50), 3.0, physics,
-                           "xyt", math.pi)
+                           FAST.state_input, math.pi)
     with torch.no_grad():
         logits, value = net(torch.from_numpy(feats))
     np.testing.assert_allclose(npol.probabilities(feats), torch.softmax(logits, 1).numpy(),

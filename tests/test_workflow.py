@@ -330,14 +330,15 @@ def test_rollout_setting_reruns_rollouts_never_training(tiny_copy):
 def test_path_setting_reruns_paths_only(tiny_copy):
     cfg = tiny_with(lambda c: c["rollout"].update(n_paths=3))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
-    assert counts == {"paths": 4, "optimality": 1, "claims": 1, "plot_fig3": 1, "plot_fig6": 1}
+    assert counts == {"paths": 4, "optimality": 1, "claims": 1, "plot_fig3": 1, "plot_fig6": 1,
+                      "plot_optimality": 1}
 
 
 def test_plot_setting_reruns_plots_only(tiny_copy):
     cfg = tiny_with(lambda c: c["plots"]["settings"].update(dpi=41))
     jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
-    assert jobs == plots("fig3", "fig4", "fig5", "fig6", "training_curves", "esm_vs_omega",
-                         "noise_scaling")
+    assert jobs == plots("fig3", "fig4", "fig5", "fig6", "training_curves", "optimality",
+                         "esm_vs_omega", "noise_scaling")
 
 
 def test_metric_setting_reruns_rsm_and_what_follows(tiny_copy):
@@ -355,7 +356,7 @@ def test_code_version_bump_reruns_its_stage(tiny_copy):
     counts = rules_of(planned(tiny_copy, "config/tiny.yaml"))
     assert counts == {"summary": 6, "rsm_esm": 6, "aggregate": 6, "optimality": 1,
                       "claims": 1, "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1,
-                      "plot_esm_vs_omega": 1, "plot_noise_scaling": 1}
+                      "plot_optimality": 1, "plot_esm_vs_omega": 1, "plot_noise_scaling": 1}
 
 
 def test_training_setting_retrains(tiny_copy):
