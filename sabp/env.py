@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from sabp.params import PhysicsParams
 from sabp.physics import RUNNING, TIME_LIMIT, Integrator
 
 
@@ -92,9 +91,4 @@ class Swarm:
             self.y = y_after[keep]
             self.psi = self.psi[keep]
         return ids, event.copy(), x_after, y_after
-
-
-def distance_to_goal(physics: PhysicsParams, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """R_g: in-plane distance to the destination point G."""
-    return np.hypot(x - physics.goal[0], y - physics.goal[1])
 

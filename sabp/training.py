@@ -108,7 +108,6 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int, gamma: floa
     traj = np.empty(cap, np.int64)
     outcome = np.empty(n, np.int8)
     end_time = np.empty(n)
-    end_xy = np.empty((n, 2))
     grid_cx, grid_cy = integrator.grid_centers
     m = _episode(
         n, *w, policy.angles, STATE_INPUTS.index(policy.state_input),
@@ -117,8 +116,7 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int, gamma: floa
         integrator.noisy, physics.heading_noise == "reset", physics.substeps,
         physics.decision_dt, physics.max_decisions, physics.start[0], physics.start[1],
         REWARD_TARGET, PENALTY_PER_DISTANCE, greedy, rng,
-        states, hidden1, hidden2, logits, values, actions, rewards, traj, outcome, end_time,
-        end_xy)
+        states, hidden1, hidden2, logits, values, actions, rewards, traj, outcome, end_time)
     rewards, traj = rewards[:m], traj[:m]
     return Episode(states=states[:m], actions=actions[:m], rewards=rewards, traj=traj,
                    hidden1=hidden1[:m], hidden2=hidden2[:m], logits=logits[:m],
@@ -132,7 +130,7 @@ def _episode(n, w1, b1, w2, b2, wp, bp, wv, bv, angles, feature_mode, inv_box, t
              grid_cx, grid_cy, before_normals, after_normals, noisy, reset_psi, substeps,
              decision_dt, max_decisions, start_x, start_y, reward_target, penalty, greedy, rng,
              states, hidden1, hidden2, logits, values, actions, rewards, traj, outcome,
-             end_time, end_xy):
+             end_time):
     """The episode loop of ``run_episode``, compiled; returns the number of rows written."""
     goal_x = after_normals[1]
     goal_y = after_normals[2]
@@ -202,8 +200,6 @@ def _episode(n, w1, b1, w2, b2, wp, bp, wv, bv, angles, feature_mode, inv_box, t
                 k = ids[i]
                 outcome[k] = ev
                 end_time[k] = event_time[i]
-                end_xy[k, 0] = x[i]
-                end_xy[k, 1] = y[i]
         row += n_run
         n_run = keep
     return row
