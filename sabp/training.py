@@ -72,7 +72,6 @@ class Episode:
     hidden2: np.ndarray  # (m, h2)
     logits: np.ndarray  # (m, n_actions)
     values: np.ndarray  # (m,) V(s) of the critic
-    returns: np.ndarray  # (m,) discounted returns G_t, unscaled
     total_reward: np.ndarray  # (N,) undiscounted return per trajectory
     outcome: np.ndarray  # (N,) event codes
     end_time: np.ndarray  # (N,)
@@ -84,7 +83,7 @@ def training_integrator(physics: PhysicsParams, omega: float, pe: float,
     return Integrator(physics, omega, a_p, pe, stop_at_wall=False, stop_at_target=True)
 
 
-def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int, gamma: float,
+def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
                 rng: np.random.Generator, greedy: bool = False) -> Episode:
     """Simulate n trajectories from S with ``policy``; rewards as in Sec. 'Utilizing DRL'.
 
@@ -120,7 +119,7 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int, gamma: floa
     rewards, traj = rewards[:m], traj[:m]
     return Episode(states=states[:m], actions=actions[:m], rewards=rewards, traj=traj,
                    hidden1=hidden1[:m], hidden2=hidden2[:m], logits=logits[:m],
-                   values=values[:m], returns=discounted_returns(traj, rewards, gamma, n),
+                   values=values[:m],
                    total_reward=np.bincount(traj, weights=rewards, minlength=n),
                    outcome=outcome, end_time=end_time)
 
@@ -205,26 +204,13 @@ def _episode(n, w1, b1, w2, b2, wp, bp, wv, bv, angles, feature_mode, inv_box, t
     return row
 
 
-@nb.njit(cache=True)
-def discounted_returns(traj: np.ndarray, rewards: np.ndarray, gamma: float,
-                       n: int) -> np.ndarray:
-    """G_t = r_t + gamma G_{t+1} per trajectory, for (traj, reward) rows in time order."""
-    out = np.empty(rewards.shape[0])
-    g = np.zeros(n)
-    for i in range(rewards.shape[0] - 1, -1, -1):
-        k = traj[i]
-        g[k] = rewards[i] + gamma * g[k]
-        out[i] = g[k]
-    return out
-
-
 def greedy_target_time(policy: NumpyPolicy, physics: PhysicsParams, omega: float,
                        a_p: float = 1.0) -> float:
     """Noise-free arrival time in the target disc under the greedy policy (inf if missed).
 
     The training MDP's objective (T_DRL of Fig. 3, compared with A*'s target time).
     """
-    ep = run_episode(policy, training_integrator(physics, omega, math.inf, a_p), 1, 1.0,
+    ep = run_episode(policy, training_integrator(physics, omega, math.inf, a_p), 1,
                      np.random.default_rng(0), greedy=True)  # greedy and noise-free: no draws
     return float(ep.end_time[0]) if ep.outcome[0] == TARGET else math.inf
 
@@ -476,8 +462,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     integrator = training_integrator(physics, omega, pe_train, training.a_p)
     t_start = time.perf_counter()
     for episode in range(start_episode, training.episodes):
-        ep = run_episode(policy, integrator, training.trajectories_per_episode, training.gamma,
-                         rng)
+        ep = run_episode(policy, integrator, training.trajectories_per_episode, rng)
         losses = a2c_update(params, grad, adam, ep, training, episode)
         success = ep.outcome == TARGET
         log.append((episode, float(ep.total_reward.mean()),

@@ -59,7 +59,7 @@ def test_phase_features_carry_the_barrier_phase(physics):
 
 def _episode_batch(physics, params, state_input="xyt", pe=math.inf):
     policy = NumpyPolicy(params.as_dict(), physics.action_angles(), state_input, physics)
-    return run_episode(policy, training_integrator(physics, math.pi, pe, 1.0), 6, 0.99,
+    return run_episode(policy, training_integrator(physics, math.pi, pe, 1.0), 6,
                        np.random.default_rng(3))
 
 
@@ -113,15 +113,22 @@ def test_adam_matches_torch():
     np.testing.assert_allclose(ours, theirs.detach().numpy(), rtol=1e-5, atol=1e-6)
 
 
-def test_gae_with_lambda_one_is_the_monte_carlo_advantage():
-    from sabp.training import discounted_returns
+def _monte_carlo_returns(traj, rewards, gamma):
+    """Reference: G_t = r_t + gamma G_{t+1} per trajectory, rows in time order."""
+    out, g = np.empty(len(rewards)), {}
+    for i in range(len(rewards) - 1, -1, -1):
+        g[traj[i]] = rewards[i] + gamma * g.get(traj[i], 0.0)
+        out[i] = g[traj[i]]
+    return out
 
+
+def test_gae_with_lambda_one_is_the_monte_carlo_advantage():
     rng = np.random.default_rng(0)
     traj = np.array([0, 1, 2, 0, 1, 0, 0])
     rewards = rng.standard_normal(7)
     values = rng.standard_normal(7)
     adv = gae_advantages(traj, rewards, values, 0.9, 1.0, 3)
-    np.testing.assert_allclose(adv, discounted_returns(traj, rewards, 0.9, 3) - values,
+    np.testing.assert_allclose(adv, _monte_carlo_returns(traj, rewards, 0.9) - values,
                                atol=1e-12)
     # lambda = 0: the one-step TD error
     td = gae_advantages(traj, rewards, values, 0.9, 0.0, 3)
@@ -143,7 +150,7 @@ def test_compiled_episode_equals_swarm_stepping(physics, pe):
     _, params = _net_and_params()
     policy = NumpyPolicy(params.as_dict(), physics.action_angles(), "xyt", physics)
     integ = training_integrator(physics, math.pi, pe, 1.0)
-    ep = run_episode(policy, integ, 5, 0.99, np.random.default_rng(7))
+    ep = run_episode(policy, integ, 5, np.random.default_rng(7))
 
     rng = np.random.default_rng(7)
     swarm = Swarm(integ, 5)
@@ -165,7 +172,8 @@ def test_a2c_update_moves_the_critic_towards_its_targets(physics):
     _, params = _net_and_params()
     ep = _episode_batch(physics, params)
     training = TrainingParams(learning_rate=1e-4, hidden=(16, 16))
-    target = ep.returns * training.reward_scale  # lambda = 1: the critic's target is G_t
+    # lambda = 1: the critic's target is G_t
+    target = _monte_carlo_returns(ep.traj, ep.rewards * training.reward_scale, training.gamma)
     before = a2c_update(params, params.like(), Adam.zeros(params.flat.shape[0]), ep, training,
                         0)
     policy = NumpyPolicy(params.as_dict(), physics.action_angles(), "xyt", physics)
@@ -190,7 +198,7 @@ def test_greedy_episode_reaches_target_without_barrier():
 
     p = PhysicsParams(U0=0.0)
     ep = run_episode(constant_policy(p, 0), training_integrator(p, math.pi, math.inf, 1.0), 3,
-                     0.99, np.random.default_rng(0), greedy=True)
+                     np.random.default_rng(0), greedy=True)
     assert (ep.outcome == TARGET).all()
     assert ep.rewards[-1] == pytest.approx(100.0 - p.decision_dt)
 

@@ -116,7 +116,7 @@ def test_free_flight_times_to_target_and_wall(a_p):
     # the target disc (radius a_p/2) is entered on the first substep at or past its edge
     from sabp.training import run_episode, training_integrator
 
-    ep = run_episode(policy, training_integrator(p, math.pi, math.inf, a_p), 2, 0.99,
+    ep = run_episode(policy, training_integrator(p, math.pi, math.inf, a_p), 2,
                      np.random.default_rng(0), greedy=True)
     t_target = (50.0 - a_p / 2) / p.v0
     assert np.all(ep.end_time >= t_target - 1e-12)
