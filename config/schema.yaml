@@ -139,11 +139,26 @@ properties:
         description: learning rate reached linearly at anneal_episodes (null = constant)
         anyOf: [{$ref: "#/$defs/nonnegative"}, {type: "null"}]
       entropy_weight_final:
-        description: entropy weight reached linearly at anneal_episodes (null = constant)
+        description: entropy weight reached linearly at entropy_anneal_episodes (null = constant)
         anyOf: [{$ref: "#/$defs/nonnegative"}, {type: "null"}]
       anneal_episodes:
-        description: episode at which the schedules reach their final values (null = the last)
+        description: episode at which the learning rate reaches its final value (null = the last)
         anyOf: [{type: integer, minimum: 1}, {type: "null"}]
+      entropy_anneal_episodes:
+        description: episode at which the entropy weight reaches its final value (null = anneal_episodes)
+        anyOf: [{type: integer, minimum: 1}, {type: "null"}]
+      entropy_target:
+        description: >-
+          nats; when set, the entropy weight adapts each episode so that the batch's mean
+          policy entropy follows a target, linear from this to entropy_target_final at
+          entropy_anneal_episodes (null = the weight's linear schedule)
+        anyOf: [{$ref: "#/$defs/positive"}, {type: "null"}]
+      entropy_target_final:
+        description: target entropy (nats) at entropy_anneal_episodes
+        $ref: "#/$defs/nonnegative"
+      entropy_adapt_rate:
+        description: change of ln(entropy weight) per episode and nat of entropy error
+        $ref: "#/$defs/positive"
   rollout:
     type: object
     default: {}

@@ -154,7 +154,14 @@ class TrainingParams:
     normalize_advantage: bool = False  # policy advantage scaled to mean 0, std 1 per batch
     learning_rate_final: float | None = 0.0  # linear schedule to this value (None: constant)
     entropy_weight_final: float | None = 0.0  # linear schedule to this value (None: constant)
-    anneal_episodes: int | None = None  # schedules reach their final value here (None: the end)
+    anneal_episodes: int | None = None  # the learning rate is final here (None: the end)
+    entropy_anneal_episodes: int | None = None  # the entropy weight's (None: anneal_episodes)
+    # Target entropy (nats): when set, the entropy weight is not scheduled but adapted each
+    # episode so that the batch's mean policy entropy follows a target that goes linearly
+    # from entropy_target to entropy_target_final at entropy_anneal_episodes.
+    entropy_target: float | None = None
+    entropy_target_final: float = 0.0
+    entropy_adapt_rate: float = 0.01  # d ln(weight) per episode and nat of entropy error
 
     def __post_init__(self) -> None:
         check_finite(self, "training")
@@ -189,12 +196,23 @@ class TrainingParams:
         if self.entropy_weight_final is not None and not self.entropy_weight_final >= 0:
             raise ValueError(f"training.entropy_weight_final must be >= 0, got "
                              f"{self.entropy_weight_final!r}")
-        if self.anneal_episodes is not None:
-            v = self.anneal_episodes
+        if self.entropy_target is not None and not self.entropy_target > 0:
+            raise ValueError(f"training.entropy_target must be > 0 (nats) or null, got "
+                             f"{self.entropy_target!r}")
+        if not self.entropy_target_final >= 0:
+            raise ValueError(f"training.entropy_target_final must be >= 0, got "
+                             f"{self.entropy_target_final!r}")
+        if not self.entropy_adapt_rate > 0:
+            raise ValueError(f"training.entropy_adapt_rate must be > 0, got "
+                             f"{self.entropy_adapt_rate!r}")
+        for name in ("anneal_episodes", "entropy_anneal_episodes"):
+            v = getattr(self, name)
+            if v is None:
+                continue
             if not 1 <= v <= self.episodes or int(v) != v:
-                raise ValueError(f"training.anneal_episodes must be an integer in [1, "
+                raise ValueError(f"training.{name} must be an integer in [1, "
                                  f"training.episodes = {self.episodes}], got {v!r}")
-            object.__setattr__(self, "anneal_episodes", int(v))
+            object.__setattr__(self, name, int(v))
         if int(self.hidden[0]) < 1 or len(self.hidden) != 2 or int(self.hidden[1]) < 1:
             raise ValueError(f"training.hidden must be two positive layer sizes, got "
                              f"{list(self.hidden)!r}")
@@ -203,8 +221,13 @@ class TrainingParams:
 
     @property
     def anneal_until(self) -> int:
-        """Episode at which the learning-rate and entropy schedules reach their final value."""
+        """Episode at which the learning-rate schedule reaches its final value."""
         return self.anneal_episodes or self.episodes
+
+    @property
+    def entropy_anneal_until(self) -> int:
+        """Episode at which the entropy-weight schedule reaches its final value."""
+        return self.entropy_anneal_episodes or self.anneal_until
 
     @classmethod
     def from_dict(cls, d: dict[str, Any] | None) -> TrainingParams:

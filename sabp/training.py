@@ -52,7 +52,7 @@ REWARD_TARGET = 100.0  # +100 for reaching the target domain
 PENALTY_PER_DISTANCE = 100.0  # -100 R_g for leaving the box or running out of time
 
 LOG_COLUMNS = ("episode", "mean_return", "mean_arrival_time", "success_rate", "policy_loss",
-               "value_loss", "entropy", "total_loss", "decision_steps")
+               "value_loss", "entropy", "total_loss", "decision_steps", "entropy_weight")
 
 
 @dataclass
@@ -361,14 +361,36 @@ def schedule(start: float, final: float | None, episode: int, anneal_episodes: i
     return start + (final - start) * min(episode / anneal_episodes, 1.0)
 
 
+def entropy_weight_at(training: TrainingParams, episode: int, adapted: float) -> float:
+    """The entropy bonus's weight in ``episode``: the adapted weight where the learner holds
+    a target entropy, else the linear schedule."""
+    if training.entropy_target is not None:
+        return adapted
+    return schedule(training.entropy_weight, training.entropy_weight_final, episode,
+                    training.entropy_anneal_until)
+
+
+def adapt_entropy_weight(training: TrainingParams, episode: int, weight: float,
+                         entropy: float) -> float:
+    """Multiplicative controller: the weight grows while the batch's mean entropy is below
+    the target (linear from entropy_target to entropy_target_final) and shrinks above it,
+    kept in [1e-6, 1]."""
+    target = schedule(training.entropy_target, training.entropy_target_final, episode,
+                      training.entropy_anneal_until)
+    weight *= math.exp(training.entropy_adapt_rate * (target - entropy))
+    return min(max(weight, 1e-6), 1.0)
+
+
 def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
-               training: TrainingParams, episode: int) -> tuple[float, float, float, float]:
+               training: TrainingParams, episode: int,
+               entropy_weight: float | None = None) -> tuple[float, float, float, float]:
     """One A2C step on one episode's batch; returns (policy, value, entropy, total) losses.
 
     1. advantages: GAE(lambda) on the scaled rewards and the critic's values (lambda = 1:
        A = G_t - V(s_t), the paper's Appendix A); the critic's target is A + V;
     2. the policy's advantage, optionally normalised over the batch (mean 0, std 1);
-    3. losses and gradient of w_pi L_pi + w_V L_V - w_H H (entropy weight on its schedule);
+    3. losses and gradient of w_pi L_pi + w_V L_V - w_H H (w_H: ``entropy_weight``, else
+       the entropy weight's schedule);
     4. gradient clipping by global norm (if ``grad_clip`` > 0);
     5. Adam with the learning rate on its schedule.
     """
@@ -380,8 +402,8 @@ def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
     adv_policy = adv
     if training.normalize_advantage and adv.shape[0] > 1:
         adv_policy = (adv - adv.mean()) / (adv.std() + 1e-8)
-    entropy_weight = schedule(training.entropy_weight, training.entropy_weight_final, episode,
-                              training.anneal_until)
+    if entropy_weight is None:
+        entropy_weight = entropy_weight_at(training, episode, training.entropy_weight)
     d_logits = np.empty_like(ep.logits)
     d_values = np.empty_like(ep.values)
     policy_loss, value_loss, entropy = _output_gradients(
@@ -446,6 +468,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     adam = Adam.zeros(params.flat.shape[0])
     rng = np.random.Generator(np.random.PCG64(episode_seq))
     log: list[tuple] = []
+    adapted_entropy_weight = training.entropy_weight  # the controller's state (entropy_target)
     start_episode = 0
     resumed_from = None
 
@@ -455,6 +478,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
         adam = Adam(state["adam_m"].copy(), state["adam_v"].copy(), int(state["adam_step"]))
         rng.bit_generator.state = state["numpy_rng"]
         log = [tuple(row) for row in state["log"]]
+        adapted_entropy_weight = float(state["entropy_weight"])
         start_episode = resumed_from = int(state["episode"])
         print(f"sabp: resuming {outdir} from episode {start_episode}", file=sys.stderr)
 
@@ -463,17 +487,22 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     t_start = time.perf_counter()
     for episode in range(start_episode, training.episodes):
         ep = run_episode(policy, integrator, training.trajectories_per_episode, rng)
-        losses = a2c_update(params, grad, adam, ep, training, episode)
+        entropy_weight = entropy_weight_at(training, episode, adapted_entropy_weight)
+        losses = a2c_update(params, grad, adam, ep, training, episode, entropy_weight)
+        if training.entropy_target is not None:
+            adapted_entropy_weight = adapt_entropy_weight(training, episode,
+                                                          adapted_entropy_weight, losses[2])
         success = ep.outcome == TARGET
         log.append((episode, float(ep.total_reward.mean()),
                     float(ep.end_time[success].mean()) if success.any() else math.nan,
-                    float(success.mean()), *losses, int(ep.rewards.shape[0])))
+                    float(success.mean()), *losses, int(ep.rewards.shape[0]), entropy_weight))
         done = episode + 1
         if done % training.checkpoint_every == 0 or done == training.episodes:
             save_checkpoint(ckdir, done, {
                 "fingerprint": fingerprint, "episode": done, "params": params.flat.copy(),
                 "adam_m": adam.m.copy(), "adam_v": adam.v.copy(), "adam_step": adam.step,
                 "numpy_rng": rng.bit_generator.state, "log": log,
+                "entropy_weight": adapted_entropy_weight,
             }, keep=training.keep_checkpoints)
         if progress_every and done % progress_every == 0:
             rate = (done - start_episode) / (time.perf_counter() - t_start)

@@ -15,6 +15,8 @@ from sabp.training import (
     _backpropagate,
     _output_gradients,
     a2c_update,
+    adapt_entropy_weight,
+    entropy_weight_at,
     gae_advantages,
     initial_parameters,
     run_episode,
@@ -142,6 +144,11 @@ def test_schedules_are_linear_then_constant():
     assert schedule(1.0, 0.0, 50, 100) == pytest.approx(0.5)
     assert schedule(1.0, 0.0, 100, 100) == 0.0
     assert schedule(1.0, 0.0, 1000, 100) == 0.0
+    # each schedule has its own end; the entropy's defaults to the learning rate's
+    assert TrainingParams(episodes=100).entropy_anneal_until == 100
+    assert TrainingParams(episodes=100, anneal_episodes=80).entropy_anneal_until == 80
+    split = TrainingParams(episodes=100, anneal_episodes=80, entropy_anneal_episodes=40)
+    assert (split.anneal_until, split.entropy_anneal_until) == (80, 40)
 
 
 @pytest.mark.parametrize("pe", [math.inf, 30.0])
@@ -186,6 +193,8 @@ def test_training_params_reject_settings_that_cannot_learn():
     for bad, key in (({"episodes": 0}, "episodes"), ({"entropy_weight": -1e-3}, "entropy_weight"),
                      ({"anneal_episodes": 0}, "anneal_episodes"),
                      ({"episodes": 100, "anneal_episodes": 200}, "anneal_episodes"),
+                     ({"episodes": 100, "entropy_anneal_episodes": 101},
+                      "entropy_anneal_episodes"),
                      ({"gae_lambda": 1.5}, "gae_lambda"),
                      ({"learning_rate_final": -1.0}, "learning_rate_final"),
                      ({"state_input": "xyz"}, "state_input")):
@@ -215,3 +224,39 @@ def test_paper_preset_is_valid_and_differs_from_the_default():
     assert schedule(paper.learning_rate, paper.learning_rate_final, 19999, 20000) == 1e-3
     default = TrainingParams()
     assert default.state_input == "xy_phase" and default.learning_rate_final == 0.0
+
+
+def test_entropy_schedule_ends_on_its_own_episode(physics):
+    """At entropy_anneal_episodes the entropy term is gone while the learning rate, on its
+    own longer schedule, still moves the weights."""
+    _, params = _net_and_params()
+    ep = _episode_batch(physics, params)
+    training = TrainingParams(episodes=100, entropy_weight=0.05, entropy_weight_final=0.0,
+                              entropy_anneal_episodes=40, learning_rate_final=0.0,
+                              hidden=(16, 16))
+    before = params.flat.copy()
+    policy_loss, value_loss, _, total = a2c_update(params, params.like(),
+                                                   Adam.zeros(params.flat.shape[0]), ep,
+                                                   training, 40)
+    assert total == pytest.approx(policy_loss + 0.5 * value_loss, rel=1e-12)
+    assert not np.array_equal(params.flat, before)
+    _, params = _net_and_params()
+    _, _, entropy, total = a2c_update(params, params.like(), Adam.zeros(params.flat.shape[0]),
+                                      ep, training, 20)  # halfway: weight 0.025
+    assert total == pytest.approx(policy_loss + 0.5 * value_loss - 0.025 * entropy, rel=1e-6)
+
+
+def test_entropy_controller_follows_its_target():
+    training = TrainingParams(episodes=100, entropy_weight=1e-2, entropy_target=2.0,
+                              entropy_target_final=0.0, entropy_anneal_episodes=50,
+                              entropy_adapt_rate=0.1)
+    # below the target the weight grows, above it shrinks; the target moves on its schedule
+    assert adapt_entropy_weight(training, 0, 1e-2, 1.0) == pytest.approx(1e-2 * math.exp(0.1))
+    assert adapt_entropy_weight(training, 0, 1e-2, 3.0) == pytest.approx(1e-2 * math.exp(-0.1))
+    assert adapt_entropy_weight(training, 25, 1e-2, 1.0) == pytest.approx(1e-2)  # target 1
+    assert adapt_entropy_weight(training, 80, 1e-2, 0.5) == pytest.approx(1e-2 * math.exp(-0.05))
+    assert adapt_entropy_weight(training, 0, 1.0, 0.0) == 1.0  # bounded
+    # the update uses the adapted weight, not the schedule
+    assert entropy_weight_at(training, 10, 0.3) == 0.3
+    scheduled = TrainingParams(episodes=100, entropy_weight=1e-2, entropy_weight_final=0.0)
+    assert entropy_weight_at(scheduled, 50, 0.3) == pytest.approx(5e-3)

@@ -70,17 +70,23 @@ def test_numpy_policy_matches_torch(tmp_path, physics):
     assert saved["metadata"]["seed"] == 0 and saved["metadata"]["episodes"] == FAST.episodes
 
 
-def test_resume_after_interruption_is_bit_identical(tmp_path, physics):
-    full = train(physics, FAST, math.pi, 50.0, 1, tmp_path / "full")
+@pytest.mark.parametrize("adaptive_entropy", [False, True])
+def test_resume_after_interruption_is_bit_identical(tmp_path, physics, adaptive_entropy):
+    # adaptive: the entropy controller's weight is state that the checkpoint must carry
+    training = TrainingParams(**{**FAST.to_dict(), "hidden": FAST.hidden,
+                                 "entropy_target": 2.0 if adaptive_entropy else None})
+    full = train(physics, training, math.pi, 50.0, 1, tmp_path / "full")
+    if adaptive_entropy:
+        weights = pd.read_parquet(full.train_log).entropy_weight
+        assert weights.nunique() > 1  # the controller moved it
     part_dir = tmp_path / "part"
-    half = TrainingParams(**{**FAST.to_dict(), "hidden": FAST.hidden})
-    # run to episode 20 (its checkpoint), then "crash": drop the outputs, keep checkpoints
-    train(physics, half, math.pi, 50.0, 1, part_dir)
+    # run to episode 40, then "crash": drop the outputs and the newest checkpoints
+    train(physics, training, math.pi, 50.0, 1, part_dir)
     for ck in list_checkpoints(part_dir / "checkpoints")[:2]:  # 40 and 30 gone: resume at 20
         ck.unlink()
     for name in ("policy.pt", "policy.npz", "train_log.parquet"):
         (part_dir / name).unlink()
-    resumed = train(physics, FAST, math.pi, 50.0, 1, part_dir)
+    resumed = train(physics, training, math.pi, 50.0, 1, part_dir)
     assert resumed.resumed_from == 20 and resumed.episodes_run == 20
     a, b = _npz_arrays(full.policy_npz), _npz_arrays(resumed.policy_npz)
     for k in a:
