@@ -124,6 +124,30 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
                    outcome=outcome, end_time=end_time)
 
 
+@nb.njit(inline="always")
+def step_outcome(event, event_time, steps_done, x, y, decision_dt, max_decisions, goal_x, goal_y,
+                 reward_target, penalty):
+    """(event, end time, reward) of one particle's decision step, (x, y) its position after it.
+
+    The clock turns a running particle into TIME_LIMIT after ``max_decisions`` steps; the
+    reward is -Delta t, plus ``reward_target`` in the target disc, minus ``penalty`` R_g on
+    leaving the box or at the time limit (docs/physics.md, decision 7). Shared by the training
+    episode and the Gymnasium environment (``sabp.envs``), which must compile it with the same
+    fastmath flags to give the same bits.
+    """
+    ev = event
+    t_end = event_time
+    if ev == RUNNING and steps_done >= max_decisions:
+        ev = TIME_LIMIT
+        t_end = steps_done * decision_dt
+    r = -decision_dt
+    if ev == TARGET:
+        r += reward_target
+    elif ev == OUTSIDE_BOX or ev == TIME_LIMIT:
+        r -= penalty * math.hypot(x - goal_x, y - goal_y)
+    return ev, t_end, r
+
+
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
 def _episode(n, w1, b1, w2, b2, wp, bp, wv, bv, angles, feature_mode, inv_box, t_max, omega,
              grid_cx, grid_cy, before_normals, after_normals, noisy, reset_psi, substeps,
@@ -178,16 +202,9 @@ def _episode(n, w1, b1, w2, b2, wp, bp, wv, bv, angles, feature_mode, inv_box, t
         step += 1
         keep = 0
         for i in range(n_run):
-            ev = event[i]
-            if ev == RUNNING and step >= max_decisions:
-                ev = TIME_LIMIT
-                event_time[i] = step * dt
-            r = -dt
-            if ev == TARGET:
-                r += reward_target
-            elif ev == OUTSIDE_BOX or ev == TIME_LIMIT:
-                r -= penalty * math.hypot(x[i] - goal_x, y[i] - goal_y)
-            rewards[r0 + i] = r
+            ev, event_time[i], rewards[r0 + i] = step_outcome(
+                event[i], event_time[i], step, x[i], y[i], dt, max_decisions, goal_x, goal_y,
+                reward_target, penalty)
             traj[r0 + i] = ids[i]
             if ev == RUNNING:
                 ids[keep] = ids[i]
