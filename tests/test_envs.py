@@ -259,8 +259,7 @@ def test_render_shows_the_barrier_target_and_particle():
         return tuple(frame[int((physics.box_half_width - y) / pix),
                            int((x + physics.box_half_width) / pix)])
 
-    info_x = env.batch.x[0]
-    assert at(info_x, 0.0) == (220, 30, 30)  # the particle
+    assert at(env.batch.x[0], env.batch.y[0]) == (220, 30, 30)  # the particle
     assert at(*physics.goal) == (40, 160, 60)  # the target disc
     peak = physics.r_orbit * np.array([math.cos(math.pi * 0.5), math.sin(math.pi * 0.5)])
     assert np.sum(at(*(peak + [3.0, 0])), dtype=int) < np.sum(at(-20.0, -20.0), dtype=int)

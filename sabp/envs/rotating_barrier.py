@@ -47,13 +47,14 @@ def _spaces(batch: ParticleBatch) -> tuple[spaces.Box, spaces.Discrete]:
     return spaces.Box(low, high, dtype=np.float32), spaces.Discrete(batch.angles.shape[0])
 
 
+# the step info: key, ParticleBatch attribute, Python type (the vector env's arrays then get
+# the dtypes gymnasium's _add_info gives these types)
+_INFO_KEYS = (("outcome", "events", int), ("time", "end_times", float), ("x", "x", float),
+              ("y", "y", float))
+
+
 def _info(batch: ParticleBatch, i: int) -> dict[str, Any]:
-    return {"outcome": int(batch.events[i]), "time": float(batch.end_times[i]),
-            "x": float(batch.x[i]), "y": float(batch.y[i])}
-
-
-_INFO_KEYS = (("outcome", "events", np.int64), ("time", "end_times", np.float64),
-              ("x", "x", np.float64), ("y", "y", np.float64))
+    return {key: kind(getattr(batch, attr)[i]) for key, attr, kind in _INFO_KEYS}
 
 
 class RotatingBarrierEnv(gym.Env):
@@ -226,8 +227,8 @@ class RotatingBarrierVectorEnv(VectorEnv):
             shown &= ~terminated
             b.reset(terminated)
         if shown.any():  # as gymnasium's _add_info: no key where no sub-environment has it
-            for key, attr, dtype in _INFO_KEYS:
-                infos[key] = np.where(shown, getattr(b, attr), 0).astype(dtype)
+            for key, attr, kind in _INFO_KEYS:
+                infos[key] = np.where(shown, getattr(b, attr), 0).astype(kind)
                 infos[f"_{key}"] = shown.copy()
         if mode == AutoresetMode.NEXT_STEP:
             b.reset(self._done)  # their reset step: start observation, reward 0
