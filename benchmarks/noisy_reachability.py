@@ -6,7 +6,8 @@ decision it takes the one of the 64 headings closest to the direction of the goa
 Pe_train noise is a lower bound for what a learner can reach; beside it, the greedy policy
 of a noise-free training (--policy) under the same noise.
 
-    python benchmarks/noisy_reachability.py [--policy results/train/omega=1/pe_train=inf/seed=0/policy.npz]
+    python benchmarks/noisy_reachability.py \
+        [--policy results/train/omega=1/pe_train=inf/seed=0/policy.npz]
 """
 
 from __future__ import annotations
@@ -30,8 +31,9 @@ def pursuit_headings(swarm: Swarm, physics: PhysicsParams, angles: np.ndarray) -
     return angles[np.argmin(np.abs(gap), axis=1)]
 
 
-def success(physics: PhysicsParams, omega: float, pe: float, n: int, seed: int,
-            policy: NumpyPolicy | None) -> tuple[float, float]:
+def success(
+    physics: PhysicsParams, omega: float, pe: float, n: int, seed: int, policy: NumpyPolicy | None
+) -> tuple[float, float]:
     swarm = Swarm(training_integrator(physics, omega, pe, 1.0), n)
     rng = np.random.default_rng(seed)
     angles = physics.action_angles()
@@ -39,8 +41,9 @@ def success(physics: PhysicsParams, omega: float, pe: float, n: int, seed: int,
         if policy is None:
             headings = pursuit_headings(swarm, physics, angles)
         else:
-            feats = state_features(swarm.x, swarm.y, swarm.t, physics, policy.state_input,
-                                   omega, policy.w[0].dtype)
+            feats = state_features(
+                swarm.x, swarm.y, swarm.t, physics, policy.state_input, omega, policy.w[0].dtype
+            )
             headings = policy.angles[policy.act(feats, None)]
         swarm.step(headings, rng)
     hit = swarm.outcome == TARGET
