@@ -239,6 +239,77 @@ class TrainingParams:
         return out
 
 
+# Learners of training.algorithm (docs/workflow.md, "Learners"): ours, and stable-baselines3's
+ALGORITHMS = ("a2c", "sb3_a2c", "sb3_ppo")
+DEFAULT_ALGORITHM = "a2c"
+
+
+@dataclass(frozen=True)
+class SB3Params:
+    """stable-baselines3 learners (training.sb3); None: the value of ours (TrainingParams) or,
+    where ours has none, SB3's default for the algorithm (sabp.sb3, docs/workflow.md)."""
+
+    total_timesteps: int | None = None  # decision steps; None: those of our A2C's run
+    n_envs: int = 10
+    n_steps: int | None = None  # per env and update; None: SB3's (A2C 5, PPO 2048)
+    learning_rate: float | None = None  # None: training.learning_rate
+    ent_coef: float | None = None  # None: training.entropy_weight (constant)
+    vf_coef: float | None = None  # None: training.value_loss_weight
+    max_grad_norm: float | None = None  # None: training.grad_clip (0: no clipping)
+    gae_lambda: float | None = None  # None: training.gae_lambda
+    normalize_advantage: bool | None = None  # None: SB3's (A2C False, PPO True)
+    use_rms_prop: bool = False  # A2C: False = Adam, as ours (SB3's own default is RMSprop)
+    batch_size: int = 64  # PPO
+    n_epochs: int = 10  # PPO
+    clip_range: float = 0.2  # PPO
+
+    def __post_init__(self) -> None:
+        check_finite(self, "training.sb3")
+        for name in ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs"):
+            v = getattr(self, name)
+            if v is None:
+                continue
+            if isinstance(v, bool) or int(v) != v or v < 1:
+                raise ValueError(f"training.sb3.{name} must be a positive integer, got {v!r}")
+            object.__setattr__(self, name, int(v))
+        for name in ("learning_rate", "clip_range"):
+            v = getattr(self, name)
+            if v is not None and not v > 0:
+                raise ValueError(f"training.sb3.{name} must be > 0, got {v!r}")
+        for name in ("ent_coef", "vf_coef", "max_grad_norm"):
+            v = getattr(self, name)
+            if v is not None and not v >= 0:
+                raise ValueError(f"training.sb3.{name} must be >= 0, got {v!r}")
+        if self.gae_lambda is not None and not 0 <= self.gae_lambda <= 1:
+            raise ValueError(f"training.sb3.gae_lambda must be in [0, 1], got "
+                             f"{self.gae_lambda!r}")
+        for name in ("normalize_advantage", "use_rms_prop"):
+            v = getattr(self, name)
+            if v is not None and not isinstance(v, bool):
+                raise ValueError(f"training.sb3.{name} must be true or false, got {v!r}")
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any] | None) -> SB3Params:
+        return _from_dict(cls, d, "training.sb3")
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def split_training(d: dict[str, Any] | None) -> tuple[str, dict[str, Any], dict[str, Any]]:
+    """A config's training section -> (algorithm, TrainingParams keys, SB3Params keys).
+
+    ``algorithm`` and ``sb3`` are not fields of TrainingParams, so our A2C's settings (its
+    jobs' params and its checkpoints' fingerprint) do not change when they are set.
+    """
+    d = dict(d or {})
+    algorithm = d.pop("algorithm", DEFAULT_ALGORITHM)
+    if algorithm not in ALGORITHMS:
+        raise ValueError(f"training.algorithm must be one of {ALGORITHMS}, got {algorithm!r}")
+    sb3 = dict(d.pop("sb3", None) or {})
+    return algorithm, d, sb3
+
+
 def check_finite(params: Any, section: str) -> None:
     """Every numeric field of a params dataclass (default a number or a tuple of numbers)
     must hold finite numbers: NaN passes every ``<= 0`` test, so it is stopped here, once.

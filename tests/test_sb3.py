@@ -1,0 +1,112 @@
+"""sabp.sb3: stable-baselines3's A2C and PPO write our outputs, from our network."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+import torch  # noqa: E402
+
+from sabp.checkpoint import list_checkpoints  # noqa: E402
+from sabp.params import PhysicsParams, SB3Params, TrainingParams, split_training  # noqa: E402
+from sabp.policy import NumpyPolicy, n_features  # noqa: E402
+from sabp.sb3 import build_model, export_weights, train_sb3  # noqa: E402
+from sabp.training import LOG_COLUMNS, initial_parameters, training_seed_sequence  # noqa: E402
+
+PHYSICS = PhysicsParams(substeps=2, decision_dt=0.1, t_max=4.0)  # 40 decisions at most
+TRAINING = TrainingParams(episodes=20, trajectories_per_episode=4, checkpoint_every=5,
+                          keep_checkpoints=100, hidden=(16, 16))
+SB3 = SB3Params(n_envs=4, n_steps=16, batch_size=32, n_epochs=2)
+ALGORITHMS = ["sb3_a2c", "sb3_ppo"]
+
+
+def _sb3_probabilities(model, obs: np.ndarray) -> np.ndarray:
+    with torch.no_grad():
+        dist = model.policy.get_distribution(torch.as_tensor(obs))
+    return dist.distribution.probs.numpy()
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+def test_exported_policy_gives_sb3s_action_probabilities(tmp_path, algorithm):
+    model = build_model(algorithm, PHYSICS, TRAINING, SB3, math.pi, math.inf, 3)
+    # starts from our A2C's initial weights for the same keys
+    seq = training_seed_sequence(math.pi, math.inf, 3).spawn(2)[0]
+    ours = initial_parameters(n_features(TRAINING.state_input), TRAINING.hidden,
+                              PHYSICS.n_actions, seq).as_dict()
+    for k, w in export_weights(model).items():
+        np.testing.assert_array_equal(w, ours[k])
+    model.learn(640)  # weights that SB3 has changed
+    policy = NumpyPolicy(export_weights(model), PHYSICS.action_angles(), TRAINING.state_input,
+                         PHYSICS)
+    assert not np.array_equal(policy.w[0], ours["body.0.weight"])
+    obs = np.random.default_rng(0).uniform(-1, 1, (200, 4)).astype(np.float32)
+    np.testing.assert_allclose(policy.probabilities(obs), _sb3_probabilities(model, obs),
+                               rtol=2e-5, atol=1e-7)
+    with torch.no_grad():
+        values = model.policy.predict_values(torch.as_tensor(obs)).numpy()[:, 0]
+    np.testing.assert_allclose(policy.value(obs), values, rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+def test_outputs_budget_and_bit_identical_resume(tmp_path, algorithm):
+    budget = 2000
+    full = train_sb3(algorithm, PHYSICS, TRAINING, SB3, math.pi, math.inf, 1, tmp_path / "full",
+                     budget)
+    log = pd.read_parquet(full.train_log)
+    assert tuple(log.columns) == LOG_COLUMNS
+    assert log.decision_steps.sum() == budget  # a multiple of n_envs: exact
+    assert log.episode.tolist() == list(range(len(log)))
+    assert log.policy_loss.notna().sum() > len(log) // 2  # rows after the first update
+    NumpyPolicy.load(full.policy_npz)
+    assert (tmp_path / "full" / "sb3_model.zip").is_file()
+    # a killed run: outputs gone, resumed from a checkpoint in the middle
+    run = tmp_path / "run"
+    train_sb3(algorithm, PHYSICS, TRAINING, SB3, math.pi, math.inf, 1, run, budget)
+    checkpoints = list_checkpoints(run / "checkpoints")
+    assert len(checkpoints) >= 3
+    for ck in checkpoints[:len(checkpoints) // 2]:
+        ck.unlink()
+    for name in ("policy.pt", "policy.npz", "train_log.parquet", "sb3_model.zip"):
+        (run / name).unlink()
+    resumed = train_sb3(algorithm, PHYSICS, TRAINING, SB3, math.pi, math.inf, 1, run, budget)
+    assert 0 < resumed.resumed_from < budget and resumed.episodes_run > 0
+    a, b = NumpyPolicy.load(full.policy_npz), NumpyPolicy.load(resumed.policy_npz)
+    for x, y in zip(a.w, b.w, strict=True):
+        np.testing.assert_array_equal(x, y)
+    pd.testing.assert_frame_equal(log, pd.read_parquet(resumed.train_log))
+    # a finished run's checkpoint: the outputs again, without training
+    again = train_sb3(algorithm, PHYSICS, TRAINING, SB3, math.pi, math.inf, 1, run, budget)
+    assert again.episodes_run == 0
+    pd.testing.assert_frame_equal(log, pd.read_parquet(again.train_log))
+
+
+def test_settings_are_checked_by_name():
+    assert split_training({"algorithm": "sb3_ppo", "sb3": {"n_envs": 2}, "gamma": 0.9}) == (
+        "sb3_ppo", {"gamma": 0.9}, {"n_envs": 2})
+    assert split_training({})[0] == "a2c"
+    with pytest.raises(ValueError, match="training.algorithm"):
+        split_training({"algorithm": "dqn"})
+    for bad, key in (({"n_envs": 0}, "n_envs"), ({"learning_rate": -1.0}, "learning_rate"),
+                     ({"gae_lambda": 2.0}, "gae_lambda"), ({"ent_coef": math.nan}, "ent_coef"),
+                     ({"total_timesteps": 1.5}, "total_timesteps"), ({"nsteps": 5}, "nsteps")):
+        with pytest.raises(ValueError, match=key):
+            SB3Params.from_dict(bad)
+
+
+def test_sabp_works_without_stable_baselines3():
+    code = (
+        "import sys; sys.modules['stable_baselines3'] = None; sys.modules['gymnasium'] = None\n"
+        "import sabp, sabp.rollout, sabp.training, sabp.cli, sabp.sb3, sabp.workflow_grid\n"
+        "try:\n"
+        "    sabp.sb3.SharedTrunk\n"
+        "except ImportError:\n"
+        "    print('no stable-baselines3: ok')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "no stable-baselines3: ok"
