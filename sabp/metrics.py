@@ -18,6 +18,8 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
+from sabp.params import DEFAULT_ALGORITHM
+
 # Key columns of the tidy tables, in the order in which outputs are sorted.
 KEY_COLUMNS: tuple[str, ...] = (
     "noise_scaling",
@@ -401,7 +403,8 @@ def optimality_table(greedy: Sequence[dict], t_astar: dict[float, float], goal: 
 
     ``greedy``: dicts with the run's keys (``omega`` in units of pi, ``pe_train``, ``seed``)
     and the greedy path's record (``T_target``, ``T_w``, ``Y_w``, ``reached_wall``,
-    ``reached_target``: the ``greedy`` provenance of a paths file). Like with like: A*'s goal
+    ``reached_target``: the ``greedy`` provenance of a paths file; ``algorithm`` where not
+    ours, which adds that column). Like with like: A*'s goal
     is the target disc or the wall. ``converged``: ratio <= bar = 1 + tolerance, the static
     barrier (omega = 0) with its own tolerance.
     """
@@ -417,4 +420,8 @@ def optimality_table(greedy: Sequence[dict], t_astar: dict[float, float], goal: 
                      "T_w": g["T_w"], "Y_w": g["Y_w"], "T_astar": ta, "ratio": ratio,
                      "bar": bar, "converged": bool(ratio <= bar)})
     table = pd.DataFrame(rows, columns=list(OPTIMALITY_COLUMNS))
-    return table.sort_values(["omega", "pe_train", "seed"]).reset_index(drop=True)
+    keys = ["omega", "pe_train", "seed"]
+    if any("algorithm" in g for g in greedy):  # learners beside ours: which row is which
+        table.insert(3, "algorithm", [g.get("algorithm", DEFAULT_ALGORITHM) for g in greedy])
+        keys.append("algorithm")
+    return table.sort_values(keys).reset_index(drop=True)

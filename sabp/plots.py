@@ -932,7 +932,7 @@ def plot_training_curves(
     width = s["fig_width"]
     run_keys = [
         k
-        for k in ("noise_scaling", "omega", "pe_train", "seed")
+        for k in ("noise_scaling", "omega", "pe_train", "algorithm", "seed")
         if not _empty(train_logs) and k in train_logs
     ]
     cfg_keys = [k for k in run_keys if k != "seed"]
@@ -965,6 +965,8 @@ def plot_training_curves(
                 parts.append(f"Pe={fmt_value(kmap['pe_train'])}")
             if "noise_scaling" in kmap:
                 parts.append(str(kmap["noise_scaling"]))
+            if "algorithm" in kmap:
+                parts.append(str(kmap["algorithm"]))
             label = ", ".join(parts) or "run"
             for ax, col in zip(axes.flat, TRAINING_METRICS, strict=True):
                 if col not in run or not run[col].notna().any():
@@ -1136,4 +1138,51 @@ def plot_optimality(
         n_missed = int(missed.sum())
         ax.set_title(f"optimality of every noise-free training: {len(table) - n_missed} of "
                      f"{len(table)} within the bar (dashed)", fontsize="small")
+        return _save(fig, out_stem, s)
+
+
+def plot_learners(runs: pd.DataFrame, out_stem: str | os.PathLike,
+                  settings: dict[str, Any] | None = None) -> list[Path]:
+    """The learners study: T_DRL / T_A* (left) and the training's wall time (right) per
+    learner, one point per seed, colour = omega. ``runs``: one row per training run with
+    ``algorithm``, ``omega``, ``seed``, ``ratio`` (optimality.csv's) and ``wall_time_s``
+    (the train log's provenance)."""
+    s = _settings(settings)
+    width = s["fig_width"]
+    with plt.rc_context(_rc(s)):
+        fig, axes = plt.subplots(1, 2, figsize=(width * 0.8, width * 0.32),
+                                 layout="constrained")
+        if _empty(runs):
+            for ax in axes:
+                _no_data(ax, "no learners study")
+            return _save(fig, out_stem, s)
+        learners = sorted(runs["algorithm"].unique(), key=lambda a: (a != "a2c", a))
+        omegas = sorted(runs["omega"].unique())
+        colors = _colors(s, len(omegas))
+        rng = np.random.default_rng(0)  # horizontal jitter only, so seeds do not overlap
+        pos = {a: i for i, a in enumerate(learners)}
+        x = np.array([pos[a] for a in runs["algorithm"]]) + rng.uniform(-0.15, 0.15, len(runs))
+        ratio = runs["ratio"].to_numpy(dtype=float)
+        top = np.nanmax(ratio[np.isfinite(ratio)]) if np.isfinite(ratio).any() else 1.1
+        for i, w in enumerate(omegas):
+            sel = (runs["omega"] == w).to_numpy()
+            missed = sel & ~np.isfinite(ratio)  # the greedy path misses the target disc
+            label = f"ω={fmt_omega(w)}"
+            axes[0].scatter(x[sel & ~missed], ratio[sel & ~missed], color=colors[i], s=18,
+                            label=label)
+            if missed.any():
+                axes[0].scatter(x[missed], np.full(missed.sum(), top), color=colors[i],
+                                marker="x", s=30, label=f"{label}: target missed")
+            axes[1].scatter(x[sel], runs["wall_time_s"].to_numpy(dtype=float)[sel],
+                            color=colors[i], s=18)
+        axes[0].axhline(1.0, color="0.7", lw=0.8)
+        axes[0].set_ylabel(r"$\mathcal{T}_{DRL} / \mathcal{T}_{A^*}$")
+        axes[1].set_ylabel("training wall time (s)")
+        axes[1].set_yscale("log")
+        for ax in axes:
+            ax.set_xticks(range(len(learners)), learners)
+            ax.set_xlabel("learner")
+        axes[0].legend(fontsize="x-small")
+        fig.suptitle(f"learners at equal environment steps ({runs['seed'].nunique()} seed(s))",
+                     fontsize="small")
         return _save(fig, out_stem, s)

@@ -399,9 +399,9 @@ def train_sb3(algorithm: str, physics: PhysicsParams, training: TrainingParams,
             "seed": int(seed), "fingerprint": fingerprint, "training": training.to_dict(),
             "sb3": sb3.to_dict(), "total_timesteps": int(total_timesteps),
             "decision_steps": int(model.num_timesteps), "updates": int(model._n_updates),
-            "stable_baselines3": stable_baselines3.__version__,
-            "wall_time_s": float(state["wall_time_s"]) if state is not None and
-            state["finished"] else elapsed()}
+            "stable_baselines3": stable_baselines3.__version__}
+    timing = {"wall_time_s": float(state["wall_time_s"]) if state is not None and
+              state["finished"] else elapsed()}
     from sabp.training import Parameters
 
     weights = export_weights(model)
@@ -413,7 +413,7 @@ def train_sb3(algorithm: str, physics: PhysicsParams, training: TrainingParams,
     buf = io.BytesIO()
     model.save(buf)
     atomic_write_bytes(outdir / "sb3_model.zip", buf.getvalue())
-    pt, npz, log = _write_outputs(outdir, params, policy, recorder.rows, physics, meta)
+    pt, npz, log = _write_outputs(outdir, params, policy, recorder.rows, physics, meta, timing)
     # episodes: log rows; resumed_from: the checkpoint's step count
     return TrainResult(pt, npz, log, episodes_run=len(recorder.rows) - rows_before,
                        resumed_from=resumed_from)

@@ -17,10 +17,10 @@ from dataclasses import dataclass
 from itertools import product
 from typing import Any
 
-from sabp.params import format_key, parse_pe
+from sabp.params import DEFAULT_ALGORITHM, format_key, parse_pe, split_training
 
 STUDIES = ("trajectories", "sorting", "noisy_training", "static", "omega_scan",
-           "stokes_sorting")
+           "stokes_sorting", "learners")
 DEFAULT_NOISE_SCALING = {"stokes_sorting": "stokes"}
 FIXED = "fixed"
 
@@ -125,16 +125,20 @@ def canonical(obj: Any) -> Any:
 # --------------------------------------------------------------------------------------------
 @dataclass(frozen=True, order=True)
 class RunKey:
-    """One training run. omega in units of pi."""
+    """One training run. omega in units of pi; ``algorithm``: the learner
+    (sabp.params.ALGORITHMS), in the path only when it is not ours, so ours keep their paths
+    and every learner's run has its own (docs/workflow.md, "Learners")."""
 
     omega: float
     pe_train: float
     seed: int
+    algorithm: str = DEFAULT_ALGORITHM
 
     @property
     def path(self) -> str:
+        learner = "" if self.algorithm == DEFAULT_ALGORITHM else f"/algorithm={self.algorithm}"
         return (f"omega={format_key(self.omega)}/pe_train={format_key(self.pe_train)}/"
-                f"seed={int(self.seed)}")
+                f"seed={int(self.seed)}{learner}")
 
 
 @dataclass(frozen=True, order=True)
@@ -170,9 +174,12 @@ def _canon(value: float) -> float:
     return float(format_key(value)) if math.isfinite(float(value)) else math.inf
 
 
-def study_grids(study: str, spec: Mapping[str, Any]) -> list[dict[str, list]]:
-    """The product grids of one study (the main one, and the ``dense`` sub-grid if any)."""
+def study_grids(study: str, spec: Mapping[str, Any],
+                default_algorithm: str = DEFAULT_ALGORITHM) -> list[dict[str, list]]:
+    """The product grids of one study (the main one, and the ``dense`` sub-grid if any).
+    ``algorithm``: the study's learners, else ``default_algorithm`` (training.algorithm)."""
     base = {
+        "algorithm": list(spec.get("algorithm") or [default_algorithm]),
         "omega": [_canon(w) for w in spec["omega"]],
         "pe_train": [_canon(parse_pe(p, f"studies.{study}.pe_train")) for p in spec["pe_train"]],
         "pe_sim": [_canon(parse_pe(p, f"studies.{study}.pe_sim")) for p in spec["pe_sim"]],
@@ -193,13 +200,14 @@ def study_grids(study: str, spec: Mapping[str, Any]) -> list[dict[str, list]]:
     return grids
 
 
-def study_rollouts(study: str, spec: Mapping[str, Any]) -> list[RolloutKey]:
+def study_rollouts(study: str, spec: Mapping[str, Any],
+                   default_algorithm: str = DEFAULT_ALGORITHM) -> list[RolloutKey]:
     keys = set()
-    for g in study_grids(study, spec):
-        for w, pt, s, ps, a in product(g["omega"], g["pe_train"], g["seeds"], g["pe_sim"],
-                                       g["a_p"]):
+    for g in study_grids(study, spec, default_algorithm):
+        for w, pt, s, ps, a, alg in product(g["omega"], g["pe_train"], g["seeds"],
+                                            g["pe_sim"], g["a_p"], g["algorithm"]):
             ns = effective_noise_scaling(g["noise_scaling"], ps)
-            keys.add(RolloutKey(GroupKey(RunKey(w, pt, s), ps, ns), a))
+            keys.add(RolloutKey(GroupKey(RunKey(w, pt, s, alg), ps, ns), a))
     return sorted(keys)
 
 
@@ -213,8 +221,9 @@ def _studies(config: Mapping[str, Any], study: str | None) -> dict[str, Mapping[
 def rollout_keys(config: Mapping[str, Any], study: str | None = None) -> list[RolloutKey]:
     """Every rollout job (deduplicated over studies), or those of one study."""
     keys = set()
+    algorithm = split_training(config.get("training"))[0]
     for name, spec in _studies(config, study).items():
-        keys.update(study_rollouts(name, spec))
+        keys.update(study_rollouts(name, spec, algorithm))
     return sorted(keys)
 
 
@@ -281,7 +290,12 @@ def omega_rad(omega_text: str) -> float:
 
 
 def run_from_wildcards(wc: Mapping[str, str]) -> RunKey:
-    return RunKey(float(wc["omega"]), parse_pe(wc["pe_train"]), int(wc["seed"]))
+    """The run of a job's wildcards; the ``seed`` wildcard of the rules downstream of
+    training carries the learner's key too ("0/algorithm=sb3_ppo"), so that their patterns
+    serve every learner (workflow/rules/common.smk)."""
+    seed, _, algorithm = str(wc["seed"]).partition("/algorithm=")
+    return RunKey(float(wc["omega"]), parse_pe(wc["pe_train"]), int(seed),
+                  wc.get("algorithm") or algorithm or DEFAULT_ALGORITHM)
 
 
 def group_from_wildcards(wc: Mapping[str, str], dirname: str) -> GroupKey:
@@ -313,8 +327,8 @@ def key_columns(path: str) -> dict[str, Any]:
         root = parts[parts.index("results") + 1]
         if root.startswith(("rollouts", "metrics")):
             out["noise_scaling"] = noise_scaling_of_dir(root)
-    converters = {"omega": float, "pe_train": parse_pe, "seed": int, "pe_sim": parse_pe,
-                  "a_p": float}
+    converters = {"omega": float, "pe_train": parse_pe, "seed": int, "algorithm": str,
+                  "pe_sim": parse_pe, "a_p": float}  # algorithm: only where not ours
     for name, conv in converters.items():
         if name in raw:
             out[name] = conv(raw[name])
@@ -335,7 +349,12 @@ def read_with_keys(paths: Iterable[str]):
         for i, (k, v) in enumerate(key_columns(p).items()):
             df.insert(i, k, v)
         parts.append(df)
-    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+    if not parts:
+        return pd.DataFrame()
+    df = pd.concat(parts, ignore_index=True)
+    if "algorithm" in df:  # ours' paths have no learner key
+        df["algorithm"] = df["algorithm"].fillna(DEFAULT_ALGORITHM)
+    return df
 
 
 # --------------------------------------------------------------------------------------------

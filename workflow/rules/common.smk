@@ -2,14 +2,15 @@
 import math
 
 import sabp.workflow_grid as wg
-from sabp.params import PhysicsParams, TrainingParams
+from sabp.params import PhysicsParams, SB3Params, TrainingParams, split_training
 
 
 wildcard_constraints:
     omega=r"[0-9][0-9.e+-]*",
     pe_train=r"inf|[0-9][0-9.e+-]*",
     pe_sim=r"inf|[0-9][0-9.e+-]*",
-    seed=r"[0-9]+",
+    # a learner other than ours: its key follows the seed (sabp.workflow_grid.RunKey.path)
+    seed=r"[0-9]+(/algorithm=sb3_[a-z0-9]+)?",
     a_p=r"[0-9][0-9.e+-]*",
     rollouts=r"rollouts(_stokes)?",
     metrics=r"metrics(_stokes)?",
@@ -31,7 +32,8 @@ for _k in ROLLOUTS:
 # Training physics never carries a study's noise_scaling (it only changes rollouts). Keys in
 # canonical (sorted) order: params compare by value, not by how the config was written.
 PHYSICS = wg.canonical(config.get("physics") or {})
-TRAINING = wg.canonical(config.get("training") or {})
+# training.algorithm and training.sb3 are split off: our A2C's jobs get the settings they had
+_, TRAINING, SB3 = (wg.canonical(d) for d in split_training(config.get("training")))
 ROLLOUT = wg.canonical(config["rollout"])
 METRICS = wg.canonical(config["metrics"])
 ASTAR = wg.canonical(config["astar"])
@@ -39,6 +41,7 @@ PLOTS = wg.canonical(config["plots"]["settings"])
 # Fail here, before any job, when the package rejects a setting the schema let through.
 PhysicsParams.from_dict(PHYSICS)
 TRAIN_A_P = TrainingParams.from_dict(TRAINING).a_p
+SB3Params.from_dict(SB3)
 
 
 def rollout_physics(wc):

@@ -190,6 +190,29 @@ rule plot_noise_scaling:
         "../scripts/plot.py"
 
 
+rule plot_learners:
+    input:
+        table="results/tables/optimality.csv",
+        logs=[wg.train_file(r, "train_log.parquet") for r in study_runs("learners")],
+    output:
+        **figure_outputs("learners", "Beyond the paper: our A2C against stable-baselines3"),
+    params:
+        settings=PLOTS,
+        code_version=PLOTS_CODE_VERSION,
+    log:
+        "logs/figures/learners.log",
+    benchmark:
+        "logs/benchmarks/figures/learners.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/plot.py"
+
+
 # Which figures a config can draw: those whose studies it has.
 FIGURE_STUDIES = {
     "fig3_trajectories": ["trajectories"],
@@ -200,6 +223,7 @@ FIGURE_STUDIES = {
     "optimality": [],  # drawn when the config has noise-free trainings
     "esm_vs_omega": ["omega_scan"],
     "noise_scaling": ["sorting", "stokes_sorting"],
+    "learners": ["learners"],
 }
 FIGURES = [
     f

@@ -5,6 +5,8 @@ TRAIN_CODE_VERSION = 2
 
 
 rule train:
+    wildcard_constraints:
+        seed=r"[0-9]+",  # ours: no learner key in the path
     output:
         pt="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/policy.pt",
         npz="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/policy.npz",
@@ -25,3 +27,45 @@ rule train:
         CONDA_ENV
     script:
         "../scripts/train.py"
+
+
+# stable-baselines3's learners (sabp.sb3; docs/workflow.md, "Learners"): the same outputs,
+# the learner's key after the seed. Budget: training.sb3.total_timesteps decision steps, or
+# (null, the default) those of our A2C's run of the same keys, read from its log.
+SB3_CODE_VERSION = 1
+
+
+def sb3_budget_input(wc):
+    if SB3.get("total_timesteps") is not None:
+        return []
+    run = wg.run_from_wildcards(wc)
+    return [wg.train_file(wg.RunKey(run.omega, run.pe_train, run.seed), "train_log.parquet")]
+
+
+rule train_sb3:
+    wildcard_constraints:
+        seed=r"[0-9]+",
+        algorithm=r"sb3_[a-z0-9]+",
+    input:
+        ours_log=sb3_budget_input,
+    output:
+        pt="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}/policy.pt",
+        npz="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}/policy.npz",
+        train_log="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}/train_log.parquet",
+    params:
+        physics=PHYSICS,
+        training=TRAINING,
+        sb3=SB3,
+        code_version=(TRAIN_CODE_VERSION, SB3_CODE_VERSION),
+    log:
+        "logs/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}.log",
+    benchmark:
+        "logs/benchmarks/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=train_runtime,
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/train_sb3.py"

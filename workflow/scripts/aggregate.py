@@ -5,19 +5,29 @@ import pandas as pd
 
 from sabp.io import read_parquet, write_parquet
 from sabp.metrics import aggregate_over_seeds, esm_table
+from sabp.params import DEFAULT_ALGORITHM
 from sabp.workflow_grid import key_columns, script_log
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])
 
-GROUP = ["noise_scaling", "omega", "pe_train", "seed", "pe_sim"]
-selected = {tuple(key_columns(p)[k] for k in [*GROUP, "a_p"]) for p in snakemake.input.rollouts}
+# the learner is a key only of a study with learners other than ours (learners)
+LEARNERS = any("algorithm" in key_columns(p) for p in snakemake.input.rollouts)
+GROUP = ["noise_scaling", "omega", "pe_train", "seed", *(["algorithm"] * LEARNERS), "pe_sim"]
+SEED_KEYS = [*(k for k in GROUP if k != "seed"), "a_p"]  # the keys of the rows over seeds
+
+
+def keys_of(path):
+    return {"algorithm": DEFAULT_ALGORITHM, **key_columns(path)}
+
+
+selected = {tuple(keys_of(p)[k] for k in [*GROUP, "a_p"]) for p in snakemake.input.rollouts}
 
 
 def tidy(paths, radius_cols=("a_p",)):
     parts = []
     for p in paths:
-        keys = key_columns(p)
+        keys = keys_of(p)
         df = read_parquet(p)
         group = tuple(keys[k] for k in GROUP)
         keep = pd.Series(True, index=df.index)
@@ -41,8 +51,8 @@ write_parquet(rsm, snakemake.output.rsm, meta)
 write_parquet(esm, snakemake.output.esm, meta)
 write_parquet(hist, snakemake.output.hist, meta)
 values = ["T_w_mean", "T_w_std", "Y_w_mean", "Y_w_std", "frac_wall", "frac_target"]
-write_parquet(aggregate_over_seeds(summary, values, keys=[*GROUP[:3], "pe_sim", "a_p"]),
+write_parquet(aggregate_over_seeds(summary, values, keys=SEED_KEYS),
               snakemake.output.summary_seeds, meta)
-write_parquet(aggregate_over_seeds(esm, ["esm"], keys=[*GROUP[:3], "pe_sim", "a_p"]),
+write_parquet(aggregate_over_seeds(esm, ["esm"], keys=SEED_KEYS),
               snakemake.output.esm_seeds, meta)
 print(f"{len(selected)} rollouts, {len(summary)} summary rows, {len(esm)} ESM rows")

@@ -10,7 +10,7 @@ from sabp.policy import NumpyPolicy
 from sabp.rollout import simulate
 from sabp.seeding import rng_for
 from sabp.training import greedy_target_time
-from sabp.workflow_grid import omega_rad, script_log
+from sabp.workflow_grid import omega_rad, run_from_wildcards, script_log
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])
@@ -18,7 +18,8 @@ script_log(snakemake.log[0])
 wc = snakemake.wildcards
 settings = snakemake.params.paths
 physics = PhysicsParams.from_dict(snakemake.params.physics)
-keys = {"omega": float(wc.omega), "pe_train": parse_pe(wc.pe_train), "seed": int(wc.seed)}
+keys = {"omega": float(wc.omega), "pe_train": parse_pe(wc.pe_train),
+        "seed": run_from_wildcards(wc).seed}  # not the learner: the same numbers for each
 policy = NumpyPolicy.load(snakemake.input.npz)
 omega = omega_rad(wc.omega)
 a_p = float(settings["a_p"])

@@ -5,7 +5,7 @@ import pandas as pd
 
 from sabp import plots
 from sabp.io import read_parquet, read_provenance
-from sabp.params import PhysicsParams, parse_pe
+from sabp.params import DEFAULT_ALGORITHM, PhysicsParams, parse_pe
 from sabp.workflow_grid import key_columns, read_with_keys, script_log
 
 snakemake = globals()["snakemake"]
@@ -68,5 +68,16 @@ elif rule == "plot_noise_scaling":
     summary = tables(inp.summary)[[*keys, "T_w_mean", "Y_w_std"]]
     plots.plot_noise_scaling(tables(inp.esm).merge(summary, on=keys, how="outer"), out_stem,
                              settings)
+elif rule == "plot_learners":
+    keys = ["omega", "pe_train", "seed", "algorithm"]
+    runs = pd.DataFrame([{"algorithm": DEFAULT_ALGORITHM, **key_columns(p),
+                          "wall_time_s": read_provenance(p).get("wall_time_s", float("nan"))}
+                         for p in inp.logs], columns=[*keys, "wall_time_s"])
+    table = pd.read_csv(inp.table)
+    if "algorithm" not in table:  # a config of our A2C only
+        table["algorithm"] = DEFAULT_ALGORITHM
+    table["pe_train"] = table["pe_train"].map(parse_pe)
+    plots.plot_learners(runs.merge(table[[*keys, "ratio"]], on=keys, how="left"), out_stem,
+                        settings)
 else:
     raise ValueError(f"plot.py does not draw rule {rule!r}")
