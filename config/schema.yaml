@@ -55,6 +55,14 @@ $defs:
         description: rotational-noise scaling of the rollouts (training is never affected)
         type: string
         enum: [fixed, stokes]
+      algorithm:
+        description: >-
+          the learners trained at each grid point (default: [training.algorithm]); a path
+          carries algorithm=<name> for learners other than ours (docs/workflow.md, Learners)
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/$defs/algorithm"}
       dense:
         description: an extra grid that shares omega, pe_sim and seeds (Fig. 5d)
         type: object
@@ -63,6 +71,14 @@ $defs:
         properties:
           pe_train: {$ref: "#/$defs/pe_list"}
           a_p: {$ref: "#/$defs/radius_list"}
+  algorithm:
+    description: a2c (ours), sb3_a2c or sb3_ppo (stable-baselines3's A2C and PPO)
+    type: string
+    enum: [a2c, sb3_a2c, sb3_ppo]
+  optional_positive:
+    anyOf: [{$ref: "#/$defs/positive"}, {type: "null"}]
+  optional_nonnegative:
+    anyOf: [{$ref: "#/$defs/nonnegative"}, {type: "null"}]
   pair:
     type: array
     minItems: 2
@@ -159,6 +175,34 @@ properties:
       entropy_adapt_rate:
         description: change of ln(entropy weight) per episode and nat of entropy error
         $ref: "#/$defs/positive"
+      algorithm:
+        description: the learner of studies that name none (default a2c, ours)
+        $ref: "#/$defs/algorithm"
+      sb3:
+        description: >-
+          the stable-baselines3 learners (sabp.params.SB3Params); null = ours' value
+          (training.*) or SB3's default for the algorithm
+        type: object
+        additionalProperties: false
+        properties:
+          total_timesteps:
+            description: decision steps per run (null = those of our A2C's run, same keys)
+            anyOf: [{type: integer, minimum: 1}, {type: "null"}]
+          n_envs: {type: integer, minimum: 1}
+          n_steps:
+            description: steps per sub-environment and update (null = SB3's, A2C 5, PPO 2048)
+            anyOf: [{type: integer, minimum: 1}, {type: "null"}]
+          learning_rate: {$ref: "#/$defs/optional_positive"}
+          ent_coef: {$ref: "#/$defs/optional_nonnegative"}
+          vf_coef: {$ref: "#/$defs/optional_nonnegative"}
+          max_grad_norm: {$ref: "#/$defs/optional_nonnegative"}
+          gae_lambda:
+            anyOf: [{$ref: "#/$defs/nonnegative", maximum: 1}, {type: "null"}]
+          normalize_advantage: {type: [boolean, "null"]}
+          use_rms_prop: {type: boolean, description: "A2C: RMSprop (SB3's default) instead of Adam"}
+          batch_size: {type: integer, minimum: 1, description: PPO's minibatch}
+          n_epochs: {type: integer, minimum: 1, description: PPO's epochs per update}
+          clip_range: {$ref: "#/$defs/positive", description: PPO's clip range}
   rollout:
     type: object
     default: {}
@@ -275,3 +319,4 @@ properties:
       static: {$ref: "#/$defs/grid"}
       omega_scan: {$ref: "#/$defs/grid"}
       stokes_sorting: {$ref: "#/$defs/grid"}
+      learners: {$ref: "#/$defs/grid"}

@@ -413,3 +413,32 @@ def test_after_snakemake_is_killed_unlock_and_the_same_command_recover(tiny_copy
     assert planned(tiny_copy, "config/tiny.yaml") == {"plot_fig5[]"}
     snakemake(tiny_copy, *cmd[1:])
     assert planned(tiny_copy, "config/tiny.yaml") == set()
+
+
+@pytest.mark.slow
+def test_learners_end_to_end(tmp_path):
+    """Every learner of config/tiny-learners.yaml trains, rolls out, is in the tables and the
+    learners figure; ours keep their paths, the others' carry algorithm=<name>."""
+    pytest.importorskip("stable_baselines3")
+    from sabp.io import read_provenance
+    from sabp.workflow_grid import read_with_keys
+
+    work = copy_workflow(tmp_path / "wf")
+    snakemake(work, "--cores", "2", "--configfile", "config/tiny-learners.yaml")
+    run = work / "results" / "train" / "omega=1" / "pe_train=inf" / "seed=0"
+    ours = pd.read_parquet(run / "train_log.parquet").decision_steps.sum()
+    for alg in ("sb3_a2c", "sb3_ppo"):
+        log = pd.read_parquet(run / f"algorithm={alg}" / "train_log.parquet")
+        assert log.decision_steps.sum() == -(-ours // 4) * 4  # ours' steps, whole vector steps
+        assert read_provenance(run / f"algorithm={alg}" / "train_log.parquet")["wall_time_s"] > 0
+    rollouts = read_with_keys(sorted(map(str, (work / "results" / "rollouts").rglob(
+        "rollout.parquet"))))
+    assert sorted(rollouts.algorithm.unique()) == ["a2c", "sb3_a2c", "sb3_ppo"]
+    opt = pd.read_csv(work / "results" / "tables" / "optimality.csv")
+    assert sorted(opt.algorithm) == ["a2c", "sb3_a2c", "sb3_ppo"]
+    summary = pd.read_parquet(work / "results" / "studies" / "learners" / "summary.parquet")
+    assert sorted(summary.algorithm) == ["a2c", "sb3_a2c", "sb3_ppo"]
+    for ext in ("png", "pdf"):
+        assert (work / "results" / "figures" / f"learners.{ext}").stat().st_size > 0
+    snakemake(work, "--configfile", "config/tiny-learners.yaml", "--report", "report.html")
+    assert (work / "report.html").stat().st_size > 10000

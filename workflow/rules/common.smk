@@ -98,6 +98,14 @@ def train_runtime(wildcards, attempt):
     return int(30 + episodes * 0.02 * attempt)
 
 
+def sb3_budget_input(wc):
+    # an SB3 run without a budget of its own takes our A2C's decision steps (same keys)
+    if SB3.get("total_timesteps") is not None:
+        return []
+    run = wg.run_from_wildcards(wc)
+    return [wg.train_file(wg.RunKey(run.omega, run.pe_train, run.seed), "train_log.parquet")]
+
+
 def figure_outputs(name, caption):
     return {
         "png": report(f"results/figures/{name}.png", category="Figures", subcategory=caption),

@@ -35,13 +35,6 @@ rule train:
 SB3_CODE_VERSION = 1
 
 
-def sb3_budget_input(wc):
-    if SB3.get("total_timesteps") is not None:
-        return []
-    run = wg.run_from_wildcards(wc)
-    return [wg.train_file(wg.RunKey(run.omega, run.pe_train, run.seed), "train_log.parquet")]
-
-
 rule train_sb3:
     wildcard_constraints:
         seed=r"[0-9]+",
