@@ -202,6 +202,11 @@ BAD = {
     "non-numeric omega": (lambda c: c["studies"]["trajectories"].update(omega=["pi"]),
                           "omega", "'pi'"),
     "trajectories < 1": (lambda c: c["rollout"].update(trajectories=0), "trajectories", "0"),
+    "unknown learner": (lambda c: c["training"].update(algorithm="dqn"), "algorithm", "dqn"),
+    "unknown learner of a study": (lambda c: c["studies"]["sorting"].update(
+        algorithm=["a2c", "sb3_sac"]), "algorithm", "sb3_sac"),
+    "SB3 setting": (lambda c: c["training"].update(sb3={"n_envs": 0}), "n_envs", "0"),
+    "misspelt SB3 key": (lambda c: c["training"].update(sb3={"nsteps": 5}), "sb3", "nsteps"),
 }
 
 
@@ -346,6 +351,17 @@ def test_metric_setting_reruns_rsm_and_what_follows(tiny_copy):
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
     assert counts == {"rsm_esm": 6, "aggregate": 6, "claims": 1, "plot_fig4": 1, "plot_fig5": 1,
                       "plot_fig6": 1, "plot_esm_vs_omega": 1, "plot_noise_scaling": 1}
+
+
+def test_adding_a_learner_runs_only_its_jobs_and_ours_keep_their_paths(tiny_copy):
+    cfg = tiny_with(lambda c: c["studies"]["trajectories"].update(algorithm=["a2c", "sb3_ppo"]))
+    jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
+    learner = "omega=1, pe_train=inf, seed=0, algorithm=sb3_ppo"
+    assert f"train_sb3[{learner}]" in jobs
+    assert not any(j.startswith("train[") for j in jobs)  # ours: nothing retrains
+    per_run = {j for j in jobs if j.split("[")[0] in ("paths", "rollout", "summary", "rsm_esm")}
+    assert per_run and all("seed=0/algorithm=sb3_ppo" in j for j in per_run), per_run
+    assert rules_of(jobs)["rollout"] == 1  # trajectories: one radius, one Pe_sim
 
 
 def test_code_version_bump_reruns_its_stage(tiny_copy):

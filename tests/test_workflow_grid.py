@@ -79,7 +79,8 @@ def test_path_builders_and_key_parsing_round_trip():
 
 def test_paper_config_grid():
     cfg = load("config.yaml")
-    assert set(cfg["studies"]) == set(wg.STUDIES)
+    # every study but learners (config/learners.yaml: too long for the default budget)
+    assert set(cfg["studies"]) == set(wg.STUDIES) - {"learners"}
     assert len(cfg["studies"]["sorting"]["a_p"]) == 50
     assert cfg["studies"]["sorting"]["a_p"][-1] == 5.0
     runs = wg.run_keys(cfg)
@@ -198,3 +199,24 @@ def test_yaml_syntax_error_names_the_line(tmp_path):
     path.write_text("metrics: {bins: 21}\nstudies:\n  sorting: {omega: [1, a_p: [1]}\n")
     with pytest.raises(wg.ConfigError, match=r"config.yaml, line 3, column \d+: YAML syntax"):
         wg.check_yaml(str(path))
+
+
+def test_a_learner_other_than_ours_is_a_path_key_after_the_seed():
+    ours, ppo = wg.RunKey(1.0, math.inf, 2), wg.RunKey(1.0, math.inf, 2, "sb3_ppo")
+    assert ours.path == "omega=1/pe_train=inf/seed=2"  # today's path
+    assert ppo.path == "omega=1/pe_train=inf/seed=2/algorithm=sb3_ppo"
+    key = wg.RolloutKey(wg.GroupKey(ppo, 100.0), 0.6)
+    assert wg.key_columns(wg.rollout_file(key)) == {
+        "omega": 1.0, "pe_train": math.inf, "seed": 2, "algorithm": "sb3_ppo", "pe_sim": 100.0,
+        "a_p": 0.6, "noise_scaling": "fixed"}
+    # the rules downstream of training see the learner in their seed wildcard
+    wc = {"omega": "1", "pe_train": "inf", "seed": "2/algorithm=sb3_ppo", "pe_sim": "100"}
+    assert wg.run_from_wildcards(wc) == ppo
+    assert wg.group_from_wildcards(wc, "metrics") == key.group
+    assert wg.run_from_wildcards({**wc, "seed": "2"}) == ours
+    # a study's learners, else training.algorithm
+    spec = {"omega": [1], "pe_train": ["inf"], "pe_sim": ["inf"], "a_p": [1], "seeds": [2]}
+    cfg = {"training": {"algorithm": "sb3_a2c"}, "studies": {
+        "learners": {**spec, "algorithm": ["a2c", "sb3_ppo"]}, "trajectories": spec}}
+    assert {r.algorithm for r in wg.run_keys(cfg, "learners")} == {"a2c", "sb3_ppo"}
+    assert {r.algorithm for r in wg.run_keys(cfg, "trajectories")} == {"sb3_a2c"}
