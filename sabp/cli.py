@@ -13,7 +13,15 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from sabp.params import PhysicsParams, TrainingParams, format_key, parse_pe
+from sabp.params import (
+    DEFAULT_ALGORITHM,
+    PhysicsParams,
+    SB3Params,
+    TrainingParams,
+    format_key,
+    parse_pe,
+    split_training,
+)
 
 
 class UsageError(Exception):
@@ -146,13 +154,24 @@ def cmd_train(args: argparse.Namespace) -> int:
     cfg = _load_config(args.config)
     physics = _physics(cfg, args.set)
     _writable_dir(Path(args.outdir), "--outdir", args.outdir)
-    tdict = dict(cfg.get("training") or {})
+    algorithm, tdict, sb3_dict = split_training(cfg.get("training"))
     if args.episodes is not None:
         tdict["episodes"] = args.episodes
     training = TrainingParams.from_dict(tdict)
-    result = train(physics, training, args.omega * math.pi, args.pe_train, args.seed, args.outdir,
-                   provenance={"command": "python -m sabp train", "omega_pi": args.omega},
-                   progress_every=args.progress_every)
+    provenance = {"command": "python -m sabp train", "omega_pi": args.omega}
+    if algorithm != DEFAULT_ALGORITHM:  # stable-baselines3 (the workflow extra)
+        from sabp.sb3 import train_sb3
+
+        sb3 = SB3Params.from_dict(sb3_dict)
+        if sb3.total_timesteps is None:
+            raise ValueError("training.sb3.total_timesteps must be set to train "
+                             f"{algorithm} here (the workflow takes our A2C's steps)")
+        result = train_sb3(algorithm, physics, training, sb3, args.omega * math.pi,
+                           args.pe_train, args.seed, args.outdir, sb3.total_timesteps,
+                           provenance)
+    else:
+        result = train(physics, training, args.omega * math.pi, args.pe_train, args.seed,
+                       args.outdir, provenance=provenance, progress_every=args.progress_every)
     print(f"wrote {result.policy_pt}, {result.policy_npz}, {result.train_log}")
     return 0
 
