@@ -1146,7 +1146,7 @@ def plot_learners(runs: pd.DataFrame, out_stem: str | os.PathLike,
     """The learners study: T_DRL / T_A* (left) and the training's wall time (right) per
     learner, one point per seed, colour = omega. ``runs``: one row per training run with
     ``algorithm``, ``omega``, ``seed``, ``ratio`` (optimality.csv's) and ``wall_time_s``
-    (the train log's provenance)."""
+    (the training job's, from its Snakemake benchmark)."""
     s = _settings(settings)
     width = s["fig_width"]
     with plt.rc_context(_rc(s)):

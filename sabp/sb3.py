@@ -18,7 +18,6 @@ import json
 import math
 import os
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -355,7 +354,6 @@ def train_sb3(algorithm: str, physics: PhysicsParams, training: TrainingParams,
     model = build_model(algorithm, physics, training, sb3, omega, pe_train, seed)
     env = model.get_env()
     kwargs = sb3_settings(algorithm, training, sb3)
-    wall = {"before": 0.0, "start": time.perf_counter()}
 
     def save(finished: bool) -> None:
         buf = io.BytesIO()
@@ -365,11 +363,7 @@ def train_sb3(algorithm: str, physics: PhysicsParams, training: TrainingParams,
             "last_obs": np.array(model._last_obs), "env": env.get_state(),
             "last_episode_starts": np.array(model._last_episode_starts),
             "torch_rng": torch.get_rng_state(), "numpy_rng": np.random.get_state(),
-            "recorder": recorder.get_state(), "wall_time_s": elapsed()},
-            keep=training.keep_checkpoints)
-
-    def elapsed() -> float:
-        return wall["before"] + time.perf_counter() - wall["start"]
+            "recorder": recorder.get_state()}, keep=training.keep_checkpoints)
 
     recorder = sb3_classes()[2](total_timesteps, training.trajectories_per_episode,
                                 (kwargs["vf_coef"], kwargs["ent_coef"]),
@@ -385,7 +379,6 @@ def train_sb3(algorithm: str, physics: PhysicsParams, training: TrainingParams,
         torch.set_rng_state(state["torch_rng"])
         np.random.set_state(state["numpy_rng"])
         recorder.set_state(state["recorder"])
-        wall["before"] = float(state["wall_time_s"])
         resumed_from = int(model.num_timesteps)
         print(f"sabp: resuming {outdir} from step {resumed_from}", file=sys.stderr)
     model.set_logger(Logger(None, []))  # SB3 records its losses here; nothing is written
@@ -400,8 +393,6 @@ def train_sb3(algorithm: str, physics: PhysicsParams, training: TrainingParams,
             "sb3": sb3.to_dict(), "total_timesteps": int(total_timesteps),
             "decision_steps": int(model.num_timesteps), "updates": int(model._n_updates),
             "stable_baselines3": stable_baselines3.__version__}
-    timing = {"wall_time_s": float(state["wall_time_s"]) if state is not None and
-              state["finished"] else elapsed()}
     from sabp.training import Parameters
 
     weights = export_weights(model)
@@ -413,7 +404,7 @@ def train_sb3(algorithm: str, physics: PhysicsParams, training: TrainingParams,
     buf = io.BytesIO()
     model.save(buf)
     atomic_write_bytes(outdir / "sb3_model.zip", buf.getvalue())
-    pt, npz, log = _write_outputs(outdir, params, policy, recorder.rows, physics, meta, timing)
+    pt, npz, log = _write_outputs(outdir, params, policy, recorder.rows, physics, meta)
     # episodes: log rows; resumed_from: the checkpoint's step count
     return TrainResult(pt, npz, log, episodes_run=len(recorder.rows) - rows_before,
                        resumed_from=resumed_from)

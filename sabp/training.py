@@ -488,7 +488,6 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     adapted_entropy_weight = training.entropy_weight  # the controller's state (entropy_target)
     start_episode = 0
     resumed_from = None
-    wall_before = 0.0  # seconds of training before the checkpoint resumed from
 
     state = load_newest_valid(ckdir, fingerprint)
     if state is not None:
@@ -498,7 +497,6 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
         log = [tuple(row) for row in state["log"]]
         adapted_entropy_weight = float(state["entropy_weight"])
         start_episode = resumed_from = int(state["episode"])
-        wall_before = float(state.get("wall_time_s", 0.0))  # older checkpoints lack it
         print(f"sabp: resuming {outdir} from episode {start_episode}", file=sys.stderr)
 
     policy = NumpyPolicy(params.as_dict(), angles, training.state_input, physics)  # live views
@@ -522,7 +520,6 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
                 "adam_m": adam.m.copy(), "adam_v": adam.v.copy(), "adam_step": adam.step,
                 "numpy_rng": rng.bit_generator.state, "log": log,
                 "entropy_weight": adapted_entropy_weight,
-                "wall_time_s": wall_before + time.perf_counter() - t_start,
             }, keep=training.keep_checkpoints)
         if progress_every and done % progress_every == 0:
             rate = (done - start_episode) / (time.perf_counter() - t_start)
@@ -534,9 +531,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     meta = {**(provenance or {}), "omega": float(omega), "pe_train": format_key(pe_train),
             "seed": int(seed), "episodes": training.episodes, "fingerprint": fingerprint,
             "training": training.to_dict()}
-    # in the log only (the policy files stay bit-identical); the learners figure reads it
-    timing = {"wall_time_s": wall_before + time.perf_counter() - t_start}
-    return TrainResult(*_write_outputs(outdir, params, policy, log, physics, meta, timing),
+    return TrainResult(*_write_outputs(outdir, params, policy, log, physics, meta),
                        episodes_run=training.episodes - start_episode, resumed_from=resumed_from)
 
 
@@ -555,8 +550,7 @@ def initial_parameters(n_in: int, hidden: tuple[int, int], n_actions: int,
 
 
 def _write_outputs(outdir: Path, params: Parameters, policy: NumpyPolicy, log: list[tuple],
-                   physics: PhysicsParams, meta: dict[str, Any],
-                   log_meta: dict[str, Any] | None = None) -> tuple[Path, Path, Path]:
+                   physics: PhysicsParams, meta: dict[str, Any]) -> tuple[Path, Path, Path]:
     import io
 
     import torch
@@ -571,6 +565,6 @@ def _write_outputs(outdir: Path, params: Parameters, policy: NumpyPolicy, log: l
     npz = frozen.save(outdir / "policy.npz")
     log_df = pd.DataFrame(log, columns=list(LOG_COLUMNS)).astype({"episode": "int64",
                                                                     "decision_steps": "int64"})
-    log_path = write_parquet(log_df, outdir / "train_log.parquet", {**meta, **(log_meta or {})})
+    log_path = write_parquet(log_df, outdir / "train_log.parquet", meta)
     return pt, npz, log_path
 

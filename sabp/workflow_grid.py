@@ -261,6 +261,11 @@ def train_file(run: RunKey, name: str) -> str:
     return f"{train_dir(run)}/{name}"
 
 
+def train_benchmark_file(run: RunKey) -> str:
+    """The training job's Snakemake benchmark (its wall time ``s``, the learners figure's)."""
+    return f"logs/benchmarks/train/{run.path}.tsv"
+
+
 def rollout_file(key: RolloutKey) -> str:
     return f"results/{rollouts_dir(key.group.noise_scaling)}/{key.path}/rollout.parquet"
 

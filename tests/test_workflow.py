@@ -436,7 +436,6 @@ def test_learners_end_to_end(tmp_path):
     """Every learner of config/tiny-learners.yaml trains, rolls out, is in the tables and the
     learners figure; ours keep their paths, the others' carry algorithm=<name>."""
     pytest.importorskip("stable_baselines3")
-    from sabp.io import read_provenance
     from sabp.workflow_grid import read_with_keys
 
     work = copy_workflow(tmp_path / "wf")
@@ -446,7 +445,6 @@ def test_learners_end_to_end(tmp_path):
     for alg in ("sb3_a2c", "sb3_ppo"):
         log = pd.read_parquet(run / f"algorithm={alg}" / "train_log.parquet")
         assert log.decision_steps.sum() == -(-ours // 4) * 4  # ours' steps, whole vector steps
-        assert read_provenance(run / f"algorithm={alg}" / "train_log.parquet")["wall_time_s"] > 0
     rollouts = read_with_keys(sorted(map(str, (work / "results" / "rollouts").rglob(
         "rollout.parquet"))))
     assert sorted(rollouts.algorithm.unique()) == ["a2c", "sb3_a2c", "sb3_ppo"]

@@ -1,4 +1,5 @@
 # Grid expansion and path helpers shared by all rules (pure logic in sabp/workflow_grid.py).
+import dataclasses
 import math
 
 import sabp.workflow_grid as wg

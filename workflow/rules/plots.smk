@@ -193,11 +193,13 @@ rule plot_noise_scaling:
 rule plot_learners:
     input:
         table="results/tables/optimality.csv",
-        logs=[wg.train_file(r, "train_log.parquet") for r in study_runs("learners")],
+        # wall time: the training jobs' benchmarks (a run's own files stay deterministic)
+        benchmarks=[wg.train_benchmark_file(r) for r in study_runs("learners")],
     output:
         **figure_outputs("learners", "Beyond the paper: our A2C against stable-baselines3"),
     params:
         settings=PLOTS,
+        runs=[dataclasses.asdict(r) for r in study_runs("learners")],
         code_version=PLOTS_CODE_VERSION,
     log:
         "logs/figures/learners.log",

@@ -70,9 +70,9 @@ elif rule == "plot_noise_scaling":
                              settings)
 elif rule == "plot_learners":
     keys = ["omega", "pe_train", "seed", "algorithm"]
-    runs = pd.DataFrame([{"algorithm": DEFAULT_ALGORITHM, **key_columns(p),
-                          "wall_time_s": read_provenance(p).get("wall_time_s", float("nan"))}
-                         for p in inp.logs], columns=[*keys, "wall_time_s"])
+    runs = pd.DataFrame([{**run, "wall_time_s": float(pd.read_csv(b, sep="\t")["s"].iloc[-1])}
+                         for run, b in zip(snakemake.params.runs, inp.benchmarks, strict=True)],
+                        columns=[*keys, "wall_time_s"])
     table = pd.read_csv(inp.table)
     if "algorithm" not in table:  # a config of our A2C only
         table["algorithm"] = DEFAULT_ALGORITHM
