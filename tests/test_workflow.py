@@ -202,6 +202,11 @@ BAD = {
     "non-numeric omega": (lambda c: c["studies"]["trajectories"].update(omega=["pi"]),
                           "omega", "'pi'"),
     "trajectories < 1": (lambda c: c["rollout"].update(trajectories=0), "trajectories", "0"),
+    "unknown learner": (lambda c: c["training"].update(algorithm="dqn"), "algorithm", "dqn"),
+    "unknown learner of a study": (lambda c: c["studies"]["sorting"].update(
+        algorithm=["a2c", "sb3_sac"]), "algorithm", "sb3_sac"),
+    "SB3 setting": (lambda c: c["training"].update(sb3={"n_envs": 0}), "n_envs", "0"),
+    "misspelt SB3 key": (lambda c: c["training"].update(sb3={"nsteps": 5}), "sb3", "nsteps"),
 }
 
 
@@ -348,6 +353,17 @@ def test_metric_setting_reruns_rsm_and_what_follows(tiny_copy):
                       "plot_fig6": 1, "plot_esm_vs_omega": 1, "plot_noise_scaling": 1}
 
 
+def test_adding_a_learner_runs_only_its_jobs_and_ours_keep_their_paths(tiny_copy):
+    cfg = tiny_with(lambda c: c["studies"]["trajectories"].update(algorithm=["a2c", "sb3_ppo"]))
+    jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
+    learner = "omega=1, pe_train=inf, seed=0, algorithm=sb3_ppo"
+    assert f"train_sb3[{learner}]" in jobs
+    assert not any(j.startswith("train[") for j in jobs)  # ours: nothing retrains
+    per_run = {j for j in jobs if j.split("[")[0] in ("paths", "rollout", "summary", "rsm_esm")}
+    assert per_run and all("seed=0/algorithm=sb3_ppo" in j for j in per_run), per_run
+    assert rules_of(jobs)["rollout"] == 1  # trajectories: one radius, one Pe_sim
+
+
 def test_code_version_bump_reruns_its_stage(tiny_copy):
     rules = tiny_copy / "workflow" / "rules" / "metrics.smk"
     text = rules.read_text()
@@ -413,3 +429,30 @@ def test_after_snakemake_is_killed_unlock_and_the_same_command_recover(tiny_copy
     assert planned(tiny_copy, "config/tiny.yaml") == {"plot_fig5[]"}
     snakemake(tiny_copy, *cmd[1:])
     assert planned(tiny_copy, "config/tiny.yaml") == set()
+
+
+@pytest.mark.slow
+def test_learners_end_to_end(tmp_path):
+    """Every learner of config/tiny-learners.yaml trains, rolls out, is in the tables and the
+    learners figure; ours keep their paths, the others' carry algorithm=<name>."""
+    pytest.importorskip("stable_baselines3")
+    from sabp.workflow_grid import read_with_keys
+
+    work = copy_workflow(tmp_path / "wf")
+    snakemake(work, "--cores", "2", "--configfile", "config/tiny-learners.yaml")
+    run = work / "results" / "train" / "omega=1" / "pe_train=inf" / "seed=0"
+    ours = pd.read_parquet(run / "train_log.parquet").decision_steps.sum()
+    for alg in ("sb3_a2c", "sb3_ppo"):
+        log = pd.read_parquet(run / f"algorithm={alg}" / "train_log.parquet")
+        assert log.decision_steps.sum() == -(-ours // 4) * 4  # ours' steps, whole vector steps
+    rollouts = read_with_keys(sorted(map(str, (work / "results" / "rollouts").rglob(
+        "rollout.parquet"))))
+    assert sorted(rollouts.algorithm.unique()) == ["a2c", "sb3_a2c", "sb3_ppo"]
+    opt = pd.read_csv(work / "results" / "tables" / "optimality.csv")
+    assert sorted(opt.algorithm) == ["a2c", "sb3_a2c", "sb3_ppo"]
+    summary = pd.read_parquet(work / "results" / "studies" / "learners" / "summary.parquet")
+    assert sorted(summary.algorithm) == ["a2c", "sb3_a2c", "sb3_ppo"]
+    for ext in ("png", "pdf"):
+        assert (work / "results" / "figures" / f"learners.{ext}").stat().st_size > 0
+    snakemake(work, "--configfile", "config/tiny-learners.yaml", "--report", "report.html")
+    assert (work / "report.html").stat().st_size > 10000
