@@ -14,7 +14,7 @@ import os
 import re
 import sys
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -95,15 +95,36 @@ def provenance(**fields: Any) -> dict[str, Any]:
     return {"sabp_version": __version__, **fields}
 
 
+def provenance_json(metadata: dict[str, Any] | None = None) -> bytes:
+    """The provenance record ``write_parquet`` stores for ``metadata`` (canonical JSON)."""
+    return json.dumps(provenance(**(metadata or {})), default=_json_default,
+                      sort_keys=True).encode()
+
+
 def write_parquet(df: pd.DataFrame, path: str | os.PathLike,
                   metadata: dict[str, Any] | None = None) -> Path:
     """Write ``df`` atomically, with ``metadata`` (JSON) under the schema key ``sabp``."""
     table = pa.Table.from_pandas(df, preserve_index=False)
     meta = dict(table.schema.metadata or {})
-    meta[PROVENANCE_KEY] = json.dumps(provenance(**(metadata or {})), default=_json_default,
-                                      sort_keys=True).encode()
+    meta[PROVENANCE_KEY] = provenance_json(metadata)
     table = table.replace_schema_metadata(meta)
     return atomic_write(path, lambda tmp: pq.write_table(table, tmp))
+
+
+def is_current(path: str | os.PathLike, metadata: dict[str, Any],
+               inputs: Iterable[str | os.PathLike] = ()) -> bool:
+    """Whether ``path`` is the file ``write_parquet(..., path, metadata)`` would write now:
+    a readable Parquet file whose provenance is exactly ``metadata``'s record, not older than
+    any of ``inputs`` (Snakemake's own criteria: the same settings, the same input files,
+    no input modified after it). A missing or unreadable file is not current."""
+    try:
+        stored = (pq.read_schema(path).metadata or {}).get(PROVENANCE_KEY)
+        mtime = os.stat(path).st_mtime_ns
+    except (OSError, pa.ArrowException):
+        return False
+    if stored != provenance_json(metadata):
+        return False
+    return all(os.stat(p).st_mtime_ns <= mtime for p in inputs)
 
 
 class CorruptFile(ValueError):

@@ -3,17 +3,27 @@
 Trajectories start at S and end when they cross the wall x = wall_x (the crossing point is
 interpolated inside the substep), leave the box, or reach T_max. Actions are sampled from the
 policy (the paper's error bars at Pe_sim = inf need that) unless ``greedy``. Torch-free.
+
+``write_rollouts`` is the work of one rollout job of the workflow: every radius of one
+(training run, Pe_sim) in one process, one file per radius, each seeded from its own keys.
 """
 
 from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from sabp.env import Swarm
+from sabp.io import is_current, write_parquet
 from sabp.params import PhysicsParams
 from sabp.physics import OUTCOME_NAMES, WALL, Integrator
 from sabp.policy import NumpyPolicy, state_features
+from sabp.seeding import rng_for
 
 ROLLOUT_COLUMNS = ("traj", "T_w", "Y_w", "reached_wall", "reached_target", "outcome", "T_end")
 PATH_COLUMNS = ("traj", "t", "x", "y", "theta")
@@ -66,3 +76,52 @@ def simulate(policy: NumpyPolicy, physics: PhysicsParams, omega: float, a_p: flo
         arr = arr[np.lexsort((arr[:, 1], arr[:, 0]))]
         paths = pd.DataFrame(arr, columns=list(PATH_COLUMNS)).astype({"traj": "int64"})
     return table, paths
+
+
+def rollout_metadata(keys: Mapping[str, Any], settings: Mapping[str, Any],
+                     physics: PhysicsParams, code_version: Any,
+                     policy_file: str) -> dict[str, Any]:
+    """The provenance of one rollout file (``sabp.io.write_parquet`` adds the version)."""
+    return {"stage": "rollout", "keys": dict(keys), "rollout": dict(settings),
+            "physics": physics.to_dict(), "code_version": code_version,
+            "policy": str(policy_file)}
+
+
+def write_rollouts(policy_file: str, targets: Sequence[tuple[str, Mapping[str, Any]]],
+                   physics: PhysicsParams, settings: Mapping[str, Any], code_version: Any,
+                   reuse: bool = True,
+                   log: Callable[[str], None] = print) -> dict[str, str]:
+    """Simulate ``settings["trajectories"]`` trajectories of the policy in ``policy_file``
+    for every ``(path, keys)`` of ``targets`` and write them, one Parquet file per path.
+
+    ``keys`` are a file's keys (``omega`` in units of pi, ``pe_train``, ``seed``,
+    ``pe_sim``, ``a_p``, ``noise_scaling``); its generator is ``rng_for("rollout",
+    settings["root_seed"], **keys)``, so a file does not depend on the other targets of the
+    call. With ``reuse``, a file that already holds exactly this result
+    (``sabp.io.is_current``: the same provenance, not older than the policy) is kept as it
+    is. Returns ``{path: "simulated" | "kept"}``.
+    """
+    policy: NumpyPolicy | None = None
+    done: dict[str, str] = {}
+    for path, keys in targets:
+        meta = rollout_metadata(keys, settings, physics, code_version, policy_file)
+        if reuse and is_current(path, meta, inputs=[policy_file]):
+            done[path] = "kept"
+            log(f"{path}: kept (up to date)")
+            continue
+        if policy is None:
+            policy = NumpyPolicy.load(policy_file)
+        rng = rng_for("rollout", settings["root_seed"], **keys)
+        table, _ = simulate(policy, physics, float(keys["omega"]) * math.pi,
+                            float(keys["a_p"]), float(keys["pe_sim"]),
+                            int(settings["trajectories"]), rng)
+        write_parquet(table, path, meta)
+        done[path] = "simulated"
+        log(f"{path}: {len(table)} trajectories, {table['reached_wall'].mean():.3f} reached "
+            "the wall")
+    return done
+
+
+def reuse_enabled() -> bool:
+    """Whether a rollout job keeps its up-to-date files (``SABP_ROLLOUT_REUSE=0``: no)."""
+    return os.environ.get("SABP_ROLLOUT_REUSE", "1") != "0"

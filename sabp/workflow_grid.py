@@ -10,6 +10,7 @@ Pe values are floats (``math.inf`` for no noise). Path text goes through
 
 from __future__ import annotations
 
+import hashlib
 import math
 import re
 from collections.abc import Callable, Iterable, Mapping
@@ -227,6 +228,31 @@ def radii_of_group(config: Mapping[str, Any], group: GroupKey) -> list[float]:
     return sorted({k.a_p for k in rollout_keys(config) if k.group == group})
 
 
+def radii_by_group(keys: Iterable[RolloutKey]) -> dict[GroupKey, tuple[float, ...]]:
+    """The sorted radii of every group of ``keys``."""
+    out: dict[GroupKey, set[float]] = {}
+    for k in keys:
+        out.setdefault(k.group, set()).add(k.a_p)
+    return {g: tuple(sorted(radii)) for g, radii in sorted(out.items())}
+
+
+def groups_by_radii(keys: Iterable[RolloutKey]) -> dict[tuple[float, ...], list[GroupKey]]:
+    """The groups of ``keys`` by their set of radii: one rollout rule per set (rollout.smk),
+    since the outputs of a rule (one file per radius) are fixed when the workflow is read."""
+    out: dict[tuple[float, ...], list[GroupKey]] = {}
+    for group, radii in radii_by_group(keys).items():
+        out.setdefault(radii, []).append(group)
+    return dict(sorted(out.items()))
+
+
+def rollout_rule_name(radii: Iterable[float]) -> str:
+    """The name of the rollout rule of a set of radii: ``rollout_<n>r_<8 hex digits>`` (a
+    digest of the radii), the same whatever else the config holds."""
+    radii = sorted({_canon(a) for a in radii})
+    text = ",".join(format_key(a) for a in radii)
+    return f"rollout_{len(radii)}r_{hashlib.sha256(text.encode()).hexdigest()[:8]}"
+
+
 # --------------------------------------------------------------------------------------------
 # Paths (relative to the working directory of the workflow)
 # --------------------------------------------------------------------------------------------
@@ -252,8 +278,20 @@ def train_file(run: RunKey, name: str) -> str:
     return f"{train_dir(run)}/{name}"
 
 
+def group_dir(group: GroupKey) -> str:
+    """A group's folder under results/: ``rollouts[_<scaling>]/omega=../../pe_sim=..``
+    (the text of the rollout rules' ``group`` wildcard)."""
+    return f"{rollouts_dir(group.noise_scaling)}/{group.path}"
+
+
+def group_from_dir(text: str) -> GroupKey:
+    """Inverse of group_dir."""
+    root = str(text).split("/", 1)[0]
+    return group_from_wildcards(keys_from_path(text), root)
+
+
 def rollout_file(key: RolloutKey) -> str:
-    return f"results/{rollouts_dir(key.group.noise_scaling)}/{key.path}/rollout.parquet"
+    return f"results/{group_dir(key.group)}/a_p={format_key(key.a_p)}/rollout.parquet"
 
 
 def metrics_file(group: GroupKey, kind: str) -> str:

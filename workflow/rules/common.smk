@@ -1,8 +1,9 @@
 # Grid expansion and path helpers shared by all rules (pure logic in sabp/workflow_grid.py).
 import math
+import re
 
 import sabp.workflow_grid as wg
-from sabp.params import PhysicsParams, TrainingParams
+from sabp.params import PhysicsParams, TrainingParams, format_key
 
 
 wildcard_constraints:
@@ -10,8 +11,6 @@ wildcard_constraints:
     pe_train=r"inf|[0-9][0-9.e+-]*",
     pe_sim=r"inf|[0-9][0-9.e+-]*",
     seed=r"[0-9]+",
-    a_p=r"[0-9][0-9.e+-]*",
-    rollouts=r"rollouts(_stokes)?",
     metrics=r"metrics(_stokes)?",
     study="|".join(wg.STUDIES),
 
@@ -39,10 +38,6 @@ PLOTS = wg.canonical(config["plots"]["settings"])
 # Fail here, before any job, when the package rejects a setting the schema let through.
 PhysicsParams.from_dict(PHYSICS)
 TRAIN_A_P = TrainingParams.from_dict(TRAINING).a_p
-
-
-def rollout_physics(wc):
-    return {**PHYSICS, "noise_scaling": wg.noise_scaling_of_dir(wc.rollouts)}
 
 
 def run_of(wc):

@@ -1,5 +1,13 @@
-# Simulation stage: one Parquet file per radius, hive-style keys; torch-free. The noise-free
-# greedy path per trained run (Fig. 3, Fig. 6a, the optimality table) is the `paths` rule.
+# Simulation stage: one job per (training run, Pe_sim) simulates all radii of that group in
+# one process and writes one Parquet file per radius (hive-style keys; torch-free). A rule's
+# outputs are fixed when the workflow is read, so there is one rollout rule per set of radii
+# (`rollout_<n>r_<digest>`, sabp.workflow_grid.rollout_rule_name); its `group` wildcard is
+# the group's folder, constrained to the groups with that set. The outputs are `update`:
+# Snakemake keeps them when the job reruns, and the job keeps every file that is already
+# current (same provenance, not older than the policy: sabp.rollout.write_rollouts), so
+# adding a radius simulates only the new one. docs/workflow.md, "Job sizes".
+# The noise-free greedy path per trained run (Fig. 3, Fig. 6a, the optimality table) is the
+# `paths` rule.
 # Bump ROLLOUT_CODE_VERSION after a change of sabp/rollout.py, sabp/env.py or sabp/physics.py
 # that changes results (reruns rollouts, paths and everything downstream, never training).
 ROLLOUT_CODE_VERSION = 2
@@ -7,27 +15,46 @@ ROLLOUT_CODE_VERSION = 2
 PATHS_CODE_VERSION = 2
 
 
-rule rollout:
-    input:
-        npz="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/policy.npz",
-    output:
-        "results/{rollouts}/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/a_p={a_p}/rollout.parquet",
-    params:
-        physics=rollout_physics,
-        rollout={"trajectories": ROLLOUT["trajectories"], "root_seed": ROLLOUT["root_seed"]},
-        code_version=ROLLOUT_CODE_VERSION,
-    log:
-        "logs/{rollouts}/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/a_p={a_p}.log",
-    benchmark:
-        "logs/benchmarks/{rollouts}/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/a_p={a_p}.tsv"
-    threads: 1
-    resources:
-        mem_mb=1500,
-        runtime=2,  # minutes: 2-3 CPU s measured for 10,000 trajectories
-    conda:
-        CONDA_ENV
-    script:
-        "../scripts/rollout.py"
+def rollout_policy(wc):
+    return wg.train_file(wg.group_from_dir(wc.group).run, "policy.npz")
+
+
+def rollout_physics(wc):
+    return {**PHYSICS, "noise_scaling": wg.group_from_dir(wc.group).noise_scaling}
+
+
+def rollout_runtime(n_radii):
+    # minutes: about 1 CPU s per 10,000 trajectories measured, 6x margin, plus process start
+    return int(math.ceil(5 + n_radii * ROLLOUT["trajectories"] * 1e-5))
+
+
+for _radii, _groups in wg.groups_by_radii(ROLLOUTS).items():
+
+    rule:
+        name:
+            wg.rollout_rule_name(_radii)
+        input:
+            npz=rollout_policy,
+        output:
+            [update(f"results/{{group}}/a_p={format_key(a)}/rollout.parquet") for a in _radii],
+        wildcard_constraints:
+            group="|".join(re.escape(wg.group_dir(g)) for g in _groups),
+        params:
+            physics=rollout_physics,
+            rollout={"trajectories": ROLLOUT["trajectories"], "root_seed": ROLLOUT["root_seed"]},
+            code_version=ROLLOUT_CODE_VERSION,
+        log:
+            "logs/{group}.log",
+        benchmark:
+            "logs/benchmarks/{group}.tsv"
+        threads: 1
+        resources:
+            mem_mb=1500,
+            runtime=rollout_runtime(len(_radii)),
+        conda:
+            CONDA_ENV
+        script:
+            "../scripts/rollout.py"
 
 
 rule paths:
