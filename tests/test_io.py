@@ -71,3 +71,26 @@ def test_workflow_script_reports_a_corrupt_input_in_one_line(tmp_path):
     assert len(lines) == 1, lines
     assert str(bad) in lines[0] and "delete it and rerun" in lines[0]
     assert "Traceback" not in log.read_text()
+
+
+def test_is_current_compares_provenance_and_input_times(tmp_path):
+    import os
+
+    import pandas as pd
+
+    from sabp.io import is_current, write_parquet
+
+    src = tmp_path / "input.txt"
+    src.write_text("x")
+    out = tmp_path / "out.parquet"
+    meta = {"stage": "test", "settings": {"b": 2, "a": 1}}
+    assert not is_current(out, meta)  # missing
+    write_parquet(pd.DataFrame({"v": [1.0]}), out, meta)
+    assert is_current(out, meta, [src])
+    assert is_current(out, {"settings": {"a": 1, "b": 2}, "stage": "test"}, [src])
+    assert not is_current(out, {**meta, "stage": "other"}, [src])
+    later = out.stat().st_mtime_ns + 10**9
+    os.utime(src, ns=(later, later))
+    assert not is_current(out, meta, [src])  # an input newer than the result
+    out.write_bytes(b"not parquet")
+    assert not is_current(out, meta)

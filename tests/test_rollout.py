@@ -65,3 +65,58 @@ def test_rollout_never_imports_torch(tmp_path):
     )
     repo = Path(__file__).resolve().parents[1]
     subprocess.run([sys.executable, "-c", code], check=True, cwd=repo)
+
+
+def _group_targets(root: Path, radii, pe_sim=100.0):
+    keys = {"noise_scaling": "fixed", "omega": 1.0, "pe_train": math.inf, "seed": 0,
+            "pe_sim": pe_sim}
+    return [(str(root / f"a_p={a}" / "rollout.parquet"), {**keys, "a_p": float(a)})
+            for a in radii]
+
+
+def test_a_group_writes_each_radius_as_alone_and_keeps_current_files(tmp_path, physics):
+    import hashlib
+    import os
+
+    from sabp.rollout import write_rollouts
+
+    policy = constant_policy(physics, action=0)
+    policy.w[5][:] = 0.0  # uniform: sampled actions use the generator
+    npz = str(tmp_path / "policy.npz")
+    policy.save(npz)
+    settings = {"trajectories": 30, "root_seed": 0}
+
+    def digest(path):
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+    group = _group_targets(tmp_path / "group", [0.5, 1.0])
+    assert write_rollouts(npz, group, physics, settings, 2) == {p: "simulated" for p, _ in group}
+    alone = _group_targets(tmp_path / "alone", [1.0])
+    write_rollouts(npz, alone, physics, settings, 2)
+    assert digest(group[1][0]) == digest(alone[0][0])  # seeded from its own keys only
+    assert digest(group[0][0]) != digest(group[1][0])
+
+    mtimes = {p: os.stat(p).st_mtime_ns for p, _ in group}
+    bigger = _group_targets(tmp_path / "group", [0.5, 1.0, 2.0])
+    status = write_rollouts(npz, bigger, physics, settings, 2)
+    assert status == {bigger[0][0]: "kept", bigger[1][0]: "kept", bigger[2][0]: "simulated"}
+    assert {p: os.stat(p).st_mtime_ns for p, _ in group} == mtimes  # not rewritten
+
+    # without reuse: rewritten, byte-identical
+    old = {p: digest(p) for p, _ in bigger}
+    assert set(write_rollouts(npz, bigger, physics, settings, 2, reuse=False).values()) == {
+        "simulated"}
+    assert {p: digest(p) for p, _ in bigger} == old
+    # another setting, another code version, or a newer policy: simulated again
+    other = {"trajectories": 31, "root_seed": 0}
+    assert set(write_rollouts(npz, bigger[:1], physics, other, 2).values()) == {"simulated"}
+    assert set(write_rollouts(npz, bigger[1:2], physics, settings, 3).values()) == {
+        "simulated"}
+    newer = os.stat(bigger[2][0]).st_mtime_ns + 10**9
+    os.utime(npz, ns=(newer, newer))
+    assert set(write_rollouts(npz, bigger[2:], physics, settings, 2).values()) == {
+        "simulated"}
+    # a damaged file is not current: simulated again
+    Path(bigger[2][0]).write_bytes(b"PAR1 truncated")
+    assert write_rollouts(npz, bigger[2:], physics, settings, 2) == {bigger[2][0]: "simulated"}
+    pd.read_parquet(bigger[2][0])

@@ -22,6 +22,7 @@ import pandas as pd
 import pytest
 import yaml
 
+import sabp.workflow_grid as wg
 from tests.conftest import copy_workflow
 
 REPO = Path(__file__).resolve().parents[1]
@@ -44,8 +45,9 @@ def write_config(workdir: Path, cfg: dict, name: str = "test.yaml") -> str:
     return f"config/{name}"
 
 
-def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONHASHSEED": "0"}
+def snakemake(workdir: Path, *args: str, check: bool = True,
+              env: dict | None = None) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONHASHSEED": "0", **(env or {})}
     proc = subprocess.run([SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True,
                           env=env)
     if check and proc.returncode != 0:
@@ -76,10 +78,16 @@ def planned(workdir: Path, configfile: str | None, *extra: str) -> set[str]:
     return parse_jobs(proc.stdout + proc.stderr)
 
 
+def rule_of(job: str) -> str:
+    """A job's rule; the rollout rules (one per set of radii) count as `rollout`."""
+    r = job.split("[", 1)[0]
+    return "rollout" if r.startswith("rollout_") else r
+
+
 def rules_of(jobs: set[str]) -> dict[str, int]:
     out: dict[str, int] = {}
     for j in jobs:
-        r = j.split("[", 1)[0]
+        r = rule_of(j)
         out[r] = out.get(r, 0) + 1
     return out
 
@@ -88,9 +96,10 @@ def run(omega, pe_train, seed=0):
     return f"omega={omega}, pe_train={pe_train}, seed={seed}"
 
 
-def rollout(omega, pe_train, pe_sim, a_p, seed=0, root="rollouts"):
-    return (f"rollout[rollouts={root}, omega={omega}, pe_train={pe_train}, seed={seed}, "
-            f"pe_sim={pe_sim}, a_p={a_p}]")
+def rollout(omega, pe_train, pe_sim, radii, seed=0, root="rollouts"):
+    """The rollout job of one (run, pe_sim): all its radii."""
+    return (f"{wg.rollout_rule_name(radii)}[group={root}/omega={omega}/pe_train={pe_train}/"
+            f"seed={seed}/pe_sim={pe_sim}]")
 
 
 def metric_jobs(omega, pe_train, pe_sim, seed=0, root="metrics", rules=("summary", "rsm_esm")):
@@ -155,7 +164,8 @@ def test_paper_config_job_counts(tmp_path):
         "astar": 6,  # every omega of a noise-free training (optimality.csv covers them all)
         # 50 radii x (sorting 3 Pe_sim + noisy 3 new Pe_train + static w=0 + scan 4 new w
         # + stokes 2 Pe_sim) x 3 seeds + dense 4 Pe_train x 3 seeds + trajectories w=1/2... -
-        "rollout": 1962,
+        # one job per (run, Pe_sim) for all its radii: 1962 radius files
+        "rollout": 51,
         "summary": 51, "rsm_esm": 51,
         "aggregate": 6, "optimality": 1, "claims": 1,
         **{p: 1 for p in PLOTS},
@@ -173,12 +183,13 @@ def test_shared_jobs_run_once_and_stokes_never_trains(tmp_path):
     assert train == {f"train[{run(1, 'inf')}]", f"train[{run(1, 100)}]",
                      f"train[{run(1, 1000)}]", f"train[{run(0, 'inf')}]"}
     added = jobs_with - jobs_without
-    assert {j.split("[")[0] for j in added} == {"rollout", "summary", "rsm_esm", "aggregate",
-                                                "plot_noise_scaling"}
+    assert {rule_of(j) for j in added} == {"rollout", "summary", "rsm_esm", "aggregate",
+                                           "plot_noise_scaling"}
     assert all("stokes" in j for j in added if not j.startswith("plot_"))
-    # sorting, static, omega_scan and trajectories share omega=1, Pe=inf, a_p=1: one job
-    assert sum(j.startswith("rollout[rollouts=rollouts, omega=1, pe_train=inf") and
-               "pe_sim=inf, a_p=1]" in j for j in jobs_with) == 1
+    # sorting, static, omega_scan and trajectories share omega=1, Pe=inf: one job, radii 1, 2
+    assert sum("group=rollouts/omega=1/pe_train=inf/seed=0/pe_sim=inf]" in j
+               for j in jobs_with) == 1
+    assert rollout(1, "inf", "inf", (1, 2)) in jobs_with
 
 
 def test_scientific_notation_is_a_number(tmp_path):
@@ -188,7 +199,7 @@ def test_scientific_notation_is_a_number(tmp_path):
     (work / text).write_text((work / text).read_text().replace("'1e2'", "1e2"))
     assert "- 1e2\n" in (work / text).read_text()  # unquoted: YAML 1.1 reads a string
     jobs = planned(work, text)
-    assert rollout(1, "inf", 100, 2) in jobs
+    assert rollout(1, "inf", 100, (1, 2)) in jobs
 
 
 BAD = {
@@ -279,12 +290,53 @@ def test_touching_scripts_reruns_nothing(tiny_copy):
 def test_adding_a_radius_runs_only_the_new_rollouts_and_what_depends(tiny_copy):
     cfg = tiny_with(lambda c: c["studies"]["sorting"]["a_p"].append(3.0))
     jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
-    assert jobs == ({rollout(1, "inf", "inf", 3), rollout(1, "inf", 100, 3)}
+    # the two (run, Pe_sim) groups of the study rerun (their jobs keep the existing files:
+    # test_adding_a_radius_writes_only_the_new_files)
+    assert jobs == ({rollout(1, "inf", "inf", (1, 2, 3)), rollout(1, "inf", 100, (1, 2, 3))}
                     | metric_jobs(1, "inf", "inf") | metric_jobs(1, "inf", 100)
                     # every study that reads the two changed (run, Pe_sim) metric tables
                     | aggregate("trajectories", "sorting", "noisy_training", "static",
                                 "omega_scan")
                     | plots("fig4", "fig5", "fig6", "esm_vs_omega", "noise_scaling"))
+
+
+def snapshot(workdir: Path) -> dict[str, tuple[int, str]]:
+    """(mtime in ns, sha256) of every file under results/."""
+    import hashlib
+
+    return {str(p.relative_to(workdir)): (p.stat().st_mtime_ns,
+                                          hashlib.sha256(p.read_bytes()).hexdigest())
+            for p in (workdir / "results").rglob("*") if p.is_file()}
+
+
+def test_adding_a_radius_writes_only_the_new_files(tiny_copy):
+    """Run it: the affected groups' jobs simulate the new radius only and leave every
+    existing file of theirs as it was (not rewritten); nothing of training, paths or A* is
+    written. With reuse off (SABP_ROLLOUT_REUSE=0) a group job rewrites all its radii, and
+    the rewritten files are byte-identical (each radius is seeded from its own keys)."""
+    before = snapshot(tiny_copy)
+    cfg = tiny_with(lambda c: c["studies"]["sorting"]["a_p"].append(3.0))
+    snakemake(tiny_copy, "--cores", "2", "--configfile", write_config(tiny_copy, cfg))
+    after = snapshot(tiny_copy)
+    groups = ["omega=1/pe_train=inf/seed=0/pe_sim=inf", "omega=1/pe_train=inf/seed=0/pe_sim=100"]
+    assert set(after) - set(before) == {f"results/rollouts/{g}/a_p=3/rollout.parquet"
+                                        for g in groups}
+    written = {f for f in before if after[f] != before[f]}
+    assert not [f for f in written if f.startswith("results/rollouts")]
+    assert {f.split("/")[1] for f in written} == {"metrics", "studies", "figures", "tables"}
+    assert {f for f in written if f.startswith("results/metrics")} == {
+        f"results/metrics/{k}/{g}/{k}.parquet" for k in ("summary", "rsm", "esm", "hist")
+        for g in groups}
+    assert "results/figures/fig3_trajectories.png" not in written
+
+    cfg["studies"]["sorting"]["a_p"].append(4.0)
+    snakemake(tiny_copy, "--cores", "2", "--configfile", write_config(tiny_copy, cfg),
+              env={"SABP_ROLLOUT_REUSE": "0"})
+    again = snapshot(tiny_copy)
+    rollouts = [f for f in after if f.startswith("results/rollouts")]
+    rewritten = [f for f in rollouts if again[f][0] != after[f][0]]
+    assert len(rewritten) == 2 * 3  # the two groups' radii 1, 2, 3 were simulated again
+    assert all(again[f][1] == after[f][1] for f in rollouts)  # byte-identical
 
 
 def test_adding_a_seed_trains_only_the_new_runs(tiny_copy):
@@ -293,7 +345,7 @@ def test_adding_a_seed_trains_only_the_new_runs(tiny_copy):
     new_runs = [(0, "inf"), (1, "inf")]
     assert jobs == ({f"train[{run(w, p, 1)}]" for w, p in new_runs}
                     | {f"paths[{run(w, p, 1)}]" for w, p in new_runs}
-                    | {rollout(w, p, "inf", a, seed=1) for w, p in new_runs for a in (1, 2)}
+                    | {rollout(w, p, "inf", (1, 2), seed=1) for w, p in new_runs}
                     | metric_jobs(0, "inf", "inf", seed=1) | metric_jobs(1, "inf", "inf", seed=1)
                     | aggregate("static") | plots("fig6", "training_curves")
                     # optimality.csv covers every noise-free training
@@ -304,7 +356,7 @@ def test_adding_an_omega(tiny_copy):
     cfg = tiny_with(lambda c: c["studies"]["omega_scan"]["omega"].append(0.5))
     jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
     assert jobs == ({f"train[{run(0.5, 'inf')}]", f"paths[{run(0.5, 'inf')}]"}
-                    | {rollout(0.5, "inf", "inf", a) for a in (1, 2)}
+                    | {rollout(0.5, "inf", "inf", (1, 2))}
                     | metric_jobs(0.5, "inf", "inf") | aggregate("omega_scan")
                     | plots("esm_vs_omega", "training_curves")
                     # a noise-free training: its A* search and the optimality table
@@ -314,7 +366,7 @@ def test_adding_an_omega(tiny_copy):
 def test_adding_a_stokes_pe_sim_runs_only_stokes_rollouts(tiny_copy):
     cfg = tiny_with(lambda c: c["studies"]["stokes_sorting"]["pe_sim"].append(10))
     jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
-    assert jobs == ({rollout(1, "inf", 10, a, root="rollouts_stokes") for a in (1, 2)}
+    assert jobs == ({rollout(1, "inf", 10, (1, 2), root="rollouts_stokes")}
                     | metric_jobs(1, "inf", 10, root="metrics_stokes")
                     | aggregate("stokes_sorting") | plots("noise_scaling"))
 
@@ -322,7 +374,7 @@ def test_adding_a_stokes_pe_sim_runs_only_stokes_rollouts(tiny_copy):
 def test_rollout_setting_reruns_rollouts_never_training(tiny_copy):
     cfg = tiny_with(lambda c: c["rollout"].update(trajectories=30))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
-    assert counts == {"rollout": 11, "summary": 6, "rsm_esm": 6, "aggregate": 6, "claims": 1,
+    assert counts == {"rollout": 6, "summary": 6, "rsm_esm": 6, "aggregate": 6, "claims": 1,
                       "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
                       "plot_noise_scaling": 1}
 
@@ -362,7 +414,7 @@ def test_code_version_bump_reruns_its_stage(tiny_copy):
 def test_training_setting_retrains(tiny_copy):
     cfg = tiny_with(lambda c: c["training"].update(episodes=21))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
-    assert counts["train"] == 4 and counts["rollout"] == 11 and "astar" not in counts
+    assert counts["train"] == 4 and counts["rollout"] == 6 and "astar" not in counts
 
 
 def test_reformatted_config_reruns_nothing(tiny_copy):

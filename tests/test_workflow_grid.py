@@ -198,3 +198,20 @@ def test_yaml_syntax_error_names_the_line(tmp_path):
     path.write_text("metrics: {bins: 21}\nstudies:\n  sorting: {omega: [1, a_p: [1]}\n")
     with pytest.raises(wg.ConfigError, match=r"config.yaml, line 3, column \d+: YAML syntax"):
         wg.check_yaml(str(path))
+
+
+def test_groups_by_radii_and_rollout_rule_names():
+    cfg = load("tiny.yaml")
+    keys = wg.rollout_keys(cfg)
+    by_radii = wg.groups_by_radii(keys)
+    assert {r: len(g) for r, g in by_radii.items()} == {(1.0,): 1, (1.0, 2.0): 5}
+    assert sum(len(r) * len(g) for r, g in by_radii.items()) == len(keys)
+    # the name depends on the radii only (canonical values, any order)
+    assert wg.rollout_rule_name([2, 1.0]) == wg.rollout_rule_name((1.0, 2.0000000000000004))
+    assert wg.rollout_rule_name([1.0]) != wg.rollout_rule_name([1.0, 2.0])
+    assert wg.rollout_rule_name([1.0, 2.0]).startswith("rollout_2r_")
+    for k in keys:
+        assert wg.group_from_dir(wg.group_dir(k.group)) == k.group
+        assert wg.rollout_file(k).startswith(f"results/{wg.group_dir(k.group)}/a_p=")
+    stokes = [k.group for k in keys if k.group.noise_scaling == "stokes"][0]
+    assert wg.group_dir(stokes) == "rollouts_stokes/omega=1/pe_train=inf/seed=0/pe_sim=100"

@@ -28,6 +28,11 @@ def rollout_runtime(n_radii):
     return int(math.ceil(5 + n_radii * ROLLOUT["trajectories"] * 1e-5))
 
 
+# `--groups rollout=<name>` (the SLURM profile's `groups:`) groups every rollout rule: a
+# group named for a rule applies to that rule only, and these rules are named per radius set.
+ROLLOUT_GROUP = workflow.group_settings.overwrite_groups.get("rollout")
+
+
 for _radii, _groups in wg.groups_by_radii(ROLLOUTS).items():
 
     rule:
@@ -47,6 +52,8 @@ for _radii, _groups in wg.groups_by_radii(ROLLOUTS).items():
             "logs/{group}.log",
         benchmark:
             "logs/benchmarks/{group}.tsv"
+        group:
+            ROLLOUT_GROUP
         threads: 1
         resources:
             mem_mb=1500,
