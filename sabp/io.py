@@ -63,7 +63,7 @@ def remove_stale_temporaries(path: str | os.PathLike, keep: Path | None = None) 
     pattern = temporary_pattern(path)
     removed = []
     for p in path.parent.iterdir():
-        if pattern.match(p.name) and p != keep:
+        if pattern.match(p.name) and (keep is None or p.name != keep.name):
             p.unlink(missing_ok=True)
             removed.append(p)
     if removed:

@@ -301,10 +301,12 @@ def test_adding_a_radius_runs_only_the_new_rollouts_and_what_depends(tiny_copy):
 
 
 def snapshot(workdir: Path) -> dict[str, tuple[int, str]]:
-    """(mtime in ns, sha256) of every file under results/."""
+    """(inode, sha256) of every file under results/: every write is a rename onto the
+    target (sabp.io.atomic_write), so a rewritten file has a new inode. (Not the mtime:
+    Snakemake sets the mtimes of a job's outputs after the job.)"""
     import hashlib
 
-    return {str(p.relative_to(workdir)): (p.stat().st_mtime_ns,
+    return {str(p.relative_to(workdir)): (p.stat().st_ino,
                                           hashlib.sha256(p.read_bytes()).hexdigest())
             for p in (workdir / "results").rglob("*") if p.is_file()}
 
@@ -318,7 +320,8 @@ def test_adding_a_radius_writes_only_the_new_files(tiny_copy):
     cfg = tiny_with(lambda c: c["studies"]["sorting"]["a_p"].append(3.0))
     snakemake(tiny_copy, "--cores", "2", "--configfile", write_config(tiny_copy, cfg))
     after = snapshot(tiny_copy)
-    groups = ["omega=1/pe_train=inf/seed=0/pe_sim=inf", "omega=1/pe_train=inf/seed=0/pe_sim=100"]
+    groups = ["omega=1/pe_train=inf/seed=0/pe_sim=inf",
+              "omega=1/pe_train=inf/seed=0/pe_sim=100"]
     assert set(after) - set(before) == {f"results/rollouts/{g}/a_p=3/rollout.parquet"
                                         for g in groups}
     written = {f for f in before if after[f] != before[f]}

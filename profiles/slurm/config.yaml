@@ -43,6 +43,7 @@ groups:
   plot_fig5: finish
   plot_fig6: finish
   plot_training_curves: finish
+  plot_optimality: finish
   plot_esm_vs_omega: finish
   plot_noise_scaling: finish
 group-components:

@@ -40,6 +40,27 @@ PhysicsParams.from_dict(PHYSICS)
 TRAIN_A_P = TrainingParams.from_dict(TRAINING).a_p
 
 
+def rollout_policy(wc):
+    return wg.train_file(wg.group_from_dir(wc.group).run, "policy.npz")
+
+
+def rollout_physics(wc):
+    return {**PHYSICS, "noise_scaling": wg.group_from_dir(wc.group).noise_scaling}
+
+
+def rollout_runtime(n_radii):
+    # minutes, for a rollout job of n_radii radii: about 1 CPU s per 10,000 trajectories
+    # measured, 6x margin, plus process start
+    return int(math.ceil(5 + n_radii * ROLLOUT["trajectories"] * 1e-5))
+
+
+def rollout_group(wc):
+    # `--groups rollout=<name>` (the SLURM profile's `groups:`) groups every rollout rule: a
+    # group given for a rule name applies to that rule only, and these rules are named per
+    # radius set. Read when a job is made (the group settings are not set while parsing).
+    return workflow.group_settings.overwrite_groups.get("rollout")
+
+
 def run_of(wc):
     return wg.run_from_wildcards(wc)
 

@@ -15,24 +15,6 @@ ROLLOUT_CODE_VERSION = 2
 PATHS_CODE_VERSION = 2
 
 
-def rollout_policy(wc):
-    return wg.train_file(wg.group_from_dir(wc.group).run, "policy.npz")
-
-
-def rollout_physics(wc):
-    return {**PHYSICS, "noise_scaling": wg.group_from_dir(wc.group).noise_scaling}
-
-
-def rollout_runtime(n_radii):
-    # minutes: about 1 CPU s per 10,000 trajectories measured, 6x margin, plus process start
-    return int(math.ceil(5 + n_radii * ROLLOUT["trajectories"] * 1e-5))
-
-
-# `--groups rollout=<name>` (the SLURM profile's `groups:`) groups every rollout rule: a
-# group named for a rule applies to that rule only, and these rules are named per radius set.
-ROLLOUT_GROUP = workflow.group_settings.overwrite_groups.get("rollout")
-
-
 for _radii, _groups in wg.groups_by_radii(ROLLOUTS).items():
 
     rule:
@@ -53,7 +35,7 @@ for _radii, _groups in wg.groups_by_radii(ROLLOUTS).items():
         benchmark:
             "logs/benchmarks/{group}.tsv"
         group:
-            ROLLOUT_GROUP
+            rollout_group
         threads: 1
         resources:
             mem_mb=1500,
