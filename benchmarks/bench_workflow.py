@@ -71,6 +71,7 @@ def job_counts(work: Path, args: list[str], env: dict) -> dict[str, int]:
                           env=env, check=True)
     text = proc.stdout + proc.stderr
     table = text[text.index("Job stats:"):]
+    table = table[:table.index("\ntotal")]  # the first table (a dry run prints two)
     counts: dict[str, int] = {}
     for m in re.finditer(r"^(\w+)\s+(\d+)$", table, re.M):
         rule, n = m.group(1), int(m.group(2))
