@@ -51,7 +51,7 @@ def scaled_config(tree: Path, seeds: int, radius_step: int, episodes: int) -> di
     for spec in cfg["studies"].values():
         spec["seeds"] = spec["seeds"][:seeds]
         if len(spec["a_p"]) > 1:
-            spec["a_p"] = spec["a_p"][radius_step - 1::radius_step]
+            spec["a_p"] = spec["a_p"][radius_step - 1 :: radius_step]
     return cfg
 
 
@@ -67,11 +67,12 @@ def copy_tree(tree: Path, dst: Path) -> None:
 
 def job_counts(work: Path, args: list[str], env: dict) -> dict[str, int]:
     """Jobs per rule of a dry run (the rollout rules of a radius set counted as one)."""
-    proc = subprocess.run([SNAKEMAKE, "-n", *args], cwd=work, capture_output=True, text=True,
-                          env=env, check=True)
+    proc = subprocess.run(
+        [SNAKEMAKE, "-n", *args], cwd=work, capture_output=True, text=True, env=env, check=True
+    )
     text = proc.stdout + proc.stderr
-    table = text[text.index("Job stats:"):]
-    table = table[:table.index("\ntotal")]  # the first table (a dry run prints two)
+    table = text[text.index("Job stats:") :]
+    table = table[: table.index("\ntotal")]  # the first table (a dry run prints two)
     counts: dict[str, int] = {}
     for m in re.finditer(r"^(\w+)\s+(\d+)$", table, re.M):
         rule, n = m.group(1), int(m.group(2))
@@ -120,8 +121,9 @@ def rule_shares(work: Path) -> dict[str, dict[str, float]]:
     for tsv in root.rglob("*.tsv"):
         with open(tsv) as fh:
             row = list(csv.DictReader(fh, delimiter="\t"))[-1]
-        r = out.setdefault(rule_of_benchmark(str(tsv.relative_to(root))),
-                           {"jobs": 0, "wall": 0.0, "cpu": 0.0})
+        r = out.setdefault(
+            rule_of_benchmark(str(tsv.relative_to(root))), {"jobs": 0, "wall": 0.0, "cpu": 0.0}
+        )
         r["jobs"] += 1
         r["wall"] += float(row["s"])
         r["cpu"] += float(row["cpu_time"])
@@ -136,21 +138,31 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=1, help="scaled: seeds per study")
     ap.add_argument("--radius-step", type=int, default=5, help="scaled: every n-th radius")
     ap.add_argument("--episodes", type=int, default=100, help="scaled: training episodes")
-    ap.add_argument("--no-warm-up", action="store_true",
-                    help="skip the untimed tiny run that fills the numba cache first")
+    ap.add_argument(
+        "--no-warm-up",
+        action="store_true",
+        help="skip the untimed tiny run that fills the numba cache first",
+    )
     ap.add_argument("--keep", type=Path, help="run here (kept) instead of a temporary dir")
     args, extra = ap.parse_known_args(argv)
     tree = args.tree.resolve()
-    env = {**os.environ, "PYTHONHASHSEED": "0",
-           "PYTHONPATH": os.pathsep.join([str(tree), os.environ.get("PYTHONPATH", "")])}
+    env = {
+        **os.environ,
+        "PYTHONHASHSEED": "0",
+        "PYTHONPATH": os.pathsep.join([str(tree), os.environ.get("PYTHONPATH", "")]),
+    }
     base = args.keep or Path(tempfile.mkdtemp(prefix="sabp-bench-"))
     base.mkdir(parents=True, exist_ok=True)
     if not args.no_warm_up:
         warm = base / "warm-up"
         copy_tree(tree, warm)
-        subprocess.run([SNAKEMAKE, "--cores", str(args.cores), "--configfile",
-                        "config/tiny.yaml", "--quiet"], cwd=warm, env=env, check=True,
-                       capture_output=True)
+        subprocess.run(
+            [SNAKEMAKE, "--cores", str(args.cores), "--configfile", "config/tiny.yaml", "--quiet"],
+            cwd=warm,
+            env=env,
+            check=True,
+            capture_output=True,
+        )
     work = base / "run"
     copy_tree(tree, work)
     sm_args = ["--cores", str(args.cores), *extra]
@@ -166,28 +178,39 @@ def main(argv: list[str] | None = None) -> int:
     m = run_measured([SNAKEMAKE, *sm_args], work, env, base / "snakemake.log")
     shares = rule_shares(work)
     jobs_cpu = sum(r["cpu"] for r in shares.values())
-    print(f"tree {tree} ({_commit(tree)}), config {args.config}, cores {args.cores}, "
-          f"extra args {extra or '-'}; in {base}")
-    print(f"jobs: {sum(counts.values())}  " + ", ".join(f"{k} {v}" for k, v in
-                                                        sorted(counts.items())))
-    print(f"wall {m['wall']:.1f} s; CPU: children {m['children']:.1f} s, Snakemake's own "
-          f"{m['own']:.1f} s = {100 * m['own'] / m['children']:.1f} % of the children's "
-          f"({100 * m['own'] / max(jobs_cpu, 1e-9):.1f} % of the jobs' benchmark CPU "
-          f"{jobs_cpu:.1f} s)")
+    print(
+        f"tree {tree} ({_commit(tree)}), config {args.config}, cores {args.cores}, "
+        f"extra args {extra or '-'}; in {base}"
+    )
+    print(
+        f"jobs: {sum(counts.values())}  " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+    )
+    print(
+        f"wall {m['wall']:.1f} s; CPU: children {m['children']:.1f} s, Snakemake's own "
+        f"{m['own']:.1f} s = {100 * m['own'] / m['children']:.1f} % of the children's "
+        f"({100 * m['own'] / max(jobs_cpu, 1e-9):.1f} % of the jobs' benchmark CPU "
+        f"{jobs_cpu:.1f} s)"
+    )
     print(f"{'rule':<16}{'jobs':>6}{'CPU s':>9}{'CPU %':>7}{'CPU/job':>9}{'wall s':>9}")
     for rule, r in sorted(shares.items(), key=lambda kv: -kv[1]["cpu"]):
-        print(f"{rule:<16}{r['jobs']:>6}{r['cpu']:>9.1f}{100 * r['cpu'] / jobs_cpu:>7.1f}"
-              f"{r['cpu'] / r['jobs']:>9.2f}{r['wall']:>9.1f}")
+        print(
+            f"{rule:<16}{r['jobs']:>6}{r['cpu']:>9.1f}{100 * r['cpu'] / jobs_cpu:>7.1f}"
+            f"{r['cpu'] / r['jobs']:>9.2f}{r['wall']:>9.1f}"
+        )
     if not args.keep:
         shutil.rmtree(base, ignore_errors=True)
     return 0
 
 
 def _commit(tree: Path) -> str:
-    proc = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"],
-                          capture_output=True, text=True)
-    dirty = subprocess.run(["git", "-C", str(tree), "status", "--porcelain",
-                            "--untracked-files=no"], capture_output=True, text=True).stdout.strip()
+    proc = subprocess.run(
+        ["git", "-C", str(tree), "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+    )
+    dirty = subprocess.run(
+        ["git", "-C", str(tree), "status", "--porcelain", "--untracked-files=no"],
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
     return proc.stdout.strip() + ("+dirty" if dirty else "")
 
 
