@@ -9,6 +9,7 @@ is) in a temporary directory, with
   50 by default), 10,000 trajectories per radius as in the paper, but trainings of only
   ``--episodes`` episodes and a coarse A* (spacing 1), so that what is measured is the
   simulation, metrics and figure stages and the workflow engine, not the learner;
+  ``--trajectories`` (default 10,000) scales the simulation work per radius;
 * ``--config paper``: the default config, the full reproduction (hours);
 * ``--config FILE``: any config file.
 
@@ -44,9 +45,12 @@ WORKFLOW = ["Snakefile", "workflow", "config", "profiles"]
 TICKS = os.sysconf("SC_CLK_TCK")
 
 
-def scaled_config(tree: Path, seeds: int, radius_step: int, episodes: int) -> dict:
+def scaled_config(
+    tree: Path, seeds: int, radius_step: int, episodes: int, trajectories: int
+) -> dict:
     cfg = yaml.safe_load((tree / "config" / "config.yaml").read_text())
     cfg["training"]["episodes"] = episodes
+    cfg["rollout"]["trajectories"] = trajectories
     cfg["astar"]["resolution"] = {"spacing": 1.0, "steps_per_edge": 1}
     for spec in cfg["studies"].values():
         spec["seeds"] = spec["seeds"][:seeds]
@@ -139,6 +143,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--radius-step", type=int, default=5, help="scaled: every n-th radius")
     ap.add_argument("--episodes", type=int, default=100, help="scaled: training episodes")
     ap.add_argument(
+        "--trajectories", type=int, default=10000, help="scaled: trajectories per radius"
+    )
+    ap.add_argument(
         "--no-warm-up",
         action="store_true",
         help="skip the untimed tiny run that fills the numba cache first",
@@ -167,7 +174,7 @@ def main(argv: list[str] | None = None) -> int:
     copy_tree(tree, work)
     sm_args = ["--cores", str(args.cores), *extra]
     if args.config == "scaled":
-        cfg = scaled_config(tree, args.seeds, args.radius_step, args.episodes)
+        cfg = scaled_config(tree, args.seeds, args.radius_step, args.episodes, args.trajectories)
         (work / "config" / "bench.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
         sm_args += ["--configfile", "config/bench.yaml"]
     elif args.config != "paper":
