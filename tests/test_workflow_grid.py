@@ -213,6 +213,7 @@ def test_a_learner_other_than_ours_is_a_path_key_after_the_seed():
     wc = {"omega": "1", "pe_train": "inf", "seed": "2/algorithm=sb3_ppo", "pe_sim": "100"}
     assert wg.run_from_wildcards(wc) == ppo
     assert wg.group_from_wildcards(wc, "metrics") == key.group
+    assert wg.group_from_dir(wg.group_dir(key.group)) == key.group  # the rollout rules' group
     assert wg.run_from_wildcards({**wc, "seed": "2"}) == ours
     # a study's learners, else training.algorithm
     spec = {"omega": [1], "pe_train": ["inf"], "pe_sim": ["inf"], "a_p": [1], "seeds": [2]}
@@ -220,3 +221,20 @@ def test_a_learner_other_than_ours_is_a_path_key_after_the_seed():
         "learners": {**spec, "algorithm": ["a2c", "sb3_ppo"]}, "trajectories": spec}}
     assert {r.algorithm for r in wg.run_keys(cfg, "learners")} == {"a2c", "sb3_ppo"}
     assert {r.algorithm for r in wg.run_keys(cfg, "trajectories")} == {"sb3_a2c"}
+
+
+def test_groups_by_radii_and_rollout_rule_names():
+    cfg = load("tiny.yaml")
+    keys = wg.rollout_keys(cfg)
+    by_radii = wg.groups_by_radii(keys)
+    assert {r: len(g) for r, g in by_radii.items()} == {(1.0,): 1, (1.0, 2.0): 5}
+    assert sum(len(r) * len(g) for r, g in by_radii.items()) == len(keys)
+    # the name depends on the radii only (canonical values, any order)
+    assert wg.rollout_rule_name([2, 1.0]) == wg.rollout_rule_name((1.0, 2.0000000000000004))
+    assert wg.rollout_rule_name([1.0]) != wg.rollout_rule_name([1.0, 2.0])
+    assert wg.rollout_rule_name([1.0, 2.0]).startswith("rollout_2r_")
+    for k in keys:
+        assert wg.group_from_dir(wg.group_dir(k.group)) == k.group
+        assert wg.rollout_file(k).startswith(f"results/{wg.group_dir(k.group)}/a_p=")
+    stokes = [k.group for k in keys if k.group.noise_scaling == "stokes"][0]
+    assert wg.group_dir(stokes) == "rollouts_stokes/omega=1/pe_train=inf/seed=0/pe_sim=100"
