@@ -144,6 +144,13 @@ properties:
           xy_phase add the barrier's phase (cos wt, sin wt); xy_phase drops the clock
         type: string
         enum: [xyt, xy, xyt_phase, xy_phase]
+      policy_head:
+        description: >-
+          our A2C's policy head: softmax (one free logit per heading) or von_mises (two
+          outputs a, b; logit of heading theta_k = a cos theta_k + b sin theta_k); the
+          stable-baselines3 learners keep their own head
+        type: string
+        enum: [softmax, von_mises]
       gae_lambda:
         description: GAE lambda of the advantage; 1 = the paper's Monte-Carlo G_t - V
         $ref: "#/$defs/nonnegative"

@@ -18,6 +18,7 @@ HEADING_NOISE_MODES = ("persistent", "reset")
 NOISE_SCALINGS = ("fixed", "stokes")
 ACTION_SETS = ("full_circle", "half_circle")
 STATE_INPUTS = ("xyt", "xy", "xyt_phase", "xy_phase")  # network inputs (physics.md, 6)
+POLICY_HEADS = ("softmax", "von_mises")  # our A2C's policy head (physics.md, "The learner")
 
 
 
@@ -150,6 +151,9 @@ class TrainingParams:
     keep_checkpoints: int = 3
     grad_clip: float = 0.0  # 0 = no clipping
     state_input: str = "xy_phase"  # decision 6: position and barrier phase (cos wt, sin wt)
+    # "softmax": one free logit per heading; "von_mises": two outputs (a, b) and logits
+    # a cos theta_k + b sin theta_k, a discretised von Mises distribution over the headings
+    policy_head: str = "softmax"
     gae_lambda: float = 1.0  # 1 = Monte-Carlo advantage G_t - V (the paper); < 1: GAE
     normalize_advantage: bool = False  # policy advantage scaled to mean 0, std 1 per batch
     learning_rate_final: float | None = 0.0  # linear schedule to this value (None: constant)
@@ -180,6 +184,9 @@ class TrainingParams:
         if self.state_input not in STATE_INPUTS:
             raise ValueError(f"training.state_input must be one of {STATE_INPUTS}, got "
                              f"{self.state_input!r}")
+        if self.policy_head not in POLICY_HEADS:
+            raise ValueError(f"training.policy_head must be one of {POLICY_HEADS}, got "
+                             f"{self.policy_head!r}")
         for name in ("entropy_weight", "value_loss_weight", "grad_clip"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"training.{name} must be >= 0, got {getattr(self, name)!r}")

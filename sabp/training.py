@@ -254,6 +254,60 @@ class Parameters:
         return dict(zip(WEIGHT_NAMES, self.views, strict=True))
 
 
+_SHARED_TENSORS = (0, 1, 2, 3, 6, 7)  # WEIGHT_NAMES other than the policy head's
+
+
+class VonMisesHead:
+    """The policy head of ``training.policy_head = "von_mises"``.
+
+    The network's last policy layer gives two numbers (a, b) = U h + c instead of one logit
+    per heading, and the logit of heading theta_k is a cos theta_k + b sin theta_k =
+    kappa cos(theta_k - mu): a von Mises distribution discretised on the same headings, with
+    preferred heading mu and concentration kappa = |(a, b)|. The MDP and its actions are
+    the paper's; what changes is that neighbouring headings share what is learnt about one.
+
+    The network's weights (``network``: the policy's live views, ``policy.npz``, ``policy.pt``)
+    stay the full softmax layer, wp = B U and bp = B c with B = [cos theta, sin theta], so
+    rollouts and files do not know the head; Adam updates ``trainable`` (U and c in place of
+    wp and bp), which the checkpoints hold.
+    """
+
+    def __init__(self, network: Parameters, angles: np.ndarray):
+        self.network = network
+        self.basis = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (n_actions, 2)
+        shapes = list(network.shapes)
+        shapes[4], shapes[5] = (2, shapes[4][1]), (2,)
+        self.trainable = Parameters(shapes, network.flat.dtype)
+        self.grad = self.trainable.like(np.float64)
+        for i in _SHARED_TENSORS:
+            self.trainable.views[i][...] = network.views[i]
+        # two rows of torch's Linear(h, n_actions) initialisation: torch's Linear(h, 2)'s law
+        self.trainable.views[4][...] = network.views[4][:2]
+        self.trainable.views[5][...] = network.views[5][:2]
+        self.expand()
+
+    def expand(self) -> None:
+        """The network's weights from the trainable ones."""
+        for i in _SHARED_TENSORS:
+            self.network.views[i][...] = self.trainable.views[i]
+        self.network.views[4][...] = self.basis @ self.trainable.views[4]
+        self.network.views[5][...] = self.basis @ self.trainable.views[5]
+
+    def gradient(self, network_grad: Parameters) -> Parameters:
+        """The trainable weights' gradient from the network's (chain rule through B)."""
+        for i in _SHARED_TENSORS:
+            self.grad.views[i][...] = network_grad.views[i]
+        self.grad.views[4][...] = self.basis.T @ network_grad.views[4]
+        self.grad.views[5][...] = self.basis.T @ network_grad.views[5]
+        return self.grad
+
+
+def policy_head(training: TrainingParams, network: Parameters,
+                angles: np.ndarray) -> VonMisesHead | None:
+    """The head ``training.policy_head`` asks for (None: the network's own softmax layer)."""
+    return VonMisesHead(network, angles) if training.policy_head == "von_mises" else None
+
+
 @dataclass
 class Adam:
     """torch.optim.Adam (no weight decay, no amsgrad), on flat vectors."""
@@ -400,7 +454,8 @@ def adapt_entropy_weight(training: TrainingParams, episode: int, weight: float,
 
 def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
                training: TrainingParams, episode: int,
-               entropy_weight: float | None = None) -> tuple[float, float, float, float]:
+               entropy_weight: float | None = None,
+               head: VonMisesHead | None = None) -> tuple[float, float, float, float]:
     """One A2C step on one episode's batch; returns (policy, value, entropy, total) losses.
 
     1. advantages: GAE(lambda) on the scaled rewards and the critic's values (lambda = 1:
@@ -408,8 +463,10 @@ def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
     2. the policy's advantage, optionally normalised over the batch (mean 0, std 1);
     3. losses and gradient of w_pi L_pi + w_V L_V - w_H H (w_H: ``entropy_weight``, else
        the entropy weight's schedule);
-    4. gradient clipping by global norm (if ``grad_clip`` > 0);
-    5. Adam with the learning rate on its schedule.
+    4. with a von Mises ``head``, the gradient of its trainable weights, which Adam updates
+       and which then give the network's (``params``) weights;
+    5. gradient clipping by global norm (if ``grad_clip`` > 0);
+    6. Adam with the learning rate on its schedule.
     """
     n = ep.total_reward.shape[0]
     values = ep.values.astype(np.float64)
@@ -428,13 +485,18 @@ def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
         training.policy_loss_weight, training.value_loss_weight, entropy_weight, d_logits,
         d_values)
     _backpropagate(ep, params, d_logits, d_values, grad)
+    trainable = params
+    if head is not None:
+        grad, trainable = head.gradient(grad), head.trainable
     if training.grad_clip > 0:
         norm = float(np.sqrt(np.dot(grad.flat, grad.flat)))
         if norm > training.grad_clip:
             grad.flat *= training.grad_clip / (norm + 1e-6)  # as torch's clip_grad_norm_
-    adam.update(params.flat, grad.flat,
+    adam.update(trainable.flat, grad.flat,
                 schedule(training.learning_rate, training.learning_rate_final, episode,
                          training.anneal_until))
+    if head is not None:
+        head.expand()
     total = (training.policy_loss_weight * policy_loss + training.value_loss_weight * value_loss
              - entropy_weight * entropy)
     return policy_loss, value_loss, entropy, total
@@ -482,7 +544,9 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     params = initial_parameters(n_features(training.state_input), training.hidden,
                                 angles.shape[0], torch_seed_seq)
     grad = params.like(np.float64)
-    adam = Adam.zeros(params.flat.shape[0])
+    head = policy_head(training, params, angles)
+    trainable = head.trainable if head is not None else params  # what Adam and checkpoints hold
+    adam = Adam.zeros(trainable.flat.shape[0])
     rng = np.random.Generator(np.random.PCG64(episode_seq))
     log: list[tuple] = []
     adapted_entropy_weight = training.entropy_weight  # the controller's state (entropy_target)
@@ -491,7 +555,9 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
 
     state = load_newest_valid(ckdir, fingerprint)
     if state is not None:
-        params.flat[:] = state["params"]
+        trainable.flat[:] = state["params"]
+        if head is not None:
+            head.expand()
         adam = Adam(state["adam_m"].copy(), state["adam_v"].copy(), int(state["adam_step"]))
         rng.bit_generator.state = state["numpy_rng"]
         log = [tuple(row) for row in state["log"]]
@@ -505,7 +571,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     for episode in range(start_episode, training.episodes):
         ep = run_episode(policy, integrator, training.trajectories_per_episode, rng)
         entropy_weight = entropy_weight_at(training, episode, adapted_entropy_weight)
-        losses = a2c_update(params, grad, adam, ep, training, episode, entropy_weight)
+        losses = a2c_update(params, grad, adam, ep, training, episode, entropy_weight, head)
         if training.entropy_target is not None:
             adapted_entropy_weight = adapt_entropy_weight(training, episode,
                                                           adapted_entropy_weight, losses[2])
@@ -516,7 +582,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
         done = episode + 1
         if done % training.checkpoint_every == 0 or done == training.episodes:
             save_checkpoint(ckdir, done, {
-                "fingerprint": fingerprint, "episode": done, "params": params.flat.copy(),
+                "fingerprint": fingerprint, "episode": done, "params": trainable.flat.copy(),
                 "adam_m": adam.m.copy(), "adam_v": adam.v.copy(), "adam_step": adam.step,
                 "numpy_rng": rng.bit_generator.state, "log": log,
                 "entropy_weight": adapted_entropy_weight,

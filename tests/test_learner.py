@@ -12,6 +12,7 @@ from sabp.physics import TARGET
 from sabp.policy import WEIGHT_NAMES, NumpyPolicy, build_network, n_features, state_features
 from sabp.training import (
     Adam,
+    VonMisesHead,
     _backpropagate,
     _output_gradients,
     a2c_update,
@@ -98,6 +99,57 @@ def test_gradient_matches_torch_autograd(physics, normalize):
         ref = torch_grads[name].grad.numpy()
         np.testing.assert_allclose(g, ref, rtol=1e-4, atol=1e-6 * np.abs(ref).max(),
                                    err_msg=name)
+
+
+def test_von_mises_head_gradient_matches_torch_autograd(physics):
+    """The head's logits are a cos theta_k + b sin theta_k of a two-output layer: the
+    gradient of its trainable weights is autograd's through that layer, and the network's
+    softmax layer it writes is B U."""
+    _, params = _net_and_params(hidden=(16, 16))
+    angles = physics.action_angles()
+    head = VonMisesHead(params, angles)
+    u, c = head.trainable.views[4].copy(), head.trainable.views[5].copy()
+    basis = np.stack([np.cos(angles), np.sin(angles)], 1)
+    np.testing.assert_allclose(params.views[4], basis @ u, rtol=1e-6, atol=1e-7)
+    ep = _episode_batch(physics, params)
+    training = TrainingParams(entropy_weight=0.05, gae_lambda=0.9, hidden=(16, 16),
+                              policy_head="von_mises", learning_rate=1e-3)
+    values = ep.values.astype(np.float64)
+    adv = gae_advantages(ep.traj, ep.rewards * training.reward_scale, values, training.gamma,
+                         training.gae_lambda, 6)
+    d_logits, d_values = np.empty_like(ep.logits), np.empty_like(ep.values)
+    _output_gradients(ep.logits, ep.values, ep.actions, adv, adv + values, 1.0, 0.5, 0.05,
+                      d_logits, d_values)
+    grad = params.like()
+    _backpropagate(ep, params, d_logits, d_values, grad)
+    ours = head.gradient(grad)
+
+    # reference: torch, the body and value head from the network, a Linear(h, 2) head, B fixed
+    net = build_network(n_features("xyt"), (16, 16), 2)
+    state = {k: torch.from_numpy(v.copy()) for k, v in params.as_dict().items()}
+    state["policy_head.weight"], state["policy_head.bias"] = (torch.from_numpy(u),
+                                                              torch.from_numpy(c))
+    net.load_state_dict(state)
+    ab, v = net(torch.from_numpy(ep.states))
+    logp = torch.log_softmax(ab @ torch.from_numpy(basis.T.astype(np.float32)), 1)
+    policy_loss = -(logp.gather(1, torch.from_numpy(ep.actions)[:, None])[:, 0]
+                    * torch.from_numpy(adv.astype(np.float32))).mean()
+    value_loss = (torch.from_numpy((adv + values).astype(np.float32)) - v).pow(2).mean()
+    entropy = -(logp.exp() * logp).sum(1).mean()
+    (policy_loss + 0.5 * value_loss - 0.05 * entropy).backward()
+    torch_grads = dict(net.named_parameters())
+    for name, g in zip(WEIGHT_NAMES, ours.views, strict=True):
+        ref = torch_grads[name].grad.numpy()
+        np.testing.assert_allclose(g, ref, rtol=1e-4, atol=1e-6 * np.abs(ref).max(),
+                                   err_msg=name)
+    # one update: Adam moves U and c, and the network's layer follows as B U, B c
+    a2c_update(params, params.like(), Adam.zeros(head.trainable.flat.shape[0]), ep, training,
+               0, head=head)
+    assert not np.array_equal(head.trainable.views[4], u)
+    np.testing.assert_allclose(params.views[4], basis @ head.trainable.views[4], rtol=1e-6,
+                               atol=1e-7)
+    np.testing.assert_allclose(params.views[5], basis @ head.trainable.views[5], rtol=1e-6,
+                               atol=1e-7)
 
 
 def test_adam_matches_torch():
@@ -197,7 +249,8 @@ def test_training_params_reject_settings_that_cannot_learn():
                       "entropy_anneal_episodes"),
                      ({"gae_lambda": 1.5}, "gae_lambda"),
                      ({"learning_rate_final": -1.0}, "learning_rate_final"),
-                     ({"state_input": "xyz"}, "state_input")):
+                     ({"state_input": "xyz"}, "state_input"),
+                     ({"policy_head": "gaussian"}, "policy_head")):
         with pytest.raises(ValueError, match=f"training.{key}"):
             TrainingParams(**bad)
 

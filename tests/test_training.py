@@ -70,11 +70,14 @@ def test_numpy_policy_matches_torch(tmp_path, physics):
     assert saved["metadata"]["seed"] == 0 and saved["metadata"]["episodes"] == FAST.episodes
 
 
-@pytest.mark.parametrize("adaptive_entropy", [False, True])
-def test_resume_after_interruption_is_bit_identical(tmp_path, physics, adaptive_entropy):
-    # adaptive: the entropy controller's weight is state that the checkpoint must carry
+@pytest.mark.parametrize(("adaptive_entropy", "head"),
+                         [(False, "softmax"), (True, "softmax"), (False, "von_mises")])
+def test_resume_after_interruption_is_bit_identical(tmp_path, physics, adaptive_entropy, head):
+    # adaptive: the entropy controller's weight is state that the checkpoint must carry;
+    # von_mises: the checkpoint holds the head's trainable weights, not the network's
     training = TrainingParams(**{**FAST.to_dict(), "hidden": FAST.hidden,
-                                 "entropy_target": 2.0 if adaptive_entropy else None})
+                                 "entropy_target": 2.0 if adaptive_entropy else None,
+                                 "policy_head": head})
     full = train(physics, training, math.pi, 50.0, 1, tmp_path / "full")
     if adaptive_entropy:
         weights = pd.read_parquet(full.train_log).entropy_weight
