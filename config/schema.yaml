@@ -151,6 +151,12 @@ properties:
           stable-baselines3 learners keep their own head
         type: string
         enum: [softmax, von_mises]
+      concentration_gain_final:
+        description: >-
+          von_mises only: the head's logits are multiplied by a gain (inverse temperature)
+          that goes geometrically from 1 at episode 0 to this value at anneal_episodes;
+          1 = no schedule
+        $ref: "#/$defs/positive"
       gae_lambda:
         description: GAE lambda of the advantage; 1 = the paper's Monte-Carlo G_t - V
         $ref: "#/$defs/nonnegative"

@@ -154,6 +154,9 @@ class TrainingParams:
     # "softmax": one free logit per heading; "von_mises": two outputs (a, b) and logits
     # a cos theta_k + b sin theta_k, a discretised von Mises distribution over the headings
     policy_head: str = "softmax"
+    # von_mises only: the head's logits times a gain (inverse temperature) that goes
+    # geometrically from 1 at episode 0 to this value at anneal_episodes (1: no schedule)
+    concentration_gain_final: float = 1.0
     gae_lambda: float = 1.0  # 1 = Monte-Carlo advantage G_t - V (the paper); < 1: GAE
     normalize_advantage: bool = False  # policy advantage scaled to mean 0, std 1 per batch
     learning_rate_final: float | None = 0.0  # linear schedule to this value (None: constant)
@@ -187,6 +190,12 @@ class TrainingParams:
         if self.policy_head not in POLICY_HEADS:
             raise ValueError(f"training.policy_head must be one of {POLICY_HEADS}, got "
                              f"{self.policy_head!r}")
+        if not self.concentration_gain_final > 0:
+            raise ValueError(f"training.concentration_gain_final must be > 0, got "
+                             f"{self.concentration_gain_final!r}")
+        if self.concentration_gain_final != 1.0 and self.policy_head != "von_mises":
+            raise ValueError("training.concentration_gain_final applies to policy_head: "
+                             f"von_mises only, got it with {self.policy_head!r}")
         for name in ("entropy_weight", "value_loss_weight", "grad_clip"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"training.{name} must be >= 0, got {getattr(self, name)!r}")

@@ -270,11 +270,16 @@ class VonMisesHead:
     stay the full softmax layer, wp = B U and bp = B c with B = [cos theta, sin theta], so
     rollouts and files do not know the head; Adam updates ``trainable`` (U and c in place of
     wp and bp), which the checkpoints hold.
+
+    ``gain`` multiplies every logit (an inverse temperature, ``concentration_gain``): wp =
+    gain B U. The learner raises it on a schedule so that the policy ends near-deterministic
+    whatever the strength of the gradient that would sharpen it.
     """
 
-    def __init__(self, network: Parameters, angles: np.ndarray):
+    def __init__(self, network: Parameters, angles: np.ndarray, gain: float = 1.0):
         self.network = network
-        self.basis = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (n_actions, 2)
+        self.unit_basis = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (n_actions, 2)
+        self.basis = gain * self.unit_basis  # logits = basis (a, b)
         shapes = list(network.shapes)
         shapes[4], shapes[5] = (2, shapes[4][1]), (2,)
         self.trainable = Parameters(shapes, network.flat.dtype)
@@ -286,6 +291,10 @@ class VonMisesHead:
         self.trainable.views[5][...] = network.views[5][:2]
         self.expand()
 
+    def set_gain(self, gain: float) -> None:
+        self.basis = gain * self.unit_basis
+        self.expand()
+
     def expand(self) -> None:
         """The network's weights from the trainable ones."""
         for i in _SHARED_TENSORS:
@@ -293,19 +302,21 @@ class VonMisesHead:
         self.network.views[4][...] = self.basis @ self.trainable.views[4]
         self.network.views[5][...] = self.basis @ self.trainable.views[5]
 
-    def gradient(self, network_grad: Parameters) -> Parameters:
-        """The trainable weights' gradient from the network's (chain rule through B)."""
-        for i in _SHARED_TENSORS:
-            self.grad.views[i][...] = network_grad.views[i]
-        self.grad.views[4][...] = self.basis.T @ network_grad.views[4]
-        self.grad.views[5][...] = self.basis.T @ network_grad.views[5]
-        return self.grad
 
 
 def policy_head(training: TrainingParams, network: Parameters,
                 angles: np.ndarray) -> VonMisesHead | None:
     """The head ``training.policy_head`` asks for (None: the network's own softmax layer)."""
-    return VonMisesHead(network, angles) if training.policy_head == "von_mises" else None
+    if training.policy_head != "von_mises":
+        return None
+    return VonMisesHead(network, angles, concentration_gain_at(training, 0))
+
+
+def concentration_gain_at(training: TrainingParams, episode: int) -> float:
+    """The von Mises head's gain in ``episode``: geometric from 1 to
+    ``concentration_gain_final`` at the learning rate's ``anneal_until``, then constant."""
+    fraction = min(episode / training.anneal_until, 1.0)
+    return float(training.concentration_gain_final ** fraction)
 
 
 @dataclass
@@ -404,17 +415,29 @@ def _output_gradients(logits, values, actions, adv_policy, value_target, coef_po
 
 
 def _backpropagate(ep: Episode, params: Parameters, d_logits: np.ndarray, d_values: np.ndarray,
-                   grad: Parameters) -> None:
+                   grad: Parameters, head: VonMisesHead | None = None) -> Parameters:
     """Gradient of the weights from the output gradients, through the two tanh layers, from
-    the episode's activations (matrix products over all rows at once: BLAS)."""
+    the episode's activations (matrix products over all rows at once: BLAS).
+
+    With a von Mises ``head`` the gradient is that of its trainable weights (U, c in place
+    of the softmax layer), written to ``head.grad``, and the softmax layer's gradient is
+    never formed: d(a, b) = d_logits B, two columns instead of n_actions. Returns the
+    gradient written.
+    """
     w1, b1, w2, b2, wp, bp, wv, bv = params.views
+    if head is not None:
+        grad = head.grad
     g1, gb1, g2, gb2, gp, gbp, gv, gbv = grad.views
     h1, h2 = ep.hidden1, ep.hidden2
-    gp[...] = d_logits.T @ h2
-    gbp[...] = d_logits.sum(axis=0)
+    if head is None:
+        d_head, head_weight = d_logits, wp
+    else:
+        d_head, head_weight = d_logits @ head.basis, head.trainable.views[4]
+    gp[...] = d_head.T @ h2
+    gbp[...] = d_head.sum(axis=0)
     gv[...] = d_values[None, :] @ h2
     gbv[...] = d_values.sum()
-    d_h2 = d_logits @ wp + d_values[:, None] * wv
+    d_h2 = d_head @ head_weight + d_values[:, None] * wv
     d_h2 *= 1.0 - h2 * h2
     g2[...] = d_h2.T @ h1
     gb2[...] = d_h2.sum(axis=0)
@@ -422,6 +445,7 @@ def _backpropagate(ep: Episode, params: Parameters, d_logits: np.ndarray, d_valu
     d_h1 *= 1.0 - h1 * h1
     g1[...] = d_h1.T @ ep.states
     gb1[...] = d_h1.sum(axis=0)
+    return grad
 
 
 def schedule(start: float, final: float | None, episode: int, anneal_episodes: int) -> float:
@@ -484,10 +508,8 @@ def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
         ep.logits, ep.values, ep.actions, adv_policy, value_target,
         training.policy_loss_weight, training.value_loss_weight, entropy_weight, d_logits,
         d_values)
-    _backpropagate(ep, params, d_logits, d_values, grad)
-    trainable = params
-    if head is not None:
-        grad, trainable = head.gradient(grad), head.trainable
+    grad = _backpropagate(ep, params, d_logits, d_values, grad, head)
+    trainable = params if head is None else head.trainable
     if training.grad_clip > 0:
         norm = float(np.sqrt(np.dot(grad.flat, grad.flat)))
         if norm > training.grad_clip:
@@ -569,6 +591,8 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     integrator = training_integrator(physics, omega, pe_train, training.a_p)
     t_start = time.perf_counter()
     for episode in range(start_episode, training.episodes):
+        if head is not None and training.concentration_gain_final != 1.0:
+            head.set_gain(concentration_gain_at(training, episode))
         ep = run_episode(policy, integrator, training.trajectories_per_episode, rng)
         entropy_weight = entropy_weight_at(training, episode, adapted_entropy_weight)
         losses = a2c_update(params, grad, adam, ep, training, episode, entropy_weight, head)

@@ -17,6 +17,7 @@ from sabp.training import (
     _output_gradients,
     a2c_update,
     adapt_entropy_weight,
+    concentration_gain_at,
     entropy_weight_at,
     gae_advantages,
     initial_parameters,
@@ -101,15 +102,16 @@ def test_gradient_matches_torch_autograd(physics, normalize):
                                    err_msg=name)
 
 
-def test_von_mises_head_gradient_matches_torch_autograd(physics):
-    """The head's logits are a cos theta_k + b sin theta_k of a two-output layer: the
+@pytest.mark.parametrize("gain", [1.0, 2.5])
+def test_von_mises_head_gradient_matches_torch_autograd(physics, gain):
+    """The head's logits are gain (a cos theta_k + b sin theta_k) of a two-output layer: the
     gradient of its trainable weights is autograd's through that layer, and the network's
-    softmax layer it writes is B U."""
+    softmax layer it writes is gain B U."""
     _, params = _net_and_params(hidden=(16, 16))
     angles = physics.action_angles()
-    head = VonMisesHead(params, angles)
+    head = VonMisesHead(params, angles, gain)
     u, c = head.trainable.views[4].copy(), head.trainable.views[5].copy()
-    basis = np.stack([np.cos(angles), np.sin(angles)], 1)
+    basis = gain * np.stack([np.cos(angles), np.sin(angles)], 1)
     np.testing.assert_allclose(params.views[4], basis @ u, rtol=1e-6, atol=1e-7)
     ep = _episode_batch(physics, params)
     training = TrainingParams(entropy_weight=0.05, gae_lambda=0.9, hidden=(16, 16),
@@ -120,9 +122,8 @@ def test_von_mises_head_gradient_matches_torch_autograd(physics):
     d_logits, d_values = np.empty_like(ep.logits), np.empty_like(ep.values)
     _output_gradients(ep.logits, ep.values, ep.actions, adv, adv + values, 1.0, 0.5, 0.05,
                       d_logits, d_values)
-    grad = params.like()
-    _backpropagate(ep, params, d_logits, d_values, grad)
-    ours = head.gradient(grad)
+    ours = _backpropagate(ep, params, d_logits, d_values, params.like(), head)
+    assert ours is head.grad
 
     # reference: torch, the body and value head from the network, a Linear(h, 2) head, B fixed
     net = build_network(n_features("xyt"), (16, 16), 2)
@@ -150,6 +151,14 @@ def test_von_mises_head_gradient_matches_torch_autograd(physics):
                                atol=1e-7)
     np.testing.assert_allclose(params.views[5], basis @ head.trainable.views[5], rtol=1e-6,
                                atol=1e-7)
+
+
+def test_concentration_gain_is_geometric_to_its_final_value():
+    training = TrainingParams(episodes=100, anneal_episodes=50, policy_head="von_mises",
+                              concentration_gain_final=100.0)
+    assert concentration_gain_at(training, 0) == 1.0
+    assert concentration_gain_at(training, 25) == pytest.approx(10.0)
+    assert concentration_gain_at(training, 50) == concentration_gain_at(training, 99) == 100.0
 
 
 def test_adam_matches_torch():
@@ -250,7 +259,10 @@ def test_training_params_reject_settings_that_cannot_learn():
                      ({"gae_lambda": 1.5}, "gae_lambda"),
                      ({"learning_rate_final": -1.0}, "learning_rate_final"),
                      ({"state_input": "xyz"}, "state_input"),
-                     ({"policy_head": "gaussian"}, "policy_head")):
+                     ({"policy_head": "gaussian"}, "policy_head"),
+                     ({"concentration_gain_final": 10.0}, "concentration_gain_final"),
+                     ({"policy_head": "von_mises", "concentration_gain_final": 0.0},
+                      "concentration_gain_final")):
         with pytest.raises(ValueError, match=f"training.{key}"):
             TrainingParams(**bad)
 

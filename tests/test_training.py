@@ -74,10 +74,13 @@ def test_numpy_policy_matches_torch(tmp_path, physics):
                          [(False, "softmax"), (True, "softmax"), (False, "von_mises")])
 def test_resume_after_interruption_is_bit_identical(tmp_path, physics, adaptive_entropy, head):
     # adaptive: the entropy controller's weight is state that the checkpoint must carry;
-    # von_mises: the checkpoint holds the head's trainable weights, not the network's
+    # von_mises: the checkpoint holds the head's trainable weights, not the network's, and
+    # the gain on its schedule is set again on resume
     training = TrainingParams(**{**FAST.to_dict(), "hidden": FAST.hidden,
                                  "entropy_target": 2.0 if adaptive_entropy else None,
-                                 "policy_head": head})
+                                 "policy_head": head,
+                                 "concentration_gain_final": 20.0 if head == "von_mises"
+                                 else 1.0})
     full = train(physics, training, math.pi, 50.0, 1, tmp_path / "full")
     if adaptive_entropy:
         weights = pd.read_parquet(full.train_log).entropy_weight
