@@ -143,7 +143,7 @@ properties:
           network input (decision 6): xyt (Appendix A), xy (Sec. Methods), xyt_phase and
           xy_phase add the barrier's phase (cos wt, sin wt); xy_phase drops the clock
         type: string
-        enum: [xyt, xy, xyt_phase, xy_phase]
+        enum: [xyt, xy, xyt_phase, xy_phase, xy_phase_goal]
       policy_head:
         description: >-
           our A2C's policy head: softmax (one free logit per heading) or von_mises (two

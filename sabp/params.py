@@ -17,7 +17,8 @@ import numpy as np
 HEADING_NOISE_MODES = ("persistent", "reset")
 NOISE_SCALINGS = ("fixed", "stokes")
 ACTION_SETS = ("full_circle", "half_circle")
-STATE_INPUTS = ("xyt", "xy", "xyt_phase", "xy_phase")  # network inputs (physics.md, 6)
+# network inputs (physics.md, decision 6); xy_phase_goal adds the direction to G
+STATE_INPUTS = ("xyt", "xy", "xyt_phase", "xy_phase", "xy_phase_goal")
 POLICY_HEADS = ("softmax", "von_mises")  # our A2C's policy head (physics.md, "The learner")
 
 

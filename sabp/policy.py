@@ -10,6 +10,7 @@ activations for the update (``sabp.training``). Weights keep torch's names and l
 from __future__ import annotations
 
 import json
+import math
 import os
 import pickle
 import zipfile
@@ -30,12 +31,13 @@ WEIGHT_NAMES = ("body.0.weight", "body.0.bias", "body.2.weight", "body.2.bias",
 
 
 def n_features(state_input: str) -> int:
-    return {"xyt": 3, "xy": 2, "xyt_phase": 5, "xy_phase": 4}[state_input]
+    return {"xyt": 3, "xy": 2, "xyt_phase": 5, "xy_phase": 4, "xy_phase_goal": 6}[state_input]
 
 
 @nb.njit(inline="always")
-def features_row(x, y, t, mode, inv_box, t_max, omega, out):
-    """One state's network input (mode = index in STATE_INPUTS: xyt, xy, xyt_phase, xy_phase)."""
+def features_row(x, y, t, mode, inv_box, t_max, omega, goal_x, goal_y, out):
+    """One state's network input (mode = index in STATE_INPUTS: xyt, xy, xyt_phase, xy_phase,
+    xy_phase_goal)."""
     out[0] = x * inv_box
     out[1] = y * inv_box
     if mode == 0 or mode == 2:
@@ -43,27 +45,35 @@ def features_row(x, y, t, mode, inv_box, t_max, omega, out):
     if mode == 2:
         out[3] = np.cos(omega * t)
         out[4] = np.sin(omega * t)
-    if mode == 3:
+    if mode == 3 or mode == 4:
         out[2] = np.cos(omega * t)
         out[3] = np.sin(omega * t)
+    if mode == 4:
+        # the unit vector from the particle to G (G itself is inside the terminal disc)
+        gx = goal_x - x
+        gy = goal_y - y
+        d = math.hypot(gx, gy)
+        out[4] = gx / d if d > 0 else 0.0
+        out[5] = gy / d if d > 0 else 0.0
 
 
 @nb.njit(cache=True, nogil=True)
-def _features(x, y, t, mode, inv_box, t_max, omega, out):
+def _features(x, y, t, mode, inv_box, t_max, omega, goal_x, goal_y, out):
     for i in range(x.shape[0]):
-        features_row(x[i], y[i], t, mode, inv_box, t_max, omega, out[i])
+        features_row(x[i], y[i], t, mode, inv_box, t_max, omega, goal_x, goal_y, out[i])
 
 
 def state_features(x: np.ndarray, y: np.ndarray, t: float, physics: PhysicsParams,
                    state_input: str, omega: float, dtype=np.float32) -> np.ndarray:
     """Network input: position over the box half-width; for "xyt", time mapped to [-1, 1];
     "xyt_phase" adds the barrier's phase (cos wt, sin wt); "xy_phase" is position and phase
-    without the clock (docs/physics.md, decision 6).
+    without the clock; "xy_phase_goal" adds the unit vector towards G (docs/physics.md,
+    decision 6).
     """
     out = np.empty((x.shape[0], n_features(state_input)), dtype=dtype)
     _features(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(y, dtype=float),
               float(t), STATE_INPUTS.index(state_input), 1.0 / physics.box_half_width,
-              physics.t_max, float(omega), out)
+              physics.t_max, float(omega), physics.goal[0], physics.goal[1], out)
     return out
 
 

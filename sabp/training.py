@@ -177,7 +177,7 @@ def _episode(n, w1, b1, w2, b2, wp, bp, wv, bv, angles, feature_mode, inv_box, t
     while n_run > 0:
         t = step * dt
         r0 = row
-        _features(x[:n_run], y[:n_run], t, feature_mode, inv_box, t_max, omega,
+        _features(x[:n_run], y[:n_run], t, feature_mode, inv_box, t_max, omega, goal_x, goal_y,
                   states[r0:r0 + n_run])
         forward_rows(states[r0:r0 + n_run], w1, b1, w2, b2, wp, bp, wv, bv,
                      hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run], logits[r0:r0 + n_run],

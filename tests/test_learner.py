@@ -37,7 +37,7 @@ def _net_and_params(state_input="xyt", hidden=(16, 16), seed=0):
     return net, params
 
 
-@pytest.mark.parametrize("state_input", ["xyt", "xy", "xyt_phase"])
+@pytest.mark.parametrize("state_input", ["xyt", "xy", "xyt_phase", "xy_phase_goal"])
 def test_forward_matches_torch_to_float_rounding(physics, state_input):
     net, params = _net_and_params(state_input)
     policy = NumpyPolicy(params.as_dict(), physics.action_angles(), state_input, physics)
@@ -59,6 +59,13 @@ def test_phase_features_carry_the_barrier_phase(physics):
                        2 * math.pi)
     np.testing.assert_allclose(f[0], [0.5, -1.0, 2 * 0.25 / physics.t_max - 1, 0.0, 1.0],
                                atol=1e-7)
+
+
+def test_goal_features_carry_the_direction_to_the_goal(physics):
+    f = state_features(np.array([25.0, -25.0]), np.array([-3.0, 0.0]), 0.5, physics,
+                       "xy_phase_goal", math.pi)
+    np.testing.assert_allclose(f[:, 4:], [[0.0, 1.0], [1.0, 0.0]], atol=1e-7)
+    np.testing.assert_allclose(f[0, :4], [25 / 26, -3 / 26, 0.0, 1.0], atol=1e-7)
 
 
 def _episode_batch(physics, params, state_input="xyt", pe=math.inf):

@@ -148,7 +148,7 @@ def _step_batch(x, y, psi, steps, actions, stepping, noise, angles, grid_cx, gri
             if e == RUNNING:
                 end_times[i] = (k + 1) * decision_dt
         _features(xs[:m], ys[:m], (k + 1) * decision_dt, feature_mode, inv_box, t_max, omega,
-                  feats[:m])
+                  goal_x, goal_y, feats[:m])
         for j in range(m):
             obs[order[g + j]] = feats[j]
         g = h
