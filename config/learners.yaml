@@ -11,10 +11,12 @@ training:
   gamma: 0.99
   learning_rate: 3.0e-3
   learning_rate_final: 0.0
-  entropy_weight: 1.0e-2
+  entropy_weight: 1.0e-3  # linearly to entropy_weight_final
   entropy_weight_final: 0.0
   value_loss_weight: 0.5
-  state_input: xy_phase
+  state_input: xy_phase_goal  # (x, y, cos wt, sin wt, direction to G): decision 6
+  policy_head: von_mises  # logits kappa cos(theta - mu) over the 64 headings
+  concentration_gain_final: 30.0  # the logits' gain, geometric from 1 over the episodes
   a_p: 1.0
   # SB3: ours' gamma, reward scale, network and initial weights, learning rate (and its
   # linear schedule over the budget), entropy weight (constant), value weight; its budget is

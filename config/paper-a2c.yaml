@@ -12,3 +12,5 @@ training:
   normalize_advantage: false
   grad_clip: 0.0
   state_input: xyt               # (x, y, t), Appendix A
+  policy_head: softmax           # one logit per heading (Appendix A's network)
+  concentration_gain_final: 1.0  # (von_mises only)

@@ -144,20 +144,21 @@ class TrainingParams:
     learning_rate: float = 3e-3  # at episode 0, linearly to learning_rate_final
     policy_loss_weight: float = 1.0
     value_loss_weight: float = 0.5
-    entropy_weight: float = 1e-2  # at episode 0, linearly to entropy_weight_final
+    entropy_weight: float = 1e-3  # at episode 0, linearly to entropy_weight_final
     reward_scale: float = 0.01  # rewards are multiplied by this before learning
     hidden: tuple[int, int] = (64, 64)
     a_p: float = 1.0  # radius of the training particle
     checkpoint_every: int = 500
     keep_checkpoints: int = 3
     grad_clip: float = 0.0  # 0 = no clipping
-    state_input: str = "xy_phase"  # decision 6: position and barrier phase (cos wt, sin wt)
+    # decision 6: position, barrier phase (cos wt, sin wt) and the unit vector towards G
+    state_input: str = "xy_phase_goal"
     # "softmax": one free logit per heading; "von_mises": two outputs (a, b) and logits
     # a cos theta_k + b sin theta_k, a discretised von Mises distribution over the headings
-    policy_head: str = "softmax"
+    policy_head: str = "von_mises"
     # von_mises only: the head's logits times a gain (inverse temperature) that goes
     # geometrically from 1 at episode 0 to this value at anneal_episodes (1: no schedule)
-    concentration_gain_final: float = 1.0
+    concentration_gain_final: float = 30.0
     gae_lambda: float = 1.0  # 1 = Monte-Carlo advantage G_t - V (the paper); < 1: GAE
     normalize_advantage: bool = False  # policy advantage scaled to mean 0, std 1 per batch
     learning_rate_final: float | None = 0.0  # linear schedule to this value (None: constant)
@@ -196,7 +197,8 @@ class TrainingParams:
                              f"{self.concentration_gain_final!r}")
         if self.concentration_gain_final != 1.0 and self.policy_head != "von_mises":
             raise ValueError("training.concentration_gain_final applies to policy_head: "
-                             f"von_mises only, got it with {self.policy_head!r}")
+                             f"von_mises only; with policy_head {self.policy_head!r} set "
+                             f"it to 1 (got {self.concentration_gain_final!r})")
         for name in ("entropy_weight", "value_loss_weight", "grad_clip"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"training.{name} must be >= 0, got {getattr(self, name)!r}")

@@ -46,7 +46,7 @@ def test_check_env_passes():
     assert env.observation_space.shape == (3,)  # xyt
     env = gym.make(ENV_ID)
     assert env.action_space == gym.spaces.Discrete(64)
-    assert env.observation_space.shape == (4,)  # xy_phase, the training default
+    assert env.observation_space.shape == (6,)  # xy_phase_goal, the training default
 
 
 @pytest.mark.parametrize("pe", [math.inf, 30.0])
