@@ -107,7 +107,7 @@ def _policy_rollout(env, policy, obs):
 
 
 @pytest.mark.parametrize("pe", [math.inf, 30.0])
-@pytest.mark.parametrize("state_input", ["xy_phase", "xyt"])
+@pytest.mark.parametrize("state_input", ["xy_phase", "xyt", "xy_phase_goal"])
 @pytest.mark.parametrize("physics", [PhysicsParams(), PhysicsParams(U0=0.0), SHORT,
                                      PhysicsParams(heading_noise="reset", start=(0.0, 0.0))],
                          ids=["default", "no_barrier", "short", "reset_noise"])
@@ -138,13 +138,14 @@ def test_seeded_with_a_training_runs_stream_it_replays_its_first_episode(tmp_pat
     pytest.importorskip("torch")
     import pandas as pd
 
-    from sabp.training import initial_parameters, train, training_seed_sequence
+    from sabp.training import initial_parameters, policy_head, train, training_seed_sequence
 
     training = TrainingParams(episodes=1, trajectories_per_episode=1, hidden=(16, 16))
     log = pd.read_parquet(train(physics, training, math.pi, 30.0, 2, tmp_path).train_log)
     torch_seq, episode_seq = training_seed_sequence(math.pi, 30.0, 2).spawn(2)
     params = initial_parameters(n_features(training.state_input), training.hidden, 64,
                                 torch_seq)
+    policy_head(training, params, physics.action_angles())  # the head writes its layer
     policy = NumpyPolicy(params.as_dict(), physics.action_angles(), training.state_input,
                          physics)
     env = RotatingBarrierEnv(physics, math.pi, 30.0)

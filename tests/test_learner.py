@@ -267,7 +267,8 @@ def test_training_params_reject_settings_that_cannot_learn():
                      ({"learning_rate_final": -1.0}, "learning_rate_final"),
                      ({"state_input": "xyz"}, "state_input"),
                      ({"policy_head": "gaussian"}, "policy_head"),
-                     ({"concentration_gain_final": 10.0}, "concentration_gain_final"),
+                     ({"policy_head": "softmax", "concentration_gain_final": 10.0},
+                      "concentration_gain_final"),
                      ({"policy_head": "von_mises", "concentration_gain_final": 0.0},
                       "concentration_gain_final")):
         with pytest.raises(ValueError, match=f"training.{key}"):
@@ -295,7 +296,9 @@ def test_paper_preset_is_valid_and_differs_from_the_default():
     assert paper.state_input == "xyt" and paper.learning_rate == 1e-3
     assert schedule(paper.learning_rate, paper.learning_rate_final, 19999, 20000) == 1e-3
     default = TrainingParams()
-    assert default.state_input == "xy_phase" and default.learning_rate_final == 0.0
+    assert default.state_input == "xy_phase_goal" and default.learning_rate_final == 0.0
+    assert default.policy_head == "von_mises" and paper.policy_head == "softmax"
+    assert paper.concentration_gain_final == 1.0
 
 
 def test_entropy_schedule_ends_on_its_own_episode(physics):

@@ -169,7 +169,7 @@ def test_short_training_without_barrier_learns_to_reach_target(tmp_path):
     training = TrainingParams(episodes=700, learning_rate=1e-2, checkpoint_every=1000)
     r = train(physics, training, math.pi, math.inf, 0, tmp_path / "run")
     log = pd.read_parquet(r.train_log)
-    assert log["success_rate"].iloc[:100].mean() < 0.5
+    assert log["success_rate"].iloc[:20].mean() < 0.5
     assert log["success_rate"].iloc[-100:].mean() > 0.9
     assert log["mean_arrival_time"].iloc[-100:].mean() < 1.5 * (50 - 2.0) / physics.v0
 
