@@ -182,6 +182,17 @@ def _dense(x, w, b, out, activate):
             out[j] = tanh(out[j])
 
 
+@nb.njit(inline="always")
+def _body_and_value(state, w1, b1, w2, b2, wv, bv, h1_row, h2_row):
+    """The two tanh layers into h1_row, h2_row; returns the critic's value."""
+    _dense(state, w1, b1, h1_row, True)
+    _dense(h1_row, w2, b2, h2_row, True)
+    acc = bv[0]
+    for k in range(wv.shape[1]):
+        acc += wv[0, k] * h2_row[k]
+    return acc
+
+
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
 def forward_rows(states, w1, b1, w2, b2, wp, bp, wv, bv, h1, h2, logits, values):
     """The network on every row of ``states``: hidden layers, policy logits and value.
@@ -192,13 +203,28 @@ def forward_rows(states, w1, b1, w2, b2, wp, bp, wv, bv, h1, h2, logits, values)
     ``error_model="numpy"`` drops the zero-division checks that would keep tanh scalar.
     """
     for i in range(states.shape[0]):
-        _dense(states[i], w1, b1, h1[i], True)
-        _dense(h1[i], w2, b2, h2[i], True)
+        values[i] = _body_and_value(states[i], w1, b1, w2, b2, wv, bv, h1[i], h2[i])
         _dense(h2[i], wp, bp, logits[i], False)
-        acc = bv[0]
-        for k in range(wv.shape[1]):
-            acc += wv[0, k] * h2[i, k]
-        values[i] = acc
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+def forward_rows_low_rank(states, w1, b1, w2, b2, head_w, head_b, basis, wv, bv, h1, h2,
+                          logits, values):
+    """``forward_rows`` for a policy layer of low rank, wp = basis head_w, bp = basis head_b:
+    logits = basis (head_w h + head_b), r = 2 outputs and an (n_actions, r) product in place
+    of n_actions dot products (the von Mises head of ``sabp.training``, whose episodes use
+    it). Equal to ``forward_rows`` with the product's wp, bp up to float rounding.
+    """
+    r = head_w.shape[0]
+    z = np.empty(r, logits.dtype)
+    for i in range(states.shape[0]):
+        values[i] = _body_and_value(states[i], w1, b1, w2, b2, wv, bv, h1[i], h2[i])
+        _dense(h2[i], head_w, head_b, z, False)
+        for k in range(basis.shape[0]):
+            acc = basis[k, 0] * z[0]
+            for j in range(1, r):
+                acc += basis[k, j] * z[j]
+            logits[i, k] = acc
 
 
 @nb.njit(inline="always")

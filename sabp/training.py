@@ -42,6 +42,7 @@ from sabp.policy import (
     argmax_row,
     build_network,
     forward_rows,
+    forward_rows_low_rank,
     n_features,
     numpy_views,
     sample_row,
@@ -84,13 +85,15 @@ def training_integrator(physics: PhysicsParams, omega: float, pe: float,
 
 
 def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
-                rng: np.random.Generator, greedy: bool = False) -> Episode:
+                rng: np.random.Generator, greedy: bool = False,
+                head: VonMisesHead | None = None) -> Episode:
     """Simulate n trajectories from S with ``policy``; rewards as in Sec. 'Utilizing DRL'.
 
     One compiled call (``_episode``): features, forward pass, action draw, integrator and
     rewards of every decision step. The random stream is drawn in a fixed order per step:
     n_running uniforms for the actions, then the noise (none when noise-free or greedy
-    actions draw nothing).
+    actions draw nothing). With the von Mises ``head`` of ``policy``'s weights (training),
+    the logits come from the head's two outputs (``forward_rows_low_rank``).
     """
     physics = integrator.params
     w = policy.w
@@ -108,8 +111,14 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
     outcome = np.empty(n, np.int8)
     end_time = np.empty(n)
     grid_cx, grid_cy = integrator.grid_centers
+    if head is None:
+        head_w, head_b, basis = w[4], w[5], np.zeros((0, 0), dtype)
+    else:
+        head_w, head_b = head.trainable.views[4], head.trainable.views[5]
+        basis = head.basis.astype(dtype)
     m = _episode(
-        n, *w, policy.angles, STATE_INPUTS.index(policy.state_input),
+        n, w[0], w[1], w[2], w[3], head_w, head_b, basis, w[6], w[7], policy.angles,
+        STATE_INPUTS.index(policy.state_input),
         1.0 / physics.box_half_width, physics.t_max, integrator.omega, grid_cx, grid_cy,
         integrator.constants_before_normals, integrator.constants_after_normals,
         integrator.noisy, physics.heading_noise == "reset", physics.substeps,
@@ -149,12 +158,17 @@ def step_outcome(event, event_time, steps_done, x, y, decision_dt, max_decisions
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
-def _episode(n, w1, b1, w2, b2, wp, bp, wv, bv, angles, feature_mode, inv_box, t_max, omega,
+def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv_box, t_max,
+             omega,
              grid_cx, grid_cy, before_normals, after_normals, noisy, reset_psi, substeps,
              decision_dt, max_decisions, start_x, start_y, reward_target, penalty, greedy, rng,
              states, hidden1, hidden2, logits, values, actions, rewards, traj, outcome,
              end_time):
-    """The episode loop of ``run_episode``, compiled; returns the number of rows written."""
+    """The episode loop of ``run_episode``, compiled; returns the number of rows written.
+
+    ``basis`` (n_actions, r) with r > 0: wp, bp are a low-rank policy layer's, logits =
+    basis (wp h + bp); an empty ``basis``: wp, bp are the softmax layer.
+    """
     goal_x = after_normals[1]
     goal_y = after_normals[2]
     dt = decision_dt
@@ -170,7 +184,7 @@ def _episode(n, w1, b1, w2, b2, wp, bp, wv, bv, angles, feature_mode, inv_box, t
     event_y = np.zeros(n)
     touched = np.zeros(n, np.bool_)
     no_normals = np.zeros((0, 0))
-    cdf_scratch = np.empty(wp.shape[0])
+    cdf_scratch = np.empty(logits.shape[1])
     n_run = n
     row = 0
     step = 0
@@ -179,9 +193,14 @@ def _episode(n, w1, b1, w2, b2, wp, bp, wv, bv, angles, feature_mode, inv_box, t
         r0 = row
         _features(x[:n_run], y[:n_run], t, feature_mode, inv_box, t_max, omega, goal_x, goal_y,
                   states[r0:r0 + n_run])
-        forward_rows(states[r0:r0 + n_run], w1, b1, w2, b2, wp, bp, wv, bv,
-                     hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run], logits[r0:r0 + n_run],
-                     values[r0:r0 + n_run])
+        if basis.shape[0] > 0:
+            forward_rows_low_rank(states[r0:r0 + n_run], w1, b1, w2, b2, wp, bp, basis, wv, bv,
+                                  hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run],
+                                  logits[r0:r0 + n_run], values[r0:r0 + n_run])
+        else:
+            forward_rows(states[r0:r0 + n_run], w1, b1, w2, b2, wp, bp, wv, bv,
+                         hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run],
+                         logits[r0:r0 + n_run], values[r0:r0 + n_run])
         if greedy:
             for i in range(n_run):
                 actions[r0 + i] = argmax_row(logits[r0 + i])
@@ -593,7 +612,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     for episode in range(start_episode, training.episodes):
         if head is not None and training.concentration_gain_final != 1.0:
             head.set_gain(concentration_gain_at(training, episode))
-        ep = run_episode(policy, integrator, training.trajectories_per_episode, rng)
+        ep = run_episode(policy, integrator, training.trajectories_per_episode, rng, head=head)
         entropy_weight = entropy_weight_at(training, episode, adapted_entropy_weight)
         losses = a2c_update(params, grad, adam, ep, training, episode, entropy_weight, head)
         if training.entropy_target is not None:

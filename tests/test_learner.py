@@ -168,6 +168,24 @@ def test_concentration_gain_is_geometric_to_its_final_value():
     assert concentration_gain_at(training, 50) == concentration_gain_at(training, 99) == 100.0
 
 
+def test_low_rank_episode_forward_matches_the_policy_files_forward(physics):
+    """Training episodes compute the von Mises head's logits from its two outputs; the
+    policy file holds the product layer that rollouts use: the same logits to rounding."""
+    _, params = _net_and_params("xy_phase_goal", hidden=(16, 16))
+    head = VonMisesHead(params, physics.action_angles(), 7.0)
+    policy = NumpyPolicy(params.as_dict(), physics.action_angles(), "xy_phase_goal", physics)
+    integrator = training_integrator(physics, math.pi, math.inf, 1.0)
+    ep = run_episode(policy, integrator, 4, np.random.default_rng(0), head=head)
+    _, _, logits, values = policy.forward(ep.states)
+    np.testing.assert_allclose(ep.logits, logits, rtol=1e-5, atol=1e-5)
+    np.testing.assert_array_equal(ep.values, values)  # the body and critic are shared code
+    # the greedy path: the same headings from either forward pass
+    low_rank = run_episode(policy, integrator, 1, np.random.default_rng(0), greedy=True,
+                           head=head)
+    full = run_episode(policy, integrator, 1, np.random.default_rng(0), greedy=True)
+    np.testing.assert_array_equal(low_rank.actions, full.actions)
+
+
 def test_adam_matches_torch():
     rng = np.random.default_rng(0)
     p0 = rng.standard_normal(50).astype(np.float32)
