@@ -73,7 +73,7 @@ def report(label: str, r: dict) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--baseline", default="925cc29",
+    parser.add_argument("--baseline", default="d350597",
                         help="git revision of the implementation to compare with")
     parser.add_argument("--episodes", type=int, default=2000)
     parser.add_argument("--full", action="store_true",
@@ -85,9 +85,12 @@ def main() -> None:
     try:
         print(f"training speed, {args.episodes} episodes per case; 'before' = {args.baseline}, "
               f"'after' = this tree")
+        per_step = {}  # CPU s per decision step, (implementation, case)
         for label, omega_pi, pe in CASES:
             before = run_child(base, omega_pi, pe, args.episodes)
             after = run_child(REPO, omega_pi, pe, args.episodes)
+            per_step["before", label] = before["cpu"] / before["rows"]
+            per_step["after", label] = after["cpu"] / after["rows"]
             print(label)
             print(report("before", before))
             print(report("after", after))
@@ -98,6 +101,11 @@ def main() -> None:
                 print(f"  after, full budget: {full['cpu']:.1f} CPU s for {PAPER_EPISODES} "
                       f"episodes ({full['rows']} decision steps, "
                       f"{full['rows'] / full['cpu']:.3g} per CPU s)")
+        noisy, free = CASES[2][0], CASES[0][0]
+        for impl in ("before", "after"):
+            print(f"{impl}: a noisy decision step ({noisy}) costs "
+                  f"{per_step[impl, noisy] / per_step[impl, free]:.2f}x a noise-free one "
+                  f"({free}; goal <= 2x)")
     finally:
         subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(base)],
                        check=False, capture_output=True)
