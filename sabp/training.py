@@ -115,7 +115,7 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
         head_w, head_b, basis = w[4], w[5], np.zeros((0, 0), dtype)
     else:
         head_w, head_b = head.trainable.views[4], head.trainable.views[5]
-        basis = head.basis.astype(dtype)
+        basis = head.basis_network_dtype
     m = _episode(
         n, w[0], w[1], w[2], w[3], head_w, head_b, basis, w[6], w[7], policy.angles,
         STATE_INPUTS.index(policy.state_input),
@@ -298,7 +298,7 @@ class VonMisesHead:
     def __init__(self, network: Parameters, angles: np.ndarray, gain: float = 1.0):
         self.network = network
         self.unit_basis = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (n_actions, 2)
-        self.basis = gain * self.unit_basis  # logits = basis (a, b)
+        self._set_basis(gain)
         shapes = list(network.shapes)
         shapes[4], shapes[5] = (2, shapes[4][1]), (2,)
         self.trainable = Parameters(shapes, network.flat.dtype)
@@ -310,9 +310,16 @@ class VonMisesHead:
         self.trainable.views[5][...] = network.views[5][:2]
         self.expand()
 
+    def _set_basis(self, gain: float) -> None:
+        self.basis = gain * self.unit_basis  # logits = basis (a, b)
+        # in the network's dtype, for the episode's forward pass and the backward products
+        self.basis_network_dtype = self.basis.astype(self.network.flat.dtype)
+
     def set_gain(self, gain: float) -> None:
-        self.basis = gain * self.unit_basis
-        self.expand()
+        """The gain of the next episode. The network's softmax layer follows at the next
+        ``expand`` (after the update): episodes compute their logits from U, c and the basis.
+        """
+        self._set_basis(gain)
 
     def expand(self) -> None:
         """The network's weights from the trainable ones."""
@@ -451,7 +458,7 @@ def _backpropagate(ep: Episode, params: Parameters, d_logits: np.ndarray, d_valu
     if head is None:
         d_head, head_weight = d_logits, wp
     else:
-        d_head, head_weight = d_logits @ head.basis, head.trainable.views[4]
+        d_head, head_weight = d_logits @ head.basis_network_dtype, head.trainable.views[4]
     gp[...] = d_head.T @ h2
     gbp[...] = d_head.sum(axis=0)
     gv[...] = d_values[None, :] @ h2
