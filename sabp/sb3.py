@@ -32,6 +32,7 @@ from sabp.training import (
     TrainResult,
     _write_outputs,
     initial_parameters,
+    policy_head,
     run_fingerprint,
     training_seed_sequence,
 )
@@ -326,6 +327,9 @@ def build_model(algorithm: str, physics: PhysicsParams, training: TrainingParams
     model = cls("MlpPolicy", env, **sb3_settings(algorithm, training, sb3))
     params = initial_parameters(n_features(training.state_input), training.hidden,
                                 physics.action_angles().shape[0], torch_seq)
+    # our initial policy: with the von Mises head its layer is B U, which SB3's softmax layer
+    # then learns freely from (SB3 has no such head)
+    policy_head(training, params, physics.action_angles())
     load_weights(model, params.as_dict())
     _seed_globals(torch, sampler_seq)
     return model

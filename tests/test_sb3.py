@@ -16,7 +16,12 @@ from sabp.checkpoint import list_checkpoints  # noqa: E402
 from sabp.params import PhysicsParams, SB3Params, TrainingParams, split_training  # noqa: E402
 from sabp.policy import NumpyPolicy, n_features  # noqa: E402
 from sabp.sb3 import build_model, export_weights, train_sb3  # noqa: E402
-from sabp.training import LOG_COLUMNS, initial_parameters, training_seed_sequence  # noqa: E402
+from sabp.training import (  # noqa: E402
+    LOG_COLUMNS,
+    initial_parameters,
+    policy_head,
+    training_seed_sequence,
+)
 
 PHYSICS = PhysicsParams(substeps=2, decision_dt=0.1, t_max=4.0)  # 40 decisions at most
 TRAINING = TrainingParams(episodes=20, trajectories_per_episode=4, checkpoint_every=5,
@@ -37,14 +42,17 @@ def test_exported_policy_gives_sb3s_action_probabilities(tmp_path, algorithm):
     # starts from our A2C's initial weights for the same keys
     seq = training_seed_sequence(math.pi, math.inf, 3).spawn(2)[0]
     ours = initial_parameters(n_features(TRAINING.state_input), TRAINING.hidden,
-                              PHYSICS.n_actions, seq).as_dict()
+                              PHYSICS.n_actions, seq)
+    policy_head(TRAINING, ours, PHYSICS.action_angles())  # ours' initial policy layer
+    ours = ours.as_dict()
     for k, w in export_weights(model).items():
         np.testing.assert_array_equal(w, ours[k])
     model.learn(640)  # weights that SB3 has changed
     policy = NumpyPolicy(export_weights(model), PHYSICS.action_angles(), TRAINING.state_input,
                          PHYSICS)
     assert not np.array_equal(policy.w[0], ours["body.0.weight"])
-    obs = np.random.default_rng(0).uniform(-1, 1, (200, 4)).astype(np.float32)
+    obs = np.random.default_rng(0).uniform(
+        -1, 1, (200, n_features(TRAINING.state_input))).astype(np.float32)
     np.testing.assert_allclose(policy.probabilities(obs), _sb3_probabilities(model, obs),
                                rtol=2e-5, atol=1e-7)
     with torch.no_grad():
