@@ -159,8 +159,7 @@ def step_outcome(event, event_time, steps_done, x, y, decision_dt, max_decisions
 
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
 def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv_box, t_max,
-             omega,
-             grid_cx, grid_cy, before_normals, after_normals, noisy, reset_psi, substeps,
+             omega, grid_cx, grid_cy, before_normals, after_normals, noisy, reset_psi, substeps,
              decision_dt, max_decisions, start_x, start_y, reward_target, penalty, greedy, rng,
              states, hidden1, hidden2, logits, values, actions, rewards, traj, outcome,
              end_time):
