@@ -289,15 +289,20 @@ class VonMisesHead:
     rollouts and files do not know the head; Adam updates ``trainable`` (U and c in place of
     wp and bp), which the checkpoints hold.
 
-    ``gain`` multiplies every logit (an inverse temperature, ``concentration_gain``): wp =
-    gain B U. The learner raises it on a schedule so that the policy ends near-deterministic
-    whatever the strength of the gradient that would sharpen it.
+    The concentration gain (``concentration_gain_final``) is an inverse temperature that the
+    learner raises on a schedule, so that the policy ends near-deterministic whatever the
+    strength of the gradient that would sharpen it. It is applied to the weights: before
+    episode e, ``rescale`` multiplies U and c by gain(e) / gain(e - 1). Adam's steps on U, c
+    are then steps in logit units at every gain; a gain that multiplied the logits instead
+    (logits = g B U) made each step move the logits g times further, late in the run when
+    the learning rate should be small (docs/physics.md, "What converges").
     """
 
-    def __init__(self, network: Parameters, angles: np.ndarray, gain: float = 1.0):
+    def __init__(self, network: Parameters, angles: np.ndarray):
         self.network = network
-        self.unit_basis = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (n_actions, 2)
-        self._set_basis(gain)
+        self.basis = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (n_actions, 2)
+        # in the network's dtype, for the episode's forward pass and the backward products
+        self.basis_network_dtype = self.basis.astype(network.flat.dtype)
         shapes = list(network.shapes)
         shapes[4], shapes[5] = (2, shapes[4][1]), (2,)
         self.trainable = Parameters(shapes, network.flat.dtype)
@@ -309,16 +314,12 @@ class VonMisesHead:
         self.trainable.views[5][...] = network.views[5][:2]
         self.expand()
 
-    def _set_basis(self, gain: float) -> None:
-        self.basis = gain * self.unit_basis  # logits = basis (a, b)
-        # in the network's dtype, for the episode's forward pass and the backward products
-        self.basis_network_dtype = self.basis.astype(self.network.flat.dtype)
-
-    def set_gain(self, gain: float) -> None:
-        """The gain of the next episode. The network's softmax layer follows at the next
-        ``expand`` (after the update): episodes compute their logits from U, c and the basis.
-        """
-        self._set_basis(gain)
+    def rescale(self, factor: float) -> None:
+        """Multiply (a, b), hence every logit, by ``factor``. The network's softmax layer
+        follows at the next ``expand`` (after the update): episodes compute their logits from
+        U, c and the basis."""
+        self.trainable.views[4][...] *= factor
+        self.trainable.views[5][...] *= factor
 
     def expand(self) -> None:
         """The network's weights from the trainable ones."""
@@ -328,13 +329,12 @@ class VonMisesHead:
         self.network.views[5][...] = self.basis @ self.trainable.views[5]
 
 
-
 def policy_head(training: TrainingParams, network: Parameters,
                 angles: np.ndarray) -> VonMisesHead | None:
     """The head ``training.policy_head`` asks for (None: the network's own softmax layer)."""
     if training.policy_head != "von_mises":
         return None
-    return VonMisesHead(network, angles, concentration_gain_at(training, 0))
+    return VonMisesHead(network, angles)
 
 
 def concentration_gain_at(training: TrainingParams, episode: int) -> float:
@@ -616,8 +616,10 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     integrator = training_integrator(physics, omega, pe_train, training.a_p)
     t_start = time.perf_counter()
     for episode in range(start_episode, training.episodes):
-        if head is not None and training.concentration_gain_final != 1.0:
-            head.set_gain(concentration_gain_at(training, episode))
+        if head is not None and episode > 0 and training.concentration_gain_final != 1.0:
+            # the weights hold gain(episode - 1), from the last update or the checkpoint
+            head.rescale(concentration_gain_at(training, episode)
+                         / concentration_gain_at(training, episode - 1))
         ep = run_episode(policy, integrator, training.trajectories_per_episode, rng, head=head)
         entropy_weight = entropy_weight_at(training, episode, adapted_entropy_weight)
         losses = a2c_update(params, grad, adam, ep, training, episode, entropy_weight, head)

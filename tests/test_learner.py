@@ -111,14 +111,18 @@ def test_gradient_matches_torch_autograd(physics, normalize):
 
 @pytest.mark.parametrize("gain", [1.0, 2.5])
 def test_von_mises_head_gradient_matches_torch_autograd(physics, gain):
-    """The head's logits are gain (a cos theta_k + b sin theta_k) of a two-output layer: the
+    """The head's logits are a cos theta_k + b sin theta_k of a two-output layer: the
     gradient of its trainable weights is autograd's through that layer, and the network's
-    softmax layer it writes is gain B U."""
+    softmax layer it writes is B U; a gain rescales (a, b), so every logit."""
     _, params = _net_and_params(hidden=(16, 16))
     angles = physics.action_angles()
-    head = VonMisesHead(params, angles, gain)
+    head = VonMisesHead(params, angles)
+    logits_before = params.views[4].copy()
+    head.rescale(gain)
+    head.expand()
+    np.testing.assert_allclose(params.views[4], gain * logits_before, rtol=1e-6, atol=1e-7)
     u, c = head.trainable.views[4].copy(), head.trainable.views[5].copy()
-    basis = gain * np.stack([np.cos(angles), np.sin(angles)], 1)
+    basis = np.stack([np.cos(angles), np.sin(angles)], 1)
     np.testing.assert_allclose(params.views[4], basis @ u, rtol=1e-6, atol=1e-7)
     ep = _episode_batch(physics, params)
     training = TrainingParams(entropy_weight=0.05, gae_lambda=0.9, hidden=(16, 16),
@@ -172,7 +176,9 @@ def test_low_rank_episode_forward_matches_the_policy_files_forward(physics):
     """Training episodes compute the von Mises head's logits from its two outputs; the
     policy file holds the product layer that rollouts use: the same logits to rounding."""
     _, params = _net_and_params("xy_phase_goal", hidden=(16, 16))
-    head = VonMisesHead(params, physics.action_angles(), 7.0)
+    head = VonMisesHead(params, physics.action_angles())
+    head.rescale(7.0)
+    head.expand()
     policy = NumpyPolicy(params.as_dict(), physics.action_angles(), "xy_phase_goal", physics)
     integrator = training_integrator(physics, math.pi, math.inf, 1.0)
     ep = run_episode(policy, integrator, 4, np.random.default_rng(0), head=head)
