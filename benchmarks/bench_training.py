@@ -7,8 +7,10 @@ sys.path). Printed per implementation: episodes per CPU second, decision steps (
 episode batches) per CPU second, and the projected CPU time of the paper's budget (20,000
 episodes x 10 trajectories). The projection from the first episodes is an upper bound: early
 episodes are the longest (an untrained policy runs to the time limit). ``--full`` also trains
-this tree's full budget and prints its measured time. Rates are per CPU second of the child
-(JIT compilation excluded: a two-episode warm-up run first); compare ratios, not absolutes.
+the full budget with both implementations, one after the other, and prints the measured
+times (the two learn different paths, so their decision steps differ too). Rates are per CPU
+second of the child (JIT compilation excluded: a two-episode warm-up run first); compare
+ratios, not absolutes.
 
     python benchmarks/bench_training.py [--baseline 925cc29] [--episodes 2000] [--full]
 """
@@ -77,7 +79,7 @@ def main() -> None:
                         help="git revision of the implementation to compare with")
     parser.add_argument("--episodes", type=int, default=2000)
     parser.add_argument("--full", action="store_true",
-                        help="also train this tree's full paper budget per case")
+                        help="also train the full paper budget per case, both trees")
     args = parser.parse_args()
     base = Path(tempfile.mkdtemp(prefix="sabp-baseline-")) / "tree"
     subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(base),
@@ -97,10 +99,11 @@ def main() -> None:
             speedup = (after["rows"] / after["cpu"]) / (before["rows"] / before["cpu"])
             print(f"  speed-up per decision step: {speedup:.2f}x")
             if args.full:
-                full = run_child(REPO, omega_pi, pe, PAPER_EPISODES)
-                print(f"  after, full budget: {full['cpu']:.1f} CPU s for {PAPER_EPISODES} "
-                      f"episodes ({full['rows']} decision steps, "
-                      f"{full['rows'] / full['cpu']:.3g} per CPU s)")
+                for impl, root in (("before", base), ("after", REPO)):
+                    full = run_child(root, omega_pi, pe, PAPER_EPISODES)
+                    print(f"  {impl}, full budget: {full['cpu']:.1f} CPU s for "
+                          f"{PAPER_EPISODES} episodes ({full['rows']} decision steps, "
+                          f"{full['rows'] / full['cpu']:.3g} per CPU s)")
         noisy, free = CASES[2][0], CASES[0][0]
         for impl in ("before", "after"):
             print(f"{impl}: a noisy decision step ({noisy}) costs "

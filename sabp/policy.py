@@ -228,8 +228,9 @@ def forward_rows_low_rank(states, w1, b1, w2, b2, head_w, head_b, basis, wv, bv,
 
 
 @nb.njit(inline="always")
-def sample_row(logits_row, u, weights):
-    """Inverse-CDF draw from softmax(logits_row): the first j with cdf_j >= u (u in [0, 1))."""
+def softmax_weights(logits_row, weights):
+    """weights_j = exp(l_j - max l), the softmax's numerators (the largest is 1); returns
+    their sum."""
     k = logits_row.shape[0]
     top = logits_row[0]
     for j in range(1, k):
@@ -238,6 +239,15 @@ def sample_row(logits_row, u, weights):
     for j in range(k):
         weights[j] = exp_neg_wide(top - logits_row[j])
         total += weights[j]
+    return total
+
+
+@nb.njit(inline="always")
+def sample_row(logits_row, u, weights):
+    """Inverse-CDF draw from softmax(logits_row): the first j with cdf_j >= u (u in [0, 1)).
+    ``weights`` receives the softmax's numerators (``softmax_weights``)."""
+    k = logits_row.shape[0]
+    total = softmax_weights(logits_row, weights)
     threshold = u * total
     acc = 0.0
     for j in range(k):

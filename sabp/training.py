@@ -30,7 +30,6 @@ import numpy as np
 import pandas as pd
 
 from sabp.checkpoint import load_newest_valid, save_checkpoint
-from sabp.fastmath import exp_neg_wide
 from sabp.io import atomic_write, write_parquet
 from sabp.io import provenance as make_provenance
 from sabp.params import STATE_INPUTS, PhysicsParams, TrainingParams, format_key
@@ -46,6 +45,7 @@ from sabp.policy import (
     n_features,
     numpy_views,
     sample_row,
+    softmax_weights,
 )
 from sabp.seeding import seed_sequence
 
@@ -72,6 +72,7 @@ class Episode:
     hidden1: np.ndarray  # (m, h1) activations of the forward pass
     hidden2: np.ndarray  # (m, h2)
     logits: np.ndarray  # (m, n_actions)
+    weights: np.ndarray  # (m, n_actions) softmax numerators exp(logit - max logit) per row
     values: np.ndarray  # (m,) V(s) of the critic
     total_reward: np.ndarray  # (N,) undiscounted return per trajectory
     outcome: np.ndarray  # (N,) event codes
@@ -84,53 +85,84 @@ def training_integrator(physics: PhysicsParams, omega: float, pe: float,
     return Integrator(physics, omega, a_p, pe, stop_at_wall=False, stop_at_target=True)
 
 
+class EpisodeBuffers:
+    """The arrays that episodes of n trajectories write: capacity n x max_decisions rows.
+
+    The training loop allocates them once and passes them to every episode, whose arrays are
+    then views of them, valid until the next episode: one allocation per run instead of a
+    megabyte per episode, touched anew page by page.
+    """
+
+    def __init__(self, policy: NumpyPolicy, physics: PhysicsParams, n: int,
+                 head: VonMisesHead | None = None):
+        w = policy.w
+        dtype = w[0].dtype
+        cap = n * physics.max_decisions
+        self.n = n
+        self.states = np.empty((cap, n_features(policy.state_input)), dtype)
+        self.hidden1 = np.empty((cap, w[0].shape[0]), dtype)
+        self.hidden2 = np.empty((cap, w[2].shape[0]), dtype)
+        self.logits = np.empty((cap, policy.angles.shape[0]), dtype)
+        self.weights = np.empty(self.logits.shape)
+        self.values = np.empty(cap, dtype)
+        self.actions = np.empty(cap, np.int64)
+        self.rewards = np.empty(cap)
+        self.traj = np.empty(cap, np.int64)
+        self.outcome = np.empty(n, np.int8)
+        self.end_time = np.empty(n)
+        self.total_reward = np.empty(n)
+        self.basis = np.zeros((0, 0), dtype) if head is None else head.basis_network_dtype
+
+    def fit(self, policy: NumpyPolicy, physics: PhysicsParams, n: int,
+            head: VonMisesHead | None) -> bool:
+        """Whether these buffers take an episode of ``n`` trajectories of this policy."""
+        w = policy.w
+        return (self.n == n and self.states.shape == (n * physics.max_decisions,
+                                                      n_features(policy.state_input))
+                and self.states.dtype == w[0].dtype
+                and self.hidden1.shape[1] == w[0].shape[0]
+                and self.hidden2.shape[1] == w[2].shape[0]
+                and self.logits.shape[1] == policy.angles.shape[0]
+                and (self.basis.shape[0] == 0) == (head is None))
+
+
 def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
                 rng: np.random.Generator, greedy: bool = False,
-                head: VonMisesHead | None = None) -> Episode:
+                head: VonMisesHead | None = None,
+                buffers: EpisodeBuffers | None = None) -> Episode:
     """Simulate n trajectories from S with ``policy``; rewards as in Sec. 'Utilizing DRL'.
 
     One compiled call (``_episode``): features, forward pass, action draw, integrator and
     rewards of every decision step. The random stream is drawn in a fixed order per step:
     n_running uniforms for the actions, then the noise (none when noise-free or greedy
     actions draw nothing). With the von Mises ``head`` of ``policy``'s weights (training),
-    the logits come from the head's two outputs (``forward_rows_low_rank``).
+    the weights are the head's trainable ones and the logits come from its two outputs
+    (``forward_rows_low_rank``); ``policy`` gives the angles and the state input.
+    ``buffers`` (made for the same policy, physics, n and head) are written in place of new
+    arrays.
     """
     physics = integrator.params
-    w = policy.w
-    dtype = w[0].dtype
-    cap = n * physics.max_decisions
-    n_in = n_features(policy.state_input)
-    states = np.empty((cap, n_in), dtype)
-    hidden1 = np.empty((cap, w[0].shape[0]), dtype)
-    hidden2 = np.empty((cap, w[2].shape[0]), dtype)
-    logits = np.empty((cap, w[4].shape[0]), dtype)
-    values = np.empty(cap, dtype)
-    actions = np.empty(cap, np.int64)
-    rewards = np.empty(cap)
-    traj = np.empty(cap, np.int64)
-    outcome = np.empty(n, np.int8)
-    end_time = np.empty(n)
+    if buffers is None:
+        buffers = EpisodeBuffers(policy, physics, n, head)
+    elif not buffers.fit(policy, physics, n, head):
+        raise ValueError("run_episode: buffers made for another network, physics, n or head")
+    b = buffers
+    w = policy.w if head is None else head.trainable.views
     grid_cx, grid_cy = integrator.grid_centers
-    if head is None:
-        head_w, head_b, basis = w[4], w[5], np.zeros((0, 0), dtype)
-    else:
-        head_w, head_b = head.trainable.views[4], head.trainable.views[5]
-        basis = head.basis_network_dtype
     m = _episode(
-        n, w[0], w[1], w[2], w[3], head_w, head_b, basis, w[6], w[7], policy.angles,
+        n, w[0], w[1], w[2], w[3], w[4], w[5], b.basis, w[6], w[7], policy.angles,
         STATE_INPUTS.index(policy.state_input),
         1.0 / physics.box_half_width, physics.t_max, integrator.omega, grid_cx, grid_cy,
         integrator.constants_before_normals, integrator.constants_after_normals,
         integrator.noisy, physics.heading_noise == "reset", physics.substeps,
         physics.decision_dt, physics.max_decisions, physics.start[0], physics.start[1],
         REWARD_TARGET, PENALTY_PER_DISTANCE, greedy, rng,
-        states, hidden1, hidden2, logits, values, actions, rewards, traj, outcome, end_time)
-    rewards, traj = rewards[:m], traj[:m]
-    return Episode(states=states[:m], actions=actions[:m], rewards=rewards, traj=traj,
-                   hidden1=hidden1[:m], hidden2=hidden2[:m], logits=logits[:m],
-                   values=values[:m],
-                   total_reward=np.bincount(traj, weights=rewards, minlength=n),
-                   outcome=outcome, end_time=end_time)
+        b.states, b.hidden1, b.hidden2, b.logits, b.weights, b.values, b.actions, b.rewards,
+        b.traj, b.outcome, b.end_time, b.total_reward)
+    return Episode(states=b.states[:m], actions=b.actions[:m], rewards=b.rewards[:m],
+                   traj=b.traj[:m], hidden1=b.hidden1[:m], hidden2=b.hidden2[:m],
+                   logits=b.logits[:m], weights=b.weights[:m], values=b.values[:m],
+                   total_reward=b.total_reward, outcome=b.outcome, end_time=b.end_time)
 
 
 @nb.njit(inline="always")
@@ -161,8 +193,8 @@ def step_outcome(event, event_time, steps_done, x, y, decision_dt, max_decisions
 def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv_box, t_max,
              omega, grid_cx, grid_cy, before_normals, after_normals, noisy, reset_psi, substeps,
              decision_dt, max_decisions, start_x, start_y, reward_target, penalty, greedy, rng,
-             states, hidden1, hidden2, logits, values, actions, rewards, traj, outcome,
-             end_time):
+             states, hidden1, hidden2, logits, weights, values, actions, rewards, traj, outcome,
+             end_time, total_reward):
     """The episode loop of ``run_episode``, compiled; returns the number of rows written.
 
     ``basis`` (n_actions, r) with r > 0: wp, bp are a low-rank policy layer's, logits =
@@ -182,8 +214,8 @@ def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv
     event_time = np.zeros(n)
     event_y = np.zeros(n)
     touched = np.zeros(n, np.bool_)
+    total_reward[:] = 0.0
     no_normals = np.zeros((0, 0))
-    cdf_scratch = np.empty(logits.shape[1])
     n_run = n
     row = 0
     step = 0
@@ -200,13 +232,15 @@ def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv
             forward_rows(states[r0:r0 + n_run], w1, b1, w2, b2, wp, bp, wv, bv,
                          hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run],
                          logits[r0:r0 + n_run], values[r0:r0 + n_run])
+        # the softmax's numerators stay in ``weights`` for the update
         if greedy:
             for i in range(n_run):
+                softmax_weights(logits[r0 + i], weights[r0 + i])
                 actions[r0 + i] = argmax_row(logits[r0 + i])
         else:
             u = rng.random(n_run)
             for i in range(n_run):
-                actions[r0 + i] = sample_row(logits[r0 + i], u[i], cdf_scratch)
+                actions[r0 + i] = sample_row(logits[r0 + i], u[i], weights[r0 + i])
         for i in range(n_run):
             theta[i] = angles[actions[r0 + i]]
         normals = rng.standard_normal((substeps, n_run)) if noisy else no_normals
@@ -224,6 +258,7 @@ def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv
                 event[i], event_time[i], step, x[i], y[i], dt, max_decisions, goal_x, goal_y,
                 reward_target, penalty)
             traj[r0 + i] = ids[i]
+            total_reward[ids[i]] += rewards[r0 + i]
             if ev == RUNNING:
                 ids[keep] = ids[i]
                 x[keep] = x[i]
@@ -237,6 +272,23 @@ def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv
         row += n_run
         n_run = keep
     return row
+
+
+@nb.njit(cache=True, nogil=True)
+def _episode_statistics(total_reward, outcome, end_time):
+    """The log's (mean_return, mean_arrival_time, success_rate) of an episode: the arrival
+    time is the mean over the trajectories that reached the target (NaN if none did)."""
+    n = total_reward.shape[0]
+    returns = 0.0
+    arrivals = 0.0
+    successes = 0
+    for k in range(n):
+        returns += total_reward[k]
+        if outcome[k] == TARGET:
+            arrivals += end_time[k]
+            successes += 1
+    mean_arrival = arrivals / successes if successes > 0 else math.nan
+    return returns / n, mean_arrival, successes / n
 
 
 def greedy_target_time(policy: NumpyPolicy, physics: PhysicsParams, omega: float,
@@ -287,7 +339,9 @@ class VonMisesHead:
     The network's weights (``network``: the policy's live views, ``policy.npz``, ``policy.pt``)
     stay the full softmax layer, wp = B U and bp = B c with B = [cos theta, sin theta], so
     rollouts and files do not know the head; Adam updates ``trainable`` (U and c in place of
-    wp and bp), which the checkpoints hold.
+    wp and bp), which the checkpoints hold. In training, ``trainable`` is the live set: the
+    episodes and the update read it, and the network's weights follow at ``expand``, which
+    the training loop calls once, before it writes the policy.
 
     The concentration gain (``concentration_gain_final``) is an inverse temperature that the
     learner raises on a schedule, so that the policy ends near-deterministic whatever the
@@ -303,6 +357,7 @@ class VonMisesHead:
         self.basis = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (n_actions, 2)
         # in the network's dtype, for the episode's forward pass and the backward products
         self.basis_network_dtype = self.basis.astype(network.flat.dtype)
+        self.basis_t = np.ascontiguousarray(self.basis_network_dtype.T)  # (2, n_actions)
         shapes = list(network.shapes)
         shapes[4], shapes[5] = (2, shapes[4][1]), (2,)
         self.trainable = Parameters(shapes, network.flat.dtype)
@@ -316,8 +371,8 @@ class VonMisesHead:
 
     def rescale(self, factor: float) -> None:
         """Multiply (a, b), hence every logit, by ``factor``. The network's softmax layer
-        follows at the next ``expand`` (after the update): episodes compute their logits from
-        U, c and the basis."""
+        follows at the next ``expand``: episodes compute their logits from U, c and the
+        basis."""
         self.trainable.views[4][...] *= factor
         self.trainable.views[5][...] *= factor
 
@@ -397,17 +452,25 @@ def gae_advantages(traj, rewards, values, gamma, lam, n):
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
-def _output_gradients(logits, values, actions, adv_policy, value_target, coef_policy,
-                      coef_value, coef_entropy, d_logits, d_values):
+def _output_gradients(logits, weights, values, actions, adv_policy, value_target, coef_policy,
+                      coef_value, coef_entropy, basis_t, d_head, d_values):
     """Mean losses over the rows, and the gradient of
     coef_policy L_pi + coef_value L_V - coef_entropy H with respect to the network's outputs:
     L_pi = -mean(ln pi(a|s) A), L_V = mean((target - V)^2), H = mean entropy of pi(.|s).
     d/dz_j: coef_policy A (p_j - [j = a]) + coef_entropy p_j (ln p_j + H_s), over m rows.
+    ``weights``: the episode's softmax numerators of the logits (``Episode.weights``).
+
+    ``d_head`` (m, r) receives the gradient of the policy layer's outputs: the logits' own
+    (r = n_actions) for an empty ``basis_t``, else that of a low-rank layer's r outputs,
+    d_logits basis, where ``basis_t`` is the (r, n_actions) transpose of its basis, without
+    an (m, n_actions) array (the von Mises head: r = 2).
     """
     m, n_act = logits.shape
+    low_rank = basis_t.shape[0] > 0
     inv_m = 1.0 / m
     logp = np.empty(n_act)
     prob = np.empty(n_act)
+    d_logit = np.empty(n_act)  # the row's gradient of the logits, times m
     policy_loss = 0.0
     value_loss = 0.0
     entropy = 0.0
@@ -417,13 +480,12 @@ def _output_gradients(logits, values, actions, adv_policy, value_target, coef_po
             top = max(top, logits[s, j])
         total = 0.0
         for j in range(n_act):
-            prob[j] = exp_neg_wide(top - logits[s, j])
-            total += prob[j]
+            total += weights[s, j]
         inv_total = 1.0 / total
         log_z = top + math.log(total)
         h = 0.0
         for j in range(n_act):
-            prob[j] *= inv_total
+            prob[j] = weights[s, j] * inv_total
             logp[j] = logits[s, j] - log_z
             h -= prob[j] * logp[j]
         a = actions[s]
@@ -433,43 +495,86 @@ def _output_gradients(logits, values, actions, adv_policy, value_target, coef_po
         value_loss += resid * resid
         entropy += h
         for j in range(n_act):
-            d_logits[s, j] = inv_m * prob[j] * (coef_policy * adv + coef_entropy * (logp[j] + h))
-        d_logits[s, a] -= inv_m * coef_policy * adv
+            d_logit[j] = prob[j] * (coef_policy * adv + coef_entropy * (logp[j] + h))
+        d_logit[a] -= coef_policy * adv
+        if low_rank:
+            for c in range(d_head.shape[1]):
+                acc = 0.0
+                for j in range(n_act):
+                    acc += d_logit[j] * basis_t[c, j]
+                d_head[s, c] = inv_m * acc
+        else:
+            for j in range(n_act):
+                d_head[s, j] = inv_m * d_logit[j]
         d_values[s] = -2.0 * inv_m * coef_value * resid
     return policy_loss * inv_m, value_loss * inv_m, entropy * inv_m
 
 
-def _backpropagate(ep: Episode, params: Parameters, d_logits: np.ndarray, d_values: np.ndarray,
+@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+def _head_backward(h2, d_head, d_values, head_weight, wv, gp, gbp, gv, gbv, d_h2):
+    """The policy and value layers' gradients (gp, gbp, gv, gbv: zeroed here) and the
+    gradient at the second hidden layer's input, d_h2 = (d_head W_pi + d_V w_V) (1 - h2^2)."""
+    m, n_h = h2.shape
+    r = d_head.shape[1]
+    gp[...] = 0.0
+    gbp[...] = 0.0
+    gv[...] = 0.0
+    gbv[...] = 0.0
+    for s in range(m):
+        dv = d_values[s]
+        gbv[0] += dv
+        for k in range(n_h):
+            d_h2[s, k] = dv * wv[0, k]
+            gv[0, k] += dv * h2[s, k]
+        for j in range(r):
+            dj = d_head[s, j]
+            gbp[j] += dj
+            for k in range(n_h):
+                gp[j, k] += dj * h2[s, k]
+                d_h2[s, k] += dj * head_weight[j, k]
+        for k in range(n_h):
+            d_h2[s, k] *= 1.0 - h2[s, k] * h2[s, k]
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+def _body_backward(h1, d_h2, d_h1, gb1, gb2):
+    """d_h1 = d_h2 W_2 (BLAS, before this call) becomes the gradient at the first layer's
+    input, d_h1 (1 - h1^2), in place; the two layers' bias gradients gb1, gb2 are the sums
+    over the rows."""
+    gb1[...] = 0.0
+    gb2[...] = 0.0
+    for s in range(h1.shape[0]):
+        for k in range(d_h2.shape[1]):
+            gb2[k] += d_h2[s, k]
+        for k in range(h1.shape[1]):
+            d_h1[s, k] *= 1.0 - h1[s, k] * h1[s, k]
+            gb1[k] += d_h1[s, k]
+
+
+def _backpropagate(ep: Episode, params: Parameters, d_head: np.ndarray, d_values: np.ndarray,
                    grad: Parameters, head: VonMisesHead | None = None) -> Parameters:
     """Gradient of the weights from the output gradients, through the two tanh layers, from
-    the episode's activations (matrix products over all rows at once: BLAS).
+    the episode's activations. The products over the rows' hidden units (the two layers'
+    weight gradients, the backward pass through the second) go to BLAS, the rest to two
+    compiled loops.
 
-    With a von Mises ``head`` the gradient is that of its trainable weights (U, c in place
-    of the softmax layer), written to ``head.grad``, and the softmax layer's gradient is
-    never formed: d(a, b) = d_logits B, two columns instead of n_actions. Returns the
-    gradient written.
+    ``d_head`` is the gradient of the policy layer's outputs (``_output_gradients``). With
+    a von Mises ``head`` it is that of the head's two outputs, and the gradient formed is
+    that of the head's trainable weights (U, c in place of the softmax layer), written to
+    ``head.grad``; the softmax layer's gradient is never formed. Returns the gradient
+    written.
     """
-    w1, b1, w2, b2, wp, bp, wv, bv = params.views
     if head is not None:
-        grad = head.grad
+        params, grad = head.trainable, head.grad
+    w1, b1, w2, b2, wp, bp, wv, bv = params.views
     g1, gb1, g2, gb2, gp, gbp, gv, gbv = grad.views
     h1, h2 = ep.hidden1, ep.hidden2
-    if head is None:
-        d_head, head_weight = d_logits, wp
-    else:
-        d_head, head_weight = d_logits @ head.basis_network_dtype, head.trainable.views[4]
-    gp[...] = d_head.T @ h2
-    gbp[...] = d_head.sum(axis=0)
-    gv[...] = d_values[None, :] @ h2
-    gbv[...] = d_values.sum()
-    d_h2 = d_head @ head_weight + d_values[:, None] * wv
-    d_h2 *= 1.0 - h2 * h2
+    d_h2 = np.empty_like(h2)
+    _head_backward(h2, d_head, d_values, wp, wv, gp, gbp, gv, gbv, d_h2)
     g2[...] = d_h2.T @ h1
-    gb2[...] = d_h2.sum(axis=0)
     d_h1 = d_h2 @ w2
-    d_h1 *= 1.0 - h1 * h1
+    _body_backward(h1, d_h2, d_h1, gb1, gb2)
     g1[...] = d_h1.T @ ep.states
-    gb1[...] = d_h1.sum(axis=0)
     return grad
 
 
@@ -513,7 +618,8 @@ def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
     3. losses and gradient of w_pi L_pi + w_V L_V - w_H H (w_H: ``entropy_weight``, else
        the entropy weight's schedule);
     4. with a von Mises ``head``, the gradient of its trainable weights, which Adam updates
-       and which then give the network's (``params``) weights;
+       (the network's weights, ``params``, follow them at ``head.expand()``: the training
+       loop calls it before writing the policy);
     5. gradient clipping by global norm (if ``grad_clip`` > 0);
     6. Adam with the learning rate on its schedule.
     """
@@ -527,13 +633,18 @@ def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
         adv_policy = (adv - adv.mean()) / (adv.std() + 1e-8)
     if entropy_weight is None:
         entropy_weight = entropy_weight_at(training, episode, training.entropy_weight)
-    d_logits = np.empty_like(ep.logits)
+    if head is None:  # the softmax layer: the gradient of the logits themselves
+        basis = np.zeros((0, 0), ep.logits.dtype)
+        d_head = np.empty_like(ep.logits)
+    else:
+        basis = head.basis_t
+        d_head = np.empty((ep.logits.shape[0], basis.shape[0]), ep.logits.dtype)
     d_values = np.empty_like(ep.values)
     policy_loss, value_loss, entropy = _output_gradients(
-        ep.logits, ep.values, ep.actions, adv_policy, value_target,
-        training.policy_loss_weight, training.value_loss_weight, entropy_weight, d_logits,
-        d_values)
-    grad = _backpropagate(ep, params, d_logits, d_values, grad, head)
+        ep.logits, ep.weights, ep.values, ep.actions, adv_policy, value_target,
+        training.policy_loss_weight, training.value_loss_weight, entropy_weight, basis,
+        d_head, d_values)
+    grad = _backpropagate(ep, params, d_head, d_values, grad, head)
     trainable = params if head is None else head.trainable
     if training.grad_clip > 0:
         norm = float(np.sqrt(np.dot(grad.flat, grad.flat)))
@@ -542,8 +653,6 @@ def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
     adam.update(trainable.flat, grad.flat,
                 schedule(training.learning_rate, training.learning_rate_final, episode,
                          training.anneal_until))
-    if head is not None:
-        head.expand()
     total = (training.policy_loss_weight * policy_loss + training.value_loss_weight * value_loss
              - entropy_weight * entropy)
     return policy_loss, value_loss, entropy, total
@@ -614,22 +723,22 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
 
     policy = NumpyPolicy(params.as_dict(), angles, training.state_input, physics)  # live views
     integrator = training_integrator(physics, omega, pe_train, training.a_p)
+    buffers = EpisodeBuffers(policy, physics, training.trajectories_per_episode, head)
     t_start = time.perf_counter()
     for episode in range(start_episode, training.episodes):
         if head is not None and episode > 0 and training.concentration_gain_final != 1.0:
             # the weights hold gain(episode - 1), from the last update or the checkpoint
             head.rescale(concentration_gain_at(training, episode)
                          / concentration_gain_at(training, episode - 1))
-        ep = run_episode(policy, integrator, training.trajectories_per_episode, rng, head=head)
+        ep = run_episode(policy, integrator, training.trajectories_per_episode, rng, head=head,
+                         buffers=buffers)
         entropy_weight = entropy_weight_at(training, episode, adapted_entropy_weight)
         losses = a2c_update(params, grad, adam, ep, training, episode, entropy_weight, head)
         if training.entropy_target is not None:
             adapted_entropy_weight = adapt_entropy_weight(training, episode,
                                                           adapted_entropy_weight, losses[2])
-        success = ep.outcome == TARGET
-        log.append((episode, float(ep.total_reward.mean()),
-                    float(ep.end_time[success].mean()) if success.any() else math.nan,
-                    float(success.mean()), *losses, int(ep.rewards.shape[0]), entropy_weight))
+        log.append((episode, *_episode_statistics(ep.total_reward, ep.outcome, ep.end_time),
+                    *losses, int(ep.rewards.shape[0]), entropy_weight))
         done = episode + 1
         if done % training.checkpoint_every == 0 or done == training.episodes:
             save_checkpoint(ckdir, done, {
@@ -645,6 +754,8 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
                   f"arrival {np.nanmean([r[2] for r in recent]):.3f} "
                   f"({rate:.0f} episodes/s)", file=sys.stderr)
 
+    if head is not None:
+        head.expand()  # the network's weights from the trained head, for the policy files
     meta = {**(provenance or {}), "omega": float(omega), "pe_train": format_key(pe_train),
             "seed": int(seed), "episodes": training.episodes, "fingerprint": fingerprint,
             "training": training.to_dict()}

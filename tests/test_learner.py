@@ -89,8 +89,9 @@ def test_gradient_matches_torch_autograd(physics, normalize):
     d_logits = np.empty_like(ep.logits)
     d_values = np.empty_like(ep.values)
     grad = params.like()
-    losses = _output_gradients(ep.logits, ep.values, ep.actions, adv_pi, target, 1.0, 0.5, 0.05,
-                               d_logits, d_values)
+    losses = _output_gradients(ep.logits, ep.weights, ep.values, ep.actions, adv_pi, target,
+                               1.0, 0.5, 0.05, np.zeros((0, 0), np.float32), d_logits,
+                               d_values)
     _backpropagate(ep, params, d_logits, d_values, grad)
 
     logits, v = net(torch.from_numpy(ep.states))
@@ -130,10 +131,10 @@ def test_von_mises_head_gradient_matches_torch_autograd(physics, gain):
     values = ep.values.astype(np.float64)
     adv = gae_advantages(ep.traj, ep.rewards * training.reward_scale, values, training.gamma,
                          training.gae_lambda, 6)
-    d_logits, d_values = np.empty_like(ep.logits), np.empty_like(ep.values)
-    _output_gradients(ep.logits, ep.values, ep.actions, adv, adv + values, 1.0, 0.5, 0.05,
-                      d_logits, d_values)
-    ours = _backpropagate(ep, params, d_logits, d_values, params.like(), head)
+    d_ab, d_values = np.empty((len(ep.actions), 2), np.float32), np.empty_like(ep.values)
+    _output_gradients(ep.logits, ep.weights, ep.values, ep.actions, adv, adv + values, 1.0,
+                      0.5, 0.05, head.basis_t, d_ab, d_values)
+    ours = _backpropagate(ep, params, d_ab, d_values, params.like(), head)
     assert ours is head.grad
 
     # reference: torch, the body and value head from the network, a Linear(h, 2) head, B fixed
@@ -158,6 +159,8 @@ def test_von_mises_head_gradient_matches_torch_autograd(physics, gain):
     a2c_update(params, params.like(), Adam.zeros(head.trainable.flat.shape[0]), ep, training,
                0, head=head)
     assert not np.array_equal(head.trainable.views[4], u)
+    np.testing.assert_array_equal(params.views[4], (basis @ u).astype(np.float32))  # until expand
+    head.expand()
     np.testing.assert_allclose(params.views[4], basis @ head.trainable.views[4], rtol=1e-6,
                                atol=1e-7)
     np.testing.assert_allclose(params.views[5], basis @ head.trainable.views[5], rtol=1e-6,

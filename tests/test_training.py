@@ -128,7 +128,7 @@ def test_checkpoints_of_another_configuration_are_not_resumed(tmp_path, physics)
 def test_sigkill_at_any_point_then_rerun_is_bit_identical(tmp_path):
     """Kill the CLI with SIGKILL mid-run (twice), rerun: identical to an uninterrupted run."""
     cfg = tmp_path / "cfg.yaml"
-    cfg.write_text("training:\n  episodes: 300\n  checkpoint_every: 10\n  hidden: [16, 16]\n"
+    cfg.write_text("training:\n  episodes: 1000\n  checkpoint_every: 10\n  hidden: [16, 16]\n"
                    "  learning_rate: 0.001\n")
     cmd = [sys.executable, "-m", "sabp", "train", "--config", str(cfg), "--omega", "1",
            "--pe-train", "inf", "--seed", "5"]
