@@ -63,6 +63,19 @@ $defs:
         minItems: 1
         uniqueItems: true
         items: {$ref: "#/$defs/algorithm"}
+      physics:
+        description: >-
+          parameter axes: lists of values of physics fields (or barrier_strength, lambda,
+          set through friction_ratio), a run per combination, a path key each after the
+          seed (docs/workflow.md, "Parameter axes"); the values are checked by the package
+        type: object
+        minProperties: 1
+        additionalProperties: {$ref: "#/$defs/axis_values"}
+      training:
+        description: parameter axes over training fields (as physics)
+        type: object
+        minProperties: 1
+        additionalProperties: {$ref: "#/$defs/axis_values"}
       dense:
         description: an extra grid that shares omega, pe_sim and seeds (Fig. 5d)
         type: object
@@ -71,6 +84,14 @@ $defs:
         properties:
           pe_train: {$ref: "#/$defs/pe_list"}
           a_p: {$ref: "#/$defs/radius_list"}
+  axis_values:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items:
+      anyOf:
+        - {$ref: "#/$defs/finite"}
+        - {type: string, pattern: "^[A-Za-z0-9_.+-]+$"}
   algorithm:
     description: a2c (ours), sb3_a2c or sb3_ppo (stable-baselines3's A2C and PPO)
     type: string
@@ -322,9 +343,15 @@ properties:
           rolling_window: {type: integer, minimum: 1}
           rsm_cmap: {type: string}
   studies:
+    description: >-
+      named grids; the names below are those the paper's figures and claims read, any other
+      name (letters, digits, _) is a study of its own (its tables, and the figures that
+      declare it: docs/workflow.md)
     type: object
     additionalProperties: false
     minProperties: 1
+    patternProperties:
+      "^[a-z][a-z0-9_]*$": {$ref: "#/$defs/grid"}
     properties:
       trajectories: {$ref: "#/$defs/grid"}
       sorting: {$ref: "#/$defs/grid"}

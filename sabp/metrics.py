@@ -396,32 +396,100 @@ OPTIMALITY_COLUMNS = ("omega", "pe_train", "seed", "goal", "T_DRL", "reached_tar
                       "Y_w", "T_astar", "ratio", "bar", "converged")
 
 
-def optimality_table(greedy: Sequence[dict], t_astar: dict[float, float], goal: str,
-                     tolerance_rotating: float = 0.02,
+def optimality_table(greedy: Sequence[dict], goal: str, tolerance_rotating: float = 0.02,
                      tolerance_static: float = 0.05) -> pd.DataFrame:
-    """One row per noise-free training: greedy T_DRL against A*'s T_A* at the same omega.
+    """One row per noise-free training: greedy T_DRL against A*'s T_A* at the same omega
+    and physics.
 
-    ``greedy``: dicts with the run's keys (``omega`` in units of pi, ``pe_train``, ``seed``)
-    and the greedy path's record (``T_target``, ``T_w``, ``Y_w``, ``reached_wall``,
-    ``reached_target``: the ``greedy`` provenance of a paths file; ``algorithm`` where not
-    ours, which adds that column). Like with like: A*'s goal
-    is the target disc or the wall. ``converged``: ratio <= bar = 1 + tolerance, the static
-    barrier (omega = 0) with its own tolerance.
+    ``greedy``: dicts with the run's keys (``omega`` in units of pi, ``pe_train``, ``seed``,
+    the parameter axes of its study where it has some, ``algorithm`` where not ours: each
+    adds its column), the greedy path's record (``T_target``, ``T_w``, ``Y_w``,
+    ``reached_wall``, ``reached_target``: the ``greedy`` provenance of a paths file) and
+    ``T_astar``, the time of the run's A* search. Like with like: A*'s goal is the target
+    disc or the wall. ``converged``: ratio <= bar = 1 + tolerance, the static barrier
+    (omega = 0) with its own tolerance.
     """
+    from sabp.workflow_grid import AXES
+
+    axes = sorted({k for g in greedy for k in g if k in AXES})
     rows = []
     for g in greedy:
         t_drl = g["T_target"] if goal == "target" else (
             g["T_w"] if g["reached_wall"] else math.inf)
-        ta = t_astar[g["omega"]]
+        ta = float(g["T_astar"])
         ratio = t_drl / ta if ta > 0 else math.nan
         bar = 1.0 + (tolerance_static if g["omega"] == 0 else tolerance_rotating)
         rows.append({"omega": g["omega"], "pe_train": g["pe_train"], "seed": g["seed"],
+                     **{a: g.get(a) for a in axes},
                      "goal": goal, "T_DRL": t_drl, "reached_target": g["reached_target"],
                      "T_w": g["T_w"], "Y_w": g["Y_w"], "T_astar": ta, "ratio": ratio,
                      "bar": bar, "converged": bool(ratio <= bar)})
-    table = pd.DataFrame(rows, columns=list(OPTIMALITY_COLUMNS))
-    keys = ["omega", "pe_train", "seed"]
+    columns = [*OPTIMALITY_COLUMNS[:3], *axes, *OPTIMALITY_COLUMNS[3:]]
+    table = pd.DataFrame(rows, columns=columns)
+    keys = ["omega", "pe_train", "seed", *axes]
     if any("algorithm" in g for g in greedy):  # learners beside ours: which row is which
-        table.insert(3, "algorithm", [g.get("algorithm", DEFAULT_ALGORITHM) for g in greedy])
+        table.insert(3 + len(axes), "algorithm",
+                     [g.get("algorithm", DEFAULT_ALGORITHM) for g in greedy])
         keys.append("algorithm")
     return table.sort_values(keys).reset_index(drop=True)
+
+
+# --- the phase diagram over a parameter axis ----------------------------------------------
+THROUGH_BARRIER = 0.5  # closest approach to the peak below this many sigma: "through"
+
+
+def closest_approach(path: pd.DataFrame, r_orbit: float, sigma: float,
+                     omega_rad: float) -> float:
+    """The smallest distance between a path (columns ``t``, ``x``, ``y``) and the barrier's
+    peak at the same time (``sabp.physics.barrier_center``), in units of sigma."""
+    t = path["t"].to_numpy(dtype=float)
+    cx, cy = r_orbit * np.cos(omega_rad * t), r_orbit * np.sin(omega_rad * t)
+    d = np.hypot(path["x"].to_numpy(dtype=float) - cx, path["y"].to_numpy(dtype=float) - cy)
+    return float(d.min() / sigma) if d.size else math.nan
+
+
+def radius_minimum(summary: pd.DataFrame) -> tuple[float, float, float]:
+    """(a*_p, <T_w>(a*_p), depth) of one set of radii (a summary table of one group): a*_p
+    minimises the mean wall-arrival time over the radii some trajectories of which reached
+    the wall; depth = (the faster end's <T_w> - <T_w>(a*_p)) / <T_w>(a*_p), 0 when the
+    minimum is an end of the radii, so that only an interior minimum has a depth."""
+    s = summary[summary["frac_wall"] > 0].sort_values("a_p")
+    if s.empty:
+        return math.nan, math.nan, math.nan
+    t = s["T_w_mean"].to_numpy(dtype=float)
+    i = int(np.nanargmin(t))
+    ends = min(t[0], t[-1])
+    return float(s["a_p"].iloc[i]), float(t[i]), float((ends - t[i]) / t[i])
+
+
+def phase_diagram_table(summary: pd.DataFrame, esm: pd.DataFrame, astar: pd.DataFrame,
+                        axis: str) -> pd.DataFrame:
+    """One row per (axis value, omega, seed, pe_sim) of a study over the parameter ``axis``
+    (docs/results.md, "Phase diagram"): the A* search's ``T_astar``, its closest approach
+    to the barrier's peak (sigma) and ``route`` ("through" below THROUGH_BARRIER sigma,
+    else "round"), and the trained policy's a*_p, <T_w>(a*_p), the minimum's depth
+    (``radius_minimum``) and the ESM averaged over the radii.
+
+    ``summary``, ``esm``: the study's tables; ``astar``: one row per search with ``omega``,
+    ``axis``, ``T_astar`` and ``closest_approach``.
+    """
+    keys = [axis, "omega", "seed", "pe_sim"]
+    columns = [*keys, "T_astar", "closest_approach", "route", "a_star_p", "T_w_at_a_star",
+               "depth", "esm_mean"]
+    if summary.empty:
+        return pd.DataFrame(columns=columns)
+    rows = []
+    mean_esm = esm.groupby(keys)["esm"].mean() if not esm.empty else pd.Series(dtype=float)
+    searches = astar.set_index([axis, "omega"])
+    for key, part in summary.groupby(keys, sort=True):
+        a_star, t_at, depth = radius_minimum(part)
+        search = searches.loc[(key[0], key[1])] if (key[0], key[1]) in searches.index else None
+        approach = math.nan if search is None else float(search["closest_approach"])
+        rows.append({**dict(zip(keys, key, strict=True)),
+                     "T_astar": math.nan if search is None else float(search["T_astar"]),
+                     "closest_approach": approach,
+                     "route": "" if math.isnan(approach) else
+                     ("through" if approach < THROUGH_BARRIER else "round"),
+                     "a_star_p": a_star, "T_w_at_a_star": t_at, "depth": depth,
+                     "esm_mean": float(mean_esm.get(key, math.nan))})
+    return pd.DataFrame(rows, columns=columns)

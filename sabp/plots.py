@@ -1186,3 +1186,58 @@ def plot_learners(runs: pd.DataFrame, out_stem: str | os.PathLike,
         fig.suptitle(f"learners at equal environment steps ({runs['seed'].nunique()} seed(s))",
                      fontsize="small")
         return _save(fig, out_stem, s)
+
+
+def plot_phase_diagram(table: pd.DataFrame, axis: str, out_stem: str | os.PathLike,
+                       settings: dict[str, Any] | None = None,
+                       reference: float | None = None) -> list[Path]:
+    """The phase diagram over a parameter ``axis`` (a row per axis value, omega, seed of
+    ``metrics.phase_diagram_table``), a line per omega against the axis: (a) T_A*, filled
+    markers where A*'s path goes through the barrier, open where it goes round; (b) the
+    trained policy's a*_p (the paper's 0.6 dotted); (c) <T_w>(a*_p); (d) the depth of the
+    minimum; (e) the ESM averaged over the radii. Mean over seeds, +-1 std across seeds.
+    ``reference``: the config's own value of the axis (a vertical line)."""
+    s = _settings(settings)
+    width = s["fig_width"]
+    panels = [("T_astar", r"$\mathcal{T}_{A^*}$"), ("a_star_p", r"$a_p^*$"),
+              ("T_w_at_a_star", r"$\langle T_w\rangle(a_p^*)$"),
+              ("depth", "depth of the minimum"), ("esm_mean", r"ESM averaged over $a_p$")]
+    with plt.rc_context(_rc(s)):
+        fig, axes = plt.subplots(1, len(panels), figsize=(width * 1.25, width * 0.3),
+                                 layout="constrained")
+        if _empty(table):
+            for ax in axes:
+                _no_data(ax, "no phase-diagram study")
+            return _save(fig, out_stem, s)
+        noise_free = table[np.isinf(table["pe_sim"].astype(float))]
+        sub = noise_free if not noise_free.empty else table
+        omegas = sorted(sub["omega"].unique())
+        colors = _colors(s, len(omegas))
+        values = ["T_astar", "a_star_p", "T_w_at_a_star", "depth", "esm_mean"]
+        for i, w in enumerate(omegas):
+            part = sub[sub["omega"] == w]
+            agg = _over_seeds(part, values, [axis])
+            for ax, (col, _) in zip(axes, panels, strict=True):
+                if col == "T_astar":  # one search per value: no spread
+                    ax.plot(agg[axis], agg[col], color=colors[i], lw=1.2,
+                            label=f"ω={fmt_omega(w)}")
+                    routes = part.drop_duplicates(axis).sort_values(axis)
+                    through = (routes["route"] == "through").to_numpy()
+                    xv, yv = routes[axis].to_numpy(float), routes["T_astar"].to_numpy(float)
+                    ax.scatter(xv[through], yv[through], color=colors[i], s=16)
+                    ax.scatter(xv[~through], yv[~through], facecolors="none",
+                               edgecolors=colors[i], s=16)
+                else:
+                    _line(ax, agg, axis, col, color=colors[i],
+                          yerr=f"{col}_seed_std" if (agg["n_seeds"] > 1).any() else None,
+                          band=False)
+        axes[1].axhline(0.6, color="0.6", ls=":", lw=0.8)
+        for k, (ax, (_, label)) in enumerate(zip(axes, panels, strict=True)):
+            ax.set_xlabel(r"$\lambda$" if axis == "barrier_strength" else axis)
+            ax.set_ylabel(label)
+            _panel_label(ax, f"({'abcde'[k]})")
+            if reference is not None:
+                ax.axvline(reference, color="0.8", lw=0.8, zorder=0)
+        axes[0].legend(fontsize="x-small", title="filled: through", title_fontsize="x-small")
+        _seed_note(axes[-1], _over_seeds(sub, ["esm_mean"], [axis, "omega"]))
+        return _save(fig, out_stem, s)

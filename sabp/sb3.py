@@ -18,6 +18,7 @@ import json
 import math
 import os
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -316,12 +317,14 @@ def sb3_fingerprint(algorithm: str, physics: PhysicsParams, training: TrainingPa
 
 
 def build_model(algorithm: str, physics: PhysicsParams, training: TrainingParams,
-                sb3: SB3Params, omega: float, pe_train: float, seed: int):
+                sb3: SB3Params, omega: float, pe_train: float, seed: int,
+                axes: Mapping[str, Any] | None = None):
     """The SB3 model of a run on its vector env: our initial weights for the same keys, the
     torch and numpy global generators seeded from the run's own stream."""
     stable_baselines3, torch, *_ = _sb3()
     torch.set_num_threads(1)  # a training job has one core (and results do not depend on it)
-    torch_seq, episode_seq, sampler_seq = training_seed_sequence(omega, pe_train, seed).spawn(3)
+    torch_seq, episode_seq, sampler_seq = training_seed_sequence(omega, pe_train, seed,
+                                                                  axes).spawn(3)
     env = sb3_classes()[1](sb3.n_envs, physics, omega, pe_train, training, episode_seq)
     cls = getattr(stable_baselines3, SB3_CLASSES[algorithm])
     model = cls("MlpPolicy", env, **sb3_settings(algorithm, training, sb3))
@@ -344,7 +347,8 @@ def _seed_globals(torch, seq: np.random.SeedSequence) -> None:
 def train_sb3(algorithm: str, physics: PhysicsParams, training: TrainingParams,
               sb3: SB3Params, omega: float, pe_train: float, seed: int,
               outdir: str | os.PathLike, total_timesteps: int,
-              provenance: dict[str, Any] | None = None) -> TrainResult:
+              provenance: dict[str, Any] | None = None,
+              axes: Mapping[str, Any] | None = None) -> TrainResult:
     """Train one SB3 policy for ``total_timesteps`` decision steps; resume from
     ``outdir/checkpoints``. Writes ``policy.pt``, ``policy.npz`` and ``train_log.parquet``
     as ``sabp.training.train`` does, and SB3's own ``sb3_model.zip``."""
@@ -355,7 +359,7 @@ def train_sb3(algorithm: str, physics: PhysicsParams, training: TrainingParams,
     ckdir = outdir / "checkpoints"
     fingerprint = sb3_fingerprint(algorithm, physics, training, sb3, omega, pe_train, seed,
                                   total_timesteps)
-    model = build_model(algorithm, physics, training, sb3, omega, pe_train, seed)
+    model = build_model(algorithm, physics, training, sb3, omega, pe_train, seed, axes)
     env = model.get_env()
     kwargs = sb3_settings(algorithm, training, sb3)
 

@@ -21,6 +21,7 @@ import math
 import os
 import sys
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -667,10 +668,12 @@ def run_fingerprint(physics: PhysicsParams, training: TrainingParams, omega: flo
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def training_seed_sequence(omega: float, pe_train: float, seed: int) -> np.random.SeedSequence:
-    """Keys of a training run -> SeedSequence (omega in units of pi, as in the result paths)."""
+def training_seed_sequence(omega: float, pe_train: float, seed: int,
+                           axes: Mapping[str, Any] | None = None) -> np.random.SeedSequence:
+    """Keys of a training run -> SeedSequence (omega in units of pi, as in the result paths;
+    ``axes``: the values of the parameter axes of the run's study, keys of the seed too)."""
     return seed_sequence("train", int(seed), omega=round(omega / math.pi, 12),
-                         pe_train=pe_train)
+                         pe_train=pe_train, **(axes or {}))
 
 
 @dataclass
@@ -684,8 +687,10 @@ class TrainResult:
 
 def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_train: float,
           seed: int, outdir: str | os.PathLike, provenance: dict[str, Any] | None = None,
-          progress_every: int = 0) -> TrainResult:
+          progress_every: int = 0, axes: Mapping[str, Any] | None = None) -> TrainResult:
     """Train one policy; resume from ``outdir/checkpoints`` when a valid checkpoint exists.
+    ``axes``: the run's parameter-axis values (``sabp.workflow_grid.RunKey.axes``), keys of
+    its seeds.
 
     Writes ``policy.pt`` (state dict + metadata), ``policy.npz`` (torch-free weights) and
     ``train_log.parquet`` (one row per episode) into ``outdir``.
@@ -693,7 +698,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     outdir = Path(outdir)
     ckdir = outdir / "checkpoints"
     fingerprint = run_fingerprint(physics, training, omega, pe_train, seed)
-    seq = training_seed_sequence(omega, pe_train, seed)
+    seq = training_seed_sequence(omega, pe_train, seed, axes)
     torch_seed_seq, episode_seq = seq.spawn(2)
 
     angles = physics.action_angles()

@@ -10,6 +10,7 @@ Pe values are floats (``math.inf`` for no noise). Path text goes through
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import re
@@ -99,6 +100,7 @@ def check_config(config: Mapping[str, Any],
             f"{MIN_DECISIONS} ({physics.t_max / MIN_DECISIONS:g}): an episode needs at least "
             f"{MIN_DECISIONS} decisions")
     studies = config.get("studies") or {}
+    problems += _study_problems(config, studies)
     hist = ((config.get("plots") or {}).get("settings") or {}).get("hist_radii")
     if "sorting" in studies and hist is not None:  # Fig. 4 draws the sorting study's radii
         radii = sorted({k.a_p for k in study_rollouts("sorting", studies["sorting"])})
@@ -108,6 +110,37 @@ def check_config(config: Mapping[str, Any],
                             f"sorting, which Fig. 4 draws (its a_p: {radii})")
     if problems:
         raise ConfigError("; ".join(problems))
+
+
+def _study_problems(config: Mapping[str, Any], studies: Mapping[str, Any]) -> list[str]:
+    """Study names that look like a misspelt one of the paper's (a study of its own needs a
+    name of its own), and parameter axes that are no field or give settings the package
+    rejects: every combination is checked, so that no job fails on one later."""
+    import difflib
+
+    from sabp.params import PhysicsParams, TrainingParams
+
+    problems = []
+    physics = config.get("physics") or {}
+    training = split_training(config.get("training"))[1]
+    for name, spec in studies.items():
+        close = difflib.get_close_matches(name, STUDIES, n=1, cutoff=0.8)
+        if name not in STUDIES and close:
+            problems.append(f"studies.{name}: not a study the figures read (did you mean "
+                            f"{close[0]!r}?); a study of its own needs another name")
+            continue
+        try:
+            for axes in study_axes(name, spec):
+                where = ", ".join(f"{k} = {v}" for k, v in axes)
+                try:
+                    PhysicsParams.from_dict(apply_axes(physics, axes, "physics"))
+                    TrainingParams.from_dict(apply_axes(training, axes, "training"))
+                except ValueError as err:
+                    problems.append(f"studies.{name} at {where}: {err}")
+                    break
+        except ConfigError as err:
+            problems.append(str(err))
+    return problems
 
 
 def canonical(obj: Any) -> Any:
@@ -122,24 +155,173 @@ def canonical(obj: Any) -> Any:
 
 
 # --------------------------------------------------------------------------------------------
+# Parameter axes: fields of physics and training that a study varies
+# --------------------------------------------------------------------------------------------
+_AXIS_TEXT = re.compile(r"^[A-Za-z0-9_.+-]+$")
+# regular expressions of one key folder after a run's seed (the rules' wildcards): any, and
+# a parameter axis (not the learner)
+KEY_FOLDER = r"/[a-zA-Z][a-zA-Z0-9_]*=[A-Za-z0-9_.+-]+"
+AXIS_FOLDER = r"/(?!algorithm=)[a-zA-Z][a-zA-Z0-9_]*=[A-Za-z0-9_.+-]+"
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A field of ``physics`` or ``training`` that a study may list values of (docs/workflow.md,
+    "Parameter axes"). Its values are a hive key of the run's paths (after the seed), a key
+    of the run's seeds and a column of its tables; ``parse`` and ``text`` are the one
+    conversion between a value and its path text."""
+
+    name: str
+    section: str  # "physics" or "training"
+    kind: type  # float, int or str
+
+    def value(self, raw: Any, where: str) -> Any:
+        """A config value of this axis, checked (``where`` names it in the message)."""
+        if self.kind is str:
+            if not isinstance(raw, str) or not _AXIS_TEXT.match(raw):
+                raise ConfigError(f"{where}: {raw!r} is not a value of {self.section}."
+                                  f"{self.name} (text of letters, digits and _ . + -)")
+            return raw
+        if isinstance(raw, bool) or not isinstance(raw, (int, float)) or not math.isfinite(raw):
+            raise ConfigError(f"{where}: {raw!r} is not a finite number")
+        if self.kind is int:
+            if int(raw) != raw:
+                raise ConfigError(f"{where}: {raw!r} is not an integer")
+            return int(raw)
+        return _canon(raw)
+
+    def text(self, value: Any) -> str:
+        return value if self.kind is str else format_key(value)
+
+    def parse(self, text: str) -> Any:
+        return text if self.kind is str else self.kind(float(text))
+
+
+# Keys of the grid itself, never axes: a_p is the study's radii (training.a_p, the training
+# particle's radius, would be the same path key); noise_scaling is a study key of its own.
+_GRID_KEYS = {"omega", "pe_train", "pe_sim", "a_p", "seed", "seeds", "algorithm",
+              "noise_scaling", "dense"}
+# training fields that do not change what is learnt (or are no single value)
+_NOT_AXES = {"checkpoint_every", "keep_checkpoints", "hidden", "start", "goal"}
+BARRIER_STRENGTH = "barrier_strength"  # lambda: a derived axis, set through friction_ratio
+
+
+def _axes() -> dict[str, Axis]:
+    from sabp.params import PhysicsParams, TrainingParams
+
+    out: dict[str, Axis] = {}
+    for section, cls in (("physics", PhysicsParams), ("training", TrainingParams)):
+        for f in dataclasses.fields(cls):
+            if f.name in _GRID_KEYS or f.name in _NOT_AXES:
+                continue
+            type_text = str(f.type).split("|")[0].strip()  # "float | None": optional settings
+            kind = {"str": str, "int": int, "float": float}.get(type_text)
+            if kind is not None:
+                out[f.name] = Axis(f.name, section, kind)
+    out[BARRIER_STRENGTH] = Axis(BARRIER_STRENGTH, "physics", float)
+    return out
+
+
+AXES = _axes()
+
+
+def axes_of(axes: Iterable[tuple[str, Any]], section: str) -> dict[str, Any]:
+    return {name: value for name, value in axes if AXES[name].section == section}
+
+
+def apply_axes(base: Mapping[str, Any], axes: Iterable[tuple[str, Any]],
+               section: str) -> dict[str, Any]:
+    """The ``physics`` or ``training`` settings of a run: ``base`` (the config's section)
+    with the run's axis values of that section, in canonical order. ``barrier_strength``
+    (lambda, PhysicsParams.barrier_strength) is set by scaling ``friction_ratio``: lambda is
+    proportional to 1 / friction_ratio at fixed v0, sigma and cutoff."""
+    from sabp.params import PhysicsParams
+
+    values = axes_of(axes, section)
+    out = {**base, **{k: v for k, v in values.items() if k != BARRIER_STRENGTH}}
+    if BARRIER_STRENGTH in values:
+        physics = PhysicsParams.from_dict(out)
+        if physics.barrier_strength <= 0:
+            raise ConfigError("barrier_strength cannot be an axis with physics.U0 = 0")
+        out["friction_ratio"] = (physics.friction_ratio * physics.barrier_strength
+                                 / values[BARRIER_STRENGTH])
+    return canonical(out)
+
+
+def _axes_text(axes: Iterable[tuple[str, Any]]) -> str:
+    return "".join(f"/{name}={AXES[name].text(value)}" for name, value in axes)
+
+
+# --------------------------------------------------------------------------------------------
 # Keys
 # --------------------------------------------------------------------------------------------
 @dataclass(frozen=True, order=True)
 class RunKey:
-    """One training run. omega in units of pi; ``algorithm``: the learner
+    """One training run: the job identity of training and of everything downstream.
+
+    omega in units of pi (``omega_rad``: rad per time unit); ``algorithm``: the learner
     (sabp.params.ALGORITHMS), in the path only when it is not ours, so ours keep their paths
-    and every learner's run has its own (docs/workflow.md, "Learners")."""
+    and every learner's run has its own (docs/workflow.md, "Learners"); ``axes``: the values
+    of the parameter axes its study varies, ((name, value), ...) sorted by name, in the path
+    after the seed (none: today's paths).
+    """
 
     omega: float
     pe_train: float
     seed: int
     algorithm: str = DEFAULT_ALGORITHM
+    axes: tuple[tuple[str, Any], ...] = ()
 
     @property
     def path(self) -> str:
         learner = "" if self.algorithm == DEFAULT_ALGORITHM else f"/algorithm={self.algorithm}"
         return (f"omega={format_key(self.omega)}/pe_train={format_key(self.pe_train)}/"
-                f"seed={int(self.seed)}{learner}")
+                f"seed={int(self.seed)}{_axes_text(self.axes)}{learner}")
+
+    @property
+    def omega_rad(self) -> float:
+        return self.omega * math.pi
+
+    @property
+    def keys(self) -> dict[str, Any]:
+        """The run's keys for seeds, provenance and tables, without the learner (every
+        learner's run sees the same random numbers): omega (units of pi), pe_train, seed
+        and the axes."""
+        return {"omega": self.omega, "pe_train": self.pe_train, "seed": int(self.seed),
+                **dict(self.axes)}
+
+    def physics(self, base: Mapping[str, Any]) -> dict[str, Any]:
+        """The run's physics settings (``base``: the config's)."""
+        return apply_axes(base, self.axes, "physics")
+
+    def training(self, base: Mapping[str, Any]) -> dict[str, Any]:
+        """The run's training settings (``base``: the config's)."""
+        return apply_axes(base, self.axes, "training")
+
+    @property
+    def astar(self) -> AStarKey:
+        """The A* search this run is compared with: its omega and physics."""
+        return AStarKey(self.omega, tuple((n, v) for n, v in self.axes
+                                          if AXES[n].section == "physics"))
+
+
+@dataclass(frozen=True, order=True)
+class AStarKey:
+    """One A* search: omega (units of pi) and the physics axes of the runs it serves."""
+
+    omega: float
+    axes: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def path(self) -> str:
+        return f"omega={format_key(self.omega)}{_axes_text(self.axes)}"
+
+    @property
+    def omega_rad(self) -> float:
+        return self.omega * math.pi
+
+    def physics(self, base: Mapping[str, Any]) -> dict[str, Any]:
+        return apply_axes(base, self.axes, "physics")
 
 
 @dataclass(frozen=True, order=True)
@@ -188,6 +370,7 @@ def study_grids(study: str, spec: Mapping[str, Any],
         "seeds": [int(s) for s in spec["seeds"]],
         "noise_scaling": spec.get("noise_scaling", DEFAULT_NOISE_SCALING.get(study, FIXED)),
     }
+    base["axes"] = study_axes(study, spec)
     grids = [base]
     dense = spec.get("dense")
     if dense:
@@ -201,14 +384,38 @@ def study_grids(study: str, spec: Mapping[str, Any],
     return grids
 
 
+def study_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, Any], ...]]:
+    """The product of the study's parameter axes (``physics: {name: [values]}``,
+    ``training: {name: [values]}``), each combination ((name, value), ...) sorted by name;
+    [()] for a study without axes. Raises ConfigError naming a key that is no axis."""
+    lists: dict[str, list] = {}
+    for section in ("physics", "training"):
+        for name, values in (spec.get(section) or {}).items():
+            where = f"studies.{study}.{section}.{name}"
+            axis = AXES.get(name)
+            if axis is None or axis.section != section:
+                known = sorted(n for n, a in AXES.items() if a.section == section)
+                raise ConfigError(f"{where}: not a {section} field a study can vary; "
+                                  f"known: {known}")
+            if not isinstance(values, list) or not values:
+                raise ConfigError(f"{where}: expected a non-empty list of values")
+            lists[name] = sorted({axis.value(v, where) for v in values})
+    if BARRIER_STRENGTH in lists and "friction_ratio" in lists:
+        raise ConfigError(f"studies.{study}.physics: barrier_strength and friction_ratio "
+                          "set the same quantity; vary one of them")
+    names = sorted(lists)
+    return [tuple(zip(names, combo, strict=True)) for combo in product(*(lists[n] for n in names))]
+
+
 def study_rollouts(study: str, spec: Mapping[str, Any],
                    default_algorithm: str = DEFAULT_ALGORITHM) -> list[RolloutKey]:
     keys = set()
     for g in study_grids(study, spec, default_algorithm):
-        for w, pt, s, ps, a, alg in product(g["omega"], g["pe_train"], g["seeds"],
-                                            g["pe_sim"], g["a_p"], g["algorithm"]):
+        for w, pt, s, ps, a, alg, axes in product(g["omega"], g["pe_train"], g["seeds"],
+                                                  g["pe_sim"], g["a_p"], g["algorithm"],
+                                                  g["axes"]):
             ns = effective_noise_scaling(g["noise_scaling"], ps)
-            keys.add(RolloutKey(GroupKey(RunKey(w, pt, s, alg), ps, ns), a))
+            keys.add(RolloutKey(GroupKey(RunKey(w, pt, s, alg, axes), ps, ns), a))
     return sorted(keys)
 
 
@@ -301,7 +508,8 @@ def group_dir(group: GroupKey) -> str:
 def group_from_dir(text: str) -> GroupKey:
     """Inverse of group_dir."""
     root = str(text).split("/", 1)[0]
-    return group_from_wildcards(keys_from_path(text), root)
+    return GroupKey(run_from_path(text), parse_pe(keys_from_path(text)["pe_sim"]),
+                    noise_scaling_of_dir(root))
 
 
 def rollout_file(key: RolloutKey) -> str:
@@ -316,8 +524,8 @@ def paths_file(run: RunKey) -> str:
     return f"results/paths/{run.path}/paths.parquet"
 
 
-def astar_file(omega: float) -> str:
-    return f"results/astar/omega={format_key(omega)}/path.parquet"
+def astar_file(key: AStarKey) -> str:
+    return f"results/astar/{key.path}/path.parquet"
 
 
 def study_file(study: str, name: str) -> str:
@@ -327,23 +535,62 @@ def study_file(study: str, name: str) -> str:
 # --------------------------------------------------------------------------------------------
 # Wildcards -> keys (wildcard values are the path texts)
 # --------------------------------------------------------------------------------------------
-def omega_rad(omega_text: str) -> float:
-    """omega in rad per time unit from its path text (units of pi)."""
-    return float(omega_text) * math.pi
+def _suffix_keys(parts: Iterable[str], where: str) -> tuple[str | None, tuple]:
+    """(algorithm, axes) of the key folders after a seed ("barrier_strength=0.7", ...)."""
+    algorithm = None
+    axes = []
+    for part in parts:
+        name, sep, value = part.partition("=")
+        if not sep:
+            raise ValueError(f"{where}: {part!r} is not a key=value folder")
+        if name == "algorithm":
+            algorithm = value
+        elif name in AXES:
+            axes.append((name, AXES[name].parse(value)))
+        else:
+            raise ValueError(f"{where}: {name!r} is not a key of a run (an axis: "
+                             f"{sorted(AXES)})")
+    return algorithm, tuple(sorted(axes))
 
 
 def run_from_wildcards(wc: Mapping[str, str]) -> RunKey:
-    """The run of a job's wildcards; the ``seed`` wildcard of the rules downstream of
-    training carries the learner's key too ("0/algorithm=sb3_ppo"), so that their patterns
-    serve every learner (workflow/rules/common.smk)."""
-    seed, _, algorithm = str(wc["seed"]).partition("/algorithm=")
+    """The run of a job's wildcards. The ``seed`` wildcard carries the key folders that
+    follow the seed in the path: the parameter axes ("0/barrier_strength=0.7") and the
+    learner ("0/algorithm=sb3_ppo"), so that the rules' patterns serve every run
+    (workflow/rules/common.smk)."""
+    seed, *suffix = str(wc["seed"]).split("/")
+    algorithm, axes = _suffix_keys(suffix, f"seed wildcard {wc['seed']!r}")
     return RunKey(float(wc["omega"]), parse_pe(wc["pe_train"]), int(seed),
-                  wc.get("algorithm") or algorithm or DEFAULT_ALGORITHM)
+                  wc.get("algorithm") or algorithm or DEFAULT_ALGORITHM, axes)
+
+
+def astar_from_wildcards(wc: Mapping[str, str]) -> AStarKey:
+    """The A* search of the ``astar`` wildcard ("omega=1/barrier_strength=0.7")."""
+    first, *suffix = str(wc["astar"]).split("/")
+    algorithm, axes = _suffix_keys(suffix, f"astar wildcard {wc['astar']!r}")
+    if not first.startswith("omega=") or algorithm is not None:
+        raise ValueError(f"astar wildcard {wc['astar']!r}: expected omega=<value>[/axes]")
+    return AStarKey(float(first.partition("=")[2]), axes)
 
 
 def group_from_wildcards(wc: Mapping[str, str], dirname: str) -> GroupKey:
     return GroupKey(run_from_wildcards(wc), parse_pe(wc["pe_sim"]),
                     noise_scaling_of_dir(dirname))
+
+
+def run_from_path(path: str) -> RunKey:
+    """The run of a result path below it (train, paths, rollouts, metrics files)."""
+    raw = keys_from_path(path)
+    axes = tuple(sorted((n, AXES[n].parse(v)) for n, v in raw.items() if n in AXES))
+    return RunKey(float(raw["omega"]), parse_pe(raw["pe_train"]), int(raw["seed"]),
+                  raw.get("algorithm", DEFAULT_ALGORITHM), axes)
+
+
+def astar_from_path(path: str) -> AStarKey:
+    """The A* search of a file below results/astar/."""
+    raw = keys_from_path(path)
+    return AStarKey(float(raw["omega"]),
+                    tuple(sorted((n, AXES[n].parse(v)) for n, v in raw.items() if n in AXES)))
 
 
 def unique(items: Iterable[str]) -> list[str]:
@@ -370,9 +617,10 @@ def key_columns(path: str) -> dict[str, Any]:
         root = parts[parts.index("results") + 1]
         if root.startswith(("rollouts", "metrics")):
             out["noise_scaling"] = noise_scaling_of_dir(root)
-    converters = {"omega": float, "pe_train": parse_pe, "seed": int, "algorithm": str,
-                  "pe_sim": parse_pe, "a_p": float}  # algorithm: only where not ours
-    for name, conv in converters.items():
+    converters = {"omega": float, "pe_train": parse_pe, "seed": int,
+                  **{name: axis.parse for name, axis in sorted(AXES.items())},
+                  "algorithm": str, "pe_sim": parse_pe, "a_p": float}
+    for name, conv in converters.items():  # algorithm and the axes: only where present
         if name in raw:
             out[name] = conv(raw[name])
     return out

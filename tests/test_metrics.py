@@ -289,3 +289,45 @@ def test_empty_tables():
     assert keys.size == 0 and h.shape == (0, 5)
     g = metrics.metrics_by_group(empty)
     assert len(g.rsm) == 0 and len(g.esm) == 0
+
+
+# --- the phase diagram --------------------------------------------------------------------
+def test_closest_approach_follows_the_rotating_peak():
+    from sabp.metrics import closest_approach
+
+    t = np.linspace(0.0, 1.0, 11)
+    # a path that sits on the peak of a barrier rotating at omega = pi/2, then one 5 off it
+    on_peak = pd.DataFrame({"t": t, "x": 10 * np.cos(np.pi / 2 * t),
+                            "y": 10 * np.sin(np.pi / 2 * t)})
+    assert closest_approach(on_peak, 10.0, 10.0, np.pi / 2) == pytest.approx(0.0, abs=1e-12)
+    straight = pd.DataFrame({"t": t, "x": np.full_like(t, 10.0), "y": np.full_like(t, 5.0)})
+    assert closest_approach(straight, 10.0, 10.0, 0.0) == pytest.approx(0.5)
+
+
+def test_radius_minimum_and_its_depth():
+    from sabp.metrics import radius_minimum
+
+    def summary(times):
+        return pd.DataFrame({"a_p": [0.5, 1.0, 2.0], "T_w_mean": times,
+                             "frac_wall": [1.0, 1.0, 1.0]})
+
+    assert radius_minimum(summary([2.4, 2.0, 2.2])) == (1.0, 2.0, pytest.approx(0.1))
+    assert radius_minimum(summary([2.0, 2.1, 2.2])) == (0.5, 2.0, 0.0)  # an end: no depth
+
+
+def test_phase_diagram_table_joins_the_searches_and_the_policies():
+    from sabp.metrics import phase_diagram_table
+
+    rows = [{"barrier_strength": lam, "omega": 0.0, "seed": 0, "pe_sim": math.inf, "a_p": a,
+             "T_w_mean": t, "frac_wall": 1.0}
+            for lam, times in ((0.5, (2.1, 2.0, 2.3)), (0.9, (2.5, 2.6, 2.4)))
+            for a, t in zip((0.5, 1.0, 2.0), times, strict=True)]
+    summary = pd.DataFrame(rows)
+    esm = summary.assign(esm=0.2)[["barrier_strength", "omega", "seed", "pe_sim", "a_p", "esm"]]
+    astar = pd.DataFrame({"barrier_strength": [0.5, 0.9], "omega": [0.0, 0.0],
+                          "T_astar": [2.0, 2.3], "closest_approach": [0.0, 1.2]})
+    table = phase_diagram_table(summary, esm, astar, "barrier_strength")
+    assert table["route"].tolist() == ["through", "round"]
+    assert table["a_star_p"].tolist() == [1.0, 2.0]
+    assert table["depth"].tolist() == [pytest.approx(0.05), 0.0]
+    assert table["esm_mean"].tolist() == [pytest.approx(0.2)] * 2

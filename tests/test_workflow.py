@@ -23,6 +23,7 @@ import pytest
 import yaml
 
 import sabp.workflow_grid as wg
+from sabp.policy import NumpyPolicy
 from tests.conftest import copy_workflow
 
 REPO = Path(__file__).resolve().parents[1]
@@ -218,6 +219,11 @@ BAD = {
         algorithm=["a2c", "sb3_sac"]), "algorithm", "sb3_sac"),
     "SB3 setting": (lambda c: c["training"].update(sb3={"n_envs": 0}), "n_envs", "0"),
     "misspelt SB3 key": (lambda c: c["training"].update(sb3={"nsteps": 5}), "sb3", "nsteps"),
+    "unknown axis": (lambda c: c["studies"]["static"].update(physics={"lambda_": [0.7]}),
+                     "studies.static.physics.lambda_", "not a physics field"),
+    "axis value the package rejects": (
+        lambda c: c["studies"]["static"].update(physics={"sigma": [10.0, -1.0]}),
+        "studies.static at sigma = -1.0", "physics.sigma must be > 0"),
 }
 
 
@@ -229,7 +235,8 @@ def test_bad_config_stops_before_any_job(tmp_path, case):
                      write_config(work, tiny_with(change)), check=False)
     text = proc.stdout + proc.stderr
     assert proc.returncode != 0
-    assert "Error validating config" in text, text
+    # the schema's message, or check_config's (the rules across keys it cannot express)
+    assert "Error validating config" in text or "Error in config" in text, text
     assert key in text and value in text, text
     assert not (work / "results").exists()
     assert not (work / "logs").exists()
@@ -417,6 +424,43 @@ def test_adding_a_learner_runs_only_its_jobs_and_ours_keep_their_paths(tiny_copy
     per_run = {j for j in jobs if j.split("[")[0] in ("paths", "rollout", "summary", "rsm_esm")}
     assert per_run and all("seed=0/algorithm=sb3_ppo" in j for j in per_run), per_run
     assert rules_of(jobs)["rollout"] == 1  # trajectories: one radius, one Pe_sim
+
+
+def test_adding_a_barrier_strength_runs_exactly_its_new_jobs(tiny_copy):
+    """A parameter axis (docs/workflow.md, "Parameter axes"): a study over lambda, run once;
+    one more value trains, searches, simulates and measures only the new runs, and redoes
+    the tables and figures that read them; nothing of the other studies reruns."""
+    study = {"omega": [0, 1], "pe_train": ["inf"], "pe_sim": ["inf"], "a_p": [1.0, 2.0],
+             "seeds": [0], "physics": {"barrier_strength": [0.5]}}
+    cfg = tiny_with(lambda c: c["studies"].update(phase_diagram=study))
+    snakemake(tiny_copy, "--cores", "2", "--configfile", write_config(tiny_copy, cfg))
+    cfg["studies"]["phase_diagram"]["physics"]["barrier_strength"].append(0.8)
+    jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
+    new = {w: f"omega={w}, pe_train=inf, seed=0/barrier_strength=0.8" for w in (0, 1)}
+    assert jobs == ({f"{r}[{new[w]}]" for r in ("train", "paths") for w in (0, 1)}
+                    | {f"astar[astar=omega={w}/barrier_strength=0.8]" for w in (0, 1)}
+                    | {rollout(w, "inf", "inf", (1, 2), seed="0/barrier_strength=0.8")
+                       for w in (0, 1)}
+                    | metric_jobs(0, "inf", "inf", seed="0/barrier_strength=0.8")
+                    | metric_jobs(1, "inf", "inf", seed="0/barrier_strength=0.8")
+                    | {"aggregate[study=phase_diagram]", "optimality[]", "plot_optimality[]",
+                       "claims[]", "plot_training_curves[]", "plot_phase_diagram[]"})
+    # the run's physics: lambda through friction_ratio, recorded in its policy's metadata
+    snakemake(tiny_copy, "--cores", "2", "--configfile", write_config(tiny_copy, cfg))
+    run = tiny_copy / "results" / "train" / "omega=1" / "pe_train=inf" / "seed=0"
+    policy = NumpyPolicy.load(run / "barrier_strength=0.8" / "policy.npz")
+    assert policy.physics.barrier_strength == pytest.approx(0.8, rel=1e-12)
+    table = pd.read_csv(tiny_copy / "results" / "tables" / "optimality.csv")
+    assert sorted(table["barrier_strength"].dropna()) == [0.5, 0.5, 0.8, 0.8]
+    esm = pd.read_parquet(tiny_copy / "results" / "studies" / "phase_diagram" / "esm.parquet")
+    assert sorted(esm["barrier_strength"].unique()) == [0.5, 0.8]
+    # the phase diagram: a row per (lambda, omega, seed), every A* search's route decided
+    phase = pd.read_csv(tiny_copy / "results" / "tables" / "phase_diagram.csv")
+    assert sorted(zip(phase["barrier_strength"], phase["omega"], strict=True)) == [
+        (0.5, 0), (0.5, 1), (0.8, 0), (0.8, 1)]
+    assert set(phase["route"]) <= {"through", "round"} and phase["T_astar"].gt(0).all()
+    assert phase["a_star_p"].isin([1.0, 2.0]).all()
+    assert (tiny_copy / "results" / "figures" / "phase_diagram.png").stat().st_size > 0
 
 
 def test_code_version_bump_reruns_its_stage(tiny_copy):

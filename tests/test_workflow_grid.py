@@ -1,12 +1,15 @@
 """sabp.workflow_grid: expansion of the studies into jobs, dedupe, paths, key parsing."""
 
 import math
+import re
 from pathlib import Path
 
 import pytest
 import yaml
 
 import sabp.workflow_grid as wg
+from sabp.params import PhysicsParams, TrainingParams
+from sabp.training import training_seed_sequence
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -67,14 +70,14 @@ def test_path_builders_and_key_parsing_round_trip():
     assert wg.metrics_file(group, "esm") == \
         "results/metrics_stokes/esm/omega=0.25/pe_train=10000/seed=2/pe_sim=100/esm.parquet"
     assert wg.paths_file(run) == "results/paths/omega=0.25/pe_train=10000/seed=2/paths.parquet"
-    assert wg.astar_file(4.0) == "results/astar/omega=4/path.parquet"
+    assert wg.astar_file(run.astar) == "results/astar/omega=0.25/path.parquet"
     key = wg.RolloutKey(group, 0.6)
     cols = wg.key_columns("/tmp/x/" + wg.rollout_file(key))
     assert cols == {"noise_scaling": "stokes", "omega": 0.25, "pe_train": 1e4, "seed": 2,
                     "pe_sim": 100.0, "a_p": 0.6}
     assert wg.group_from_wildcards({"omega": "0.25", "pe_train": "10000", "seed": "2",
                                     "pe_sim": "100"}, "metrics_stokes") == group
-    assert wg.omega_rad("0.5") == math.pi / 2
+    assert wg.RunKey(0.5, math.inf, 0).omega_rad == math.pi / 2
 
 
 def test_paper_config_grid():
@@ -238,3 +241,82 @@ def test_groups_by_radii_and_rollout_rule_names():
         assert wg.rollout_file(k).startswith(f"results/{wg.group_dir(k.group)}/a_p=")
     stokes = [k.group for k in keys if k.group.noise_scaling == "stokes"][0]
     assert wg.group_dir(stokes) == "rollouts_stokes/omega=1/pe_train=inf/seed=0/pe_sim=100"
+
+
+# --- parameter axes ---------------------------------------------------------------------------
+AXIS_STUDY = {"omega": [0, 1], "pe_train": ["inf"], "pe_sim": ["inf"], "a_p": [1.0],
+              "seeds": [0], "physics": {"barrier_strength": [0.7, 0.5]},
+              "training": {"entropy_weight": [1e-3]}}
+
+
+def test_a_physics_axis_is_a_path_key_after_the_seed_and_the_runs_physics():
+    keys = wg.study_rollouts("phase", AXIS_STUDY)
+    runs = sorted({k.group.run for k in keys})
+    assert [r.path for r in runs] == [
+        f"omega={w}/pe_train=inf/seed=0/barrier_strength={lam}/entropy_weight=0.001"
+        for w in (0, 1) for lam in (0.5, 0.7)]
+    run = runs[-1]
+    assert run.axes == (("barrier_strength", 0.7), ("entropy_weight", 0.001))
+    physics = PhysicsParams.from_dict(run.physics({"sigma": 10.0}))
+    assert physics.barrier_strength == pytest.approx(0.7, rel=1e-12)
+    assert physics.sigma == 10.0
+    assert TrainingParams.from_dict(run.training({})).entropy_weight == 1e-3
+    # the A* search: omega and the physics axes only
+    assert run.astar == wg.AStarKey(1.0, (("barrier_strength", 0.7),))
+    assert wg.astar_file(run.astar) == "results/astar/omega=1/barrier_strength=0.7/path.parquet"
+    assert wg.astar_from_wildcards({"astar": "omega=1/barrier_strength=0.7"}) == run.astar
+    # one identity: wildcards, paths and table columns give the same key back
+    wc = {"omega": "1", "pe_train": "inf", "seed": "0/barrier_strength=0.7/entropy_weight=0.001"}
+    assert wg.run_from_wildcards(wc) == run
+    rollout = next(k for k in keys if k.group.run == run)
+    assert wg.run_from_path(wg.rollout_file(rollout)) == run
+    assert wg.group_from_dir(wg.group_dir(rollout.group)) == rollout.group
+    # the rules' wildcard patterns take the key folders (workflow/rules/common.smk)
+    suffix = run.path.split("/seed=0", 1)[1]
+    assert re.fullmatch(f"({wg.AXIS_FOLDER})*", suffix)
+    assert re.fullmatch(f"({wg.KEY_FOLDER})*", suffix + "/algorithm=sb3_ppo")
+    assert not re.fullmatch(f"({wg.AXIS_FOLDER})*", suffix + "/algorithm=sb3_ppo")
+    assert wg.key_columns(wg.rollout_file(rollout)) == {
+        "noise_scaling": "fixed", "omega": 1.0, "pe_train": math.inf, "seed": 0,
+        "barrier_strength": 0.7, "entropy_weight": 0.001, "pe_sim": math.inf, "a_p": 1.0}
+    assert run.keys == {"omega": 1.0, "pe_train": math.inf, "seed": 0,
+                        "barrier_strength": 0.7, "entropy_weight": 0.001}
+
+
+def test_runs_without_axes_keep_their_paths_settings_and_seeds():
+    run = wg.RunKey(1.0, math.inf, 3)
+    assert run.path == "omega=1/pe_train=inf/seed=3"
+    base = {"v0": 25.0, "U0": 1.0}
+    assert run.physics(base) == base and run.training({"episodes": 5}) == {"episodes": 5}
+    plain = training_seed_sequence(math.pi, math.inf, 3)
+    assert training_seed_sequence(math.pi, math.inf, 3, {}).entropy == plain.entropy
+    other = training_seed_sequence(math.pi, math.inf, 3, {"barrier_strength": 0.7})
+    assert other.entropy != plain.entropy  # an axis is a key of the seed
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda s: s["physics"].update(omega_typo=[1.0]), "studies.phase.physics.omega_typo"),
+    (lambda s: s["physics"].update(a_p=[1.0]), "studies.phase.physics.a_p"),
+    (lambda s: s["training"].update(sigma=[1.0]), "studies.phase.training.sigma"),
+    (lambda s: s["physics"].update(friction_ratio=[0.1]), "barrier_strength and friction_ratio"),
+    (lambda s: s["training"].update(episodes=[10.5]), "10.5 is not an integer"),
+    (lambda s: s["training"].update(state_input=["a/b"]), "studies.phase.training.state_input"),
+])
+def test_a_study_axis_that_is_no_field_is_named(change, message):
+    spec = {**AXIS_STUDY, "physics": dict(AXIS_STUDY["physics"]),
+            "training": dict(AXIS_STUDY["training"])}
+    change(spec)
+    with pytest.raises(wg.ConfigError, match=re.escape(message)):
+        wg.study_rollouts("phase", spec)
+
+
+def test_optimality_table_has_a_column_per_axis():
+    from sabp.metrics import optimality_table
+
+    greedy = [{"omega": 1.0, "pe_train": math.inf, "seed": 0, "barrier_strength": lam,
+               "T_target": t, "T_w": t, "Y_w": 0.0, "reached_wall": True,
+               "reached_target": True, "T_astar": 2.0} for lam, t in ((0.7, 2.1), (0.5, 2.02))]
+    table = optimality_table(greedy, "target")
+    assert list(table.columns[:4]) == ["omega", "pe_train", "seed", "barrier_strength"]
+    assert table["barrier_strength"].tolist() == [0.5, 0.7]
+    assert table["converged"].tolist() == [True, False]

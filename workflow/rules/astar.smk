@@ -1,19 +1,20 @@
-# A* shortest-time path of the noise-free particle per omega (Fig. 3, optimality table).
+# A* shortest-time path of the noise-free particle per omega and physics (Fig. 3, optimality
+# table): the `astar` wildcard is the search's key folders, omega=<w>[/<physics axis>=<v>...].
 # Bump ASTAR_CODE_VERSION after a change of sabp/astar.py that changes results.
 ASTAR_CODE_VERSION = 1
 
 
 rule astar:
     output:
-        "results/astar/omega={omega}/path.parquet",
+        "results/astar/{astar}/path.parquet",
     params:
-        physics=PHYSICS,
+        physics=astar_physics,
         astar={**ASTAR, "a_p": TRAIN_A_P},
         code_version=ASTAR_CODE_VERSION,
     log:
-        "logs/astar/omega={omega}.log",
+        "logs/astar/{astar}.log",
     benchmark:
-        "logs/benchmarks/astar/omega={omega}.tsv"
+        "logs/benchmarks/astar/{astar}.tsv"
     threads: 1
     resources:
         mem_mb=4000,

@@ -7,20 +7,31 @@ import sabp.workflow_grid as wg
 from sabp.params import PhysicsParams, SB3Params, TrainingParams, format_key, split_training
 
 
+# The key folders that follow the seed in a run's path (sabp.workflow_grid.RunKey.path): the
+# parameter axes of its study, then a learner other than ours. The `seed` wildcard carries
+# them, so that one pattern serves every run.
+KEY_FOLDER = wg.KEY_FOLDER
+AXIS_FOLDER = wg.AXIS_FOLDER
+# --- the expanded grid, computed once ---------------------------------------------------------
+# the paper's studies in their order, then the config's own
+STUDY_NAMES = [s for s in wg.STUDIES if s in config["studies"]] + sorted(
+    s for s in config["studies"] if s not in wg.STUDIES
+)
+
+
 wildcard_constraints:
     omega=r"[0-9][0-9.e+-]*",
     pe_train=r"inf|[0-9][0-9.e+-]*",
     pe_sim=r"inf|[0-9][0-9.e+-]*",
-    # a learner other than ours: its key follows the seed (sabp.workflow_grid.RunKey.path)
-    seed=r"[0-9]+(/algorithm=sb3_[a-z0-9]+)?",
+    seed=rf"[0-9]+({KEY_FOLDER})*",
     a_p=r"[0-9][0-9.e+-]*",
     rollouts=r"rollouts(_stokes)?",
     metrics=r"metrics(_stokes)?",
-    study="|".join(wg.STUDIES),
+    study="|".join(STUDY_NAMES),
+    # an A* search: omega and the physics axes of its runs (sabp.workflow_grid.AStarKey)
+    astar=rf"omega=[0-9][0-9.e+-]*({AXIS_FOLDER})*",
 
 
-# --- the expanded grid, computed once ---------------------------------------------------------
-STUDY_NAMES = [s for s in wg.STUDIES if s in config["studies"]]
 ROLLOUTS = wg.rollout_keys(config)
 ROLLOUTS_OF_STUDY = {s: wg.rollout_keys(config, s) for s in STUDY_NAMES}
 GROUPS = sorted({k.group for k in ROLLOUTS})
@@ -50,8 +61,22 @@ def rollout_policy(wc):
     return wg.train_file(wg.group_from_dir(wc.group).run, "policy.npz")
 
 
+def run_physics(wc):
+    # the run's physics: the config's, with its study's physics axes
+    return wg.run_from_wildcards(wc).physics(PHYSICS)
+
+
+def run_training(wc):
+    return wg.run_from_wildcards(wc).training(TRAINING)
+
+
+def astar_physics(wc):
+    return wg.astar_from_wildcards(wc).physics(PHYSICS)
+
+
 def rollout_physics(wc):
-    return {**PHYSICS, "noise_scaling": wg.group_from_dir(wc.group).noise_scaling}
+    group = wg.group_from_dir(wc.group)
+    return {**group.run.physics(PHYSICS), "noise_scaling": group.noise_scaling}
 
 
 def rollout_runtime(n_radii):
@@ -102,7 +127,7 @@ def study_paths_files(study):
 
 
 def study_astar_files(study):
-    return wg.unique(wg.astar_file(r.omega) for r in study_runs(study))
+    return wg.unique(wg.astar_file(r.astar) for r in study_runs(study))
 
 
 def study_tables(study, *kinds):
@@ -121,8 +146,8 @@ def sb3_budget_input(wc):
     # an SB3 run without a budget of its own takes our A2C's decision steps (same keys)
     if SB3.get("total_timesteps") is not None:
         return []
-    run = wg.run_from_wildcards(wc)
-    return [wg.train_file(wg.RunKey(run.omega, run.pe_train, run.seed), "train_log.parquet")]
+    ours = dataclasses.replace(wg.run_from_wildcards(wc), algorithm=wg.DEFAULT_ALGORITHM)
+    return [wg.train_file(ours, "train_log.parquet")]
 
 
 def figure_outputs(name, caption):

@@ -84,7 +84,7 @@ rule aggregate:
 rule optimality:
     input:
         paths=[wg.paths_file(r) for r in NOISE_FREE_RUNS],
-        astar=wg.unique(wg.astar_file(r.omega) for r in NOISE_FREE_RUNS),
+        astar=wg.unique(wg.astar_file(r.astar) for r in NOISE_FREE_RUNS),
     output:
         report(
             "results/tables/optimality.csv",

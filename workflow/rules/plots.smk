@@ -199,12 +199,47 @@ rule plot_learners:
         **figure_outputs("learners", "Beyond the paper: our A2C against stable-baselines3"),
     params:
         settings=PLOTS,
-        runs=[dataclasses.asdict(r) for r in study_runs("learners")],
+        runs=[
+            {"omega": r.omega, "pe_train": r.pe_train, "seed": r.seed, "algorithm": r.algorithm}
+            for r in study_runs("learners")
+        ],
         code_version=PLOTS_CODE_VERSION,
     log:
         "logs/figures/learners.log",
     benchmark:
         "logs/benchmarks/figures/learners.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/plot.py"
+
+
+rule plot_phase_diagram:
+    input:
+        summary=study_tables("phase_diagram", "summary"),
+        esm=study_tables("phase_diagram", "esm"),
+        astar=study_astar_files("phase_diagram"),
+    output:
+        **figure_outputs(
+            "phase_diagram", "Beyond the paper: A*, a*_p and ESM over a parameter axis"
+        ),
+        table=report(
+            "results/tables/phase_diagram.csv",
+            category="Tables",
+            caption="../report/phase_diagram.rst",
+        ),
+    params:
+        settings=PLOTS,
+        physics=PHYSICS,
+        code_version=PLOTS_CODE_VERSION,
+    log:
+        "logs/figures/phase_diagram.log",
+    benchmark:
+        "logs/benchmarks/figures/phase_diagram.tsv"
     threads: 1
     resources:
         mem_mb=2000,
@@ -226,6 +261,7 @@ FIGURE_STUDIES = {
     "esm_vs_omega": ["omega_scan"],
     "noise_scaling": ["sorting", "stokes_sorting"],
     "learners": ["learners"],
+    "phase_diagram": ["phase_diagram"],
 }
 FIGURES = [
     f

@@ -52,7 +52,7 @@ rule paths:
     output:
         "results/paths/omega={omega}/pe_train={pe_train}/seed={seed}/paths.parquet",
     params:
-        physics=PHYSICS,
+        physics=run_physics,
         paths={"n_paths": ROLLOUT["n_paths"], "root_seed": ROLLOUT["root_seed"], "a_p": TRAIN_A_P},
         code_version=(ROLLOUT_CODE_VERSION, PATHS_CODE_VERSION),
     log:

@@ -6,14 +6,14 @@ TRAIN_CODE_VERSION = 2
 
 rule train:
     wildcard_constraints:
-        seed=r"[0-9]+",  # ours: no learner key in the path
+        seed=rf"[0-9]+({AXIS_FOLDER})*",  # ours: no learner key in the path
     output:
         pt="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/policy.pt",
         npz="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/policy.npz",
         train_log="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/train_log.parquet",
     params:
-        physics=PHYSICS,
-        training=TRAINING,
+        physics=run_physics,
+        training=run_training,
         code_version=TRAIN_CODE_VERSION,
     log:
         "logs/train/omega={omega}/pe_train={pe_train}/seed={seed}.log",
@@ -37,7 +37,7 @@ SB3_CODE_VERSION = 1
 
 rule train_sb3:
     wildcard_constraints:
-        seed=r"[0-9]+",
+        seed=rf"[0-9]+({AXIS_FOLDER})*",
         algorithm=r"sb3_[a-z0-9]+",
     input:
         ours_log=sb3_budget_input,
@@ -46,8 +46,8 @@ rule train_sb3:
         npz="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}/policy.npz",
         train_log="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}/train_log.parquet",
     params:
-        physics=PHYSICS,
-        training=TRAINING,
+        physics=run_physics,
+        training=run_training,
         sb3=SB3,
         code_version=(TRAIN_CODE_VERSION, SB3_CODE_VERSION),
     log:

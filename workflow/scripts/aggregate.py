@@ -6,14 +6,17 @@ import pandas as pd
 from sabp.io import read_parquet, write_parquet
 from sabp.metrics import aggregate_over_seeds, esm_table
 from sabp.params import DEFAULT_ALGORITHM
-from sabp.workflow_grid import key_columns, script_log
+from sabp.workflow_grid import AXES, key_columns, script_log
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])
 
-# the learner is a key only of a study with learners other than ours (learners)
+# the learner is a key only of a study with learners other than ours (learners), the
+# parameter axes only of a study that varies them
 LEARNERS = any("algorithm" in key_columns(p) for p in snakemake.input.rollouts)
-GROUP = ["noise_scaling", "omega", "pe_train", "seed", *(["algorithm"] * LEARNERS), "pe_sim"]
+STUDY_AXES = sorted({k for p in snakemake.input.rollouts for k in key_columns(p) if k in AXES})
+GROUP = ["noise_scaling", "omega", "pe_train", "seed", *STUDY_AXES, *(["algorithm"] * LEARNERS),
+         "pe_sim"]
 SEED_KEYS = [*(k for k in GROUP if k != "seed"), "a_p"]  # the keys of the rows over seeds
 
 

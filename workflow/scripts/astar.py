@@ -2,14 +2,15 @@
 
 from sabp.astar import AStarResolution, run_astar
 from sabp.params import PhysicsParams
-from sabp.workflow_grid import omega_rad, script_log
+from sabp.workflow_grid import astar_from_wildcards, script_log
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])
 
 settings = snakemake.params.astar
+key = astar_from_wildcards(snakemake.wildcards)
 physics = PhysicsParams.from_dict(snakemake.params.physics)
-result = run_astar(physics, omega_rad(snakemake.wildcards.omega),
+result = run_astar(physics, key.omega_rad,
                    AStarResolution.from_dict(settings.get("resolution")), snakemake.output[0],
                    a_p=float(settings["a_p"]), goal=settings.get("goal", "target"),
                    provenance={"stage": "astar", "astar": settings,

@@ -2,16 +2,18 @@
 
 from sabp.io import atomic_write_text, read_provenance
 from sabp.metrics import optimality_table
-from sabp.workflow_grid import key_columns, script_log
+from sabp.workflow_grid import astar_from_path, key_columns, run_from_path, script_log
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])
 
-t_astar = {key_columns(p)["omega"]: float(read_provenance(p)["T_astar"])
+t_astar = {astar_from_path(p): float(read_provenance(p)["T_astar"])
            for p in snakemake.input.astar}
-greedy = [{**key_columns(p), **read_provenance(p)["greedy"]} for p in snakemake.input.paths]
+# each run against the search of its omega and physics
+greedy = [{**key_columns(p), **read_provenance(p)["greedy"],
+           "T_astar": t_astar[run_from_path(p).astar]} for p in snakemake.input.paths]
 tol = snakemake.params.tolerance
-table = optimality_table(greedy, t_astar, snakemake.params.goal, tol["rotating"], tol["static"])
+table = optimality_table(greedy, snakemake.params.goal, tol["rotating"], tol["static"])
 atomic_write_text(snakemake.output[0], table.to_csv(index=False))
 print(table.to_string(index=False))
 missed = table[~table["converged"]]

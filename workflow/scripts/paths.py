@@ -5,23 +5,22 @@ import math
 import pandas as pd
 
 from sabp.io import write_parquet
-from sabp.params import PhysicsParams, parse_pe
+from sabp.params import PhysicsParams
 from sabp.policy import NumpyPolicy
 from sabp.rollout import simulate
 from sabp.seeding import rng_for
 from sabp.training import greedy_target_time
-from sabp.workflow_grid import omega_rad, run_from_wildcards, script_log
+from sabp.workflow_grid import run_from_wildcards, script_log
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])
 
-wc = snakemake.wildcards
+run = run_from_wildcards(snakemake.wildcards)
 settings = snakemake.params.paths
 physics = PhysicsParams.from_dict(snakemake.params.physics)
-keys = {"omega": float(wc.omega), "pe_train": parse_pe(wc.pe_train),
-        "seed": run_from_wildcards(wc).seed}  # not the learner: the same numbers for each
+keys = run.keys  # not the learner: the same numbers for each
 policy = NumpyPolicy.load(snakemake.input.npz)
-omega = omega_rad(wc.omega)
+omega = run.omega_rad
 a_p = float(settings["a_p"])
 
 greedy_df, greedy_paths = simulate(policy, physics, omega, a_p, math.inf, 1,

@@ -4,9 +4,10 @@ from pathlib import Path
 import pandas as pd
 
 from sabp import plots
-from sabp.io import read_parquet, read_provenance
+from sabp.io import atomic_write_text, read_parquet, read_provenance
+from sabp.metrics import closest_approach, phase_diagram_table
 from sabp.params import DEFAULT_ALGORITHM, PhysicsParams, parse_pe
-from sabp.workflow_grid import key_columns, read_with_keys, script_log
+from sabp.workflow_grid import AXES, astar_from_path, key_columns, read_with_keys, script_log
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])
@@ -79,5 +80,22 @@ elif rule == "plot_learners":
     table["pe_train"] = table["pe_train"].map(parse_pe)
     plots.plot_learners(runs.merge(table[[*keys, "ratio"]], on=keys, how="left"), out_stem,
                         settings)
+elif rule == "plot_phase_diagram":
+    summary, esm = tables(inp.summary), tables(inp.esm)
+    axes = [c for c in summary.columns if c in AXES]
+    if len(axes) != 1:
+        raise ValueError(f"the phase_diagram study must vary one parameter axis, not {axes}")
+    searches = []
+    for p in inp.astar:  # each search: its time and how close its path comes to the peak
+        prov, keys = read_provenance(p), astar_from_path(p)
+        searched = PhysicsParams.from_dict(prov["physics"])
+        searches.append({**key_columns(p), "T_astar": float(prov["T_astar"]),
+                         "closest_approach": closest_approach(
+                             read_parquet(p), searched.r_orbit, searched.sigma, keys.omega_rad)})
+    table = phase_diagram_table(summary, esm, pd.DataFrame(searches), axes[0])
+    reference = getattr(physics(), axes[0], None)  # the config's own value of the axis
+    plots.plot_phase_diagram(table, axes[0], out_stem, settings,
+                             reference=reference if isinstance(reference, float) else None)
+    atomic_write_text(snakemake.output.table, table.to_csv(index=False))
 else:
     raise ValueError(f"plot.py does not draw rule {rule!r}")
