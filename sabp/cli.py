@@ -177,6 +177,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_rollout(args: argparse.Namespace) -> int:
+    import sabp.workflow_grid as wg
     from sabp.io import write_parquet
     from sabp.rollout import simulate
     from sabp.seeding import rng_for
@@ -189,10 +190,27 @@ def cmd_rollout(args: argparse.Namespace) -> int:
     overrides = _parse_overrides(args.set)
     if overrides:
         physics = PhysicsParams.from_dict({**physics.to_dict(), **overrides})
-    omega_pi = args.omega if args.omega is not None else policy.metadata["omega"] / math.pi
     pe = args.pe_sim
-    keys = {"omega": omega_pi, "pe_sim": pe, "a_p": args.a_p, "policy": Path(args.policy).name,
-            "noise_scaling": physics.noise_scaling, "greedy": int(args.greedy)}
+    # the workflow's keys (sabp.workflow_grid.RolloutKey): a workflow policy, simulated at its
+    # omega with the same radius, Pe_sim, noise scaling and root seed, gives the workflow's
+    # rollout file's trajectories
+    scaling = wg.effective_noise_scaling(physics.noise_scaling, pe)
+    meta = policy.metadata
+    if all(k in meta for k in ("omega", "pe_train", "seed")):  # written by sabp train
+        run = wg.run_from_metadata(meta)
+        keys = wg.RolloutKey(wg.GroupKey(run, pe, scaling), args.a_p).keys
+        omega_pi = run.omega
+    elif "omega" in meta or args.omega is not None:  # another policy: its file names it
+        omega_pi = args.omega if args.omega is not None else meta["omega"] / math.pi
+        keys = {"omega": omega_pi, "pe_sim": pe, "a_p": args.a_p, "noise_scaling": scaling,
+                "policy": Path(args.policy).name}
+    else:
+        raise ValueError(f"{args.policy}: no omega in its metadata; give --omega")
+    if args.omega is not None and format_key(args.omega) != format_key(omega_pi):
+        omega_pi = args.omega  # another omega than the training's: a key of its own
+        keys["omega_sim"] = omega_pi
+    if args.greedy:
+        keys["greedy"] = 1
     rng = rng_for("rollout", args.seed, **keys)
     table, paths = simulate(policy, physics, omega_pi * math.pi, args.a_p, pe, args.n, rng,
                             greedy=args.greedy, n_paths=args.n_paths)

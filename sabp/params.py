@@ -141,7 +141,7 @@ class TrainingParams:
     # Defaults: the learner of docs/physics.md, "The learner" (the paper's own
     # setting is config/paper-a2c.yaml: learning rate 1e-3 and entropy weight 1e-3, both
     # constant, state input xyt).
-    learning_rate: float = 3e-3  # at episode 0, linearly to learning_rate_final
+    learning_rate: float = 2e-3  # at episode 0, linearly to learning_rate_final
     policy_loss_weight: float = 1.0
     value_loss_weight: float = 0.5
     entropy_weight: float = 1e-3  # at episode 0, linearly to entropy_weight_final

@@ -346,6 +346,14 @@ class RolloutKey:
     def path(self) -> str:
         return f"{self.group.path}/a_p={format_key(self.a_p)}"
 
+    @property
+    def keys(self) -> dict[str, Any]:
+        """The keys of the rollout's random stream and provenance (``rng_for("rollout",
+        root_seed, **keys)``): the run's keys (not the learner), noise_scaling, pe_sim, a_p;
+        the workflow's rollout jobs and ``python -m sabp rollout`` both use them."""
+        return {"noise_scaling": self.group.noise_scaling, **self.group.run.keys,
+                "pe_sim": self.group.pe_sim, "a_p": self.a_p}
+
 
 def effective_noise_scaling(noise_scaling: str, pe_sim: float) -> str:
     """Without noise the scaling of the noise changes nothing: such jobs are the fixed ones."""
@@ -584,6 +592,26 @@ def run_from_path(path: str) -> RunKey:
     axes = tuple(sorted((n, AXES[n].parse(v)) for n, v in raw.items() if n in AXES))
     return RunKey(float(raw["omega"]), parse_pe(raw["pe_train"]), int(raw["seed"]),
                   raw.get("algorithm", DEFAULT_ALGORITHM), axes)
+
+
+def rollout_from_path(path: str) -> RolloutKey:
+    """The rollout of a file ``results/rollouts[_<scaling>]/.../a_p=<a>/rollout.parquet``."""
+    parts = str(path).replace("\\", "/").split("/")
+    root = parts[parts.index("results") + 1] if "results" in parts else parts[0]
+    raw = keys_from_path(path)
+    group = GroupKey(run_from_path(path), parse_pe(raw["pe_sim"]), noise_scaling_of_dir(root))
+    return RolloutKey(group, float(raw["a_p"]))
+
+
+def run_from_metadata(meta: Mapping[str, Any]) -> RunKey:
+    """The run of a policy file's metadata (``NumpyPolicy.metadata``): omega (rad),
+    pe_train, seed, and the parameter axes where the workflow trained it (its ``keys``)."""
+    axes: tuple = ()
+    seed_text = str((meta.get("keys") or {}).get("seed", ""))
+    if "/" in seed_text:
+        axes = _suffix_keys(seed_text.split("/")[1:], f"policy keys {seed_text!r}")[1]
+    return RunKey(_canon(float(meta["omega"]) / math.pi), parse_pe(meta["pe_train"]),
+                  int(meta["seed"]), DEFAULT_ALGORITHM, axes)
 
 
 def astar_from_path(path: str) -> AStarKey:

@@ -289,6 +289,23 @@ def test_tiny_end_to_end(tiny_run):
 # --------------------------------------------------------------------------------------------
 # Incremental: the exact set of jobs after one change
 # --------------------------------------------------------------------------------------------
+def test_the_cli_reproduces_a_workflow_rollout(tiny_run, tmp_path):
+    """One job identity: `python -m sabp rollout` on a workflow policy, at its radius, Pe_sim
+    and root seed, draws the workflow's random numbers: the same trajectories."""
+    for rel, pe_sim, a_p in (("omega=1/pe_train=inf/seed=0", "100", "2"),
+                             ("omega=1/pe_train=100/seed=0", "100", "1")):
+        out = tmp_path / f"{pe_sim}-{a_p}.parquet"
+        subprocess.run([sys.executable, "-m", "sabp", "rollout", "--policy",
+                        str(tiny_run / "results" / "train" / rel / "policy.npz"),
+                        "--a-p", a_p, "--pe-sim", pe_sim,
+                        "--n", str(TINY["rollout"]["trajectories"]),
+                        "--seed", str(TINY["rollout"]["root_seed"]), "--out", str(out)],
+                       check=True, capture_output=True)
+        ours = tiny_run / "results" / "rollouts" / rel / f"pe_sim={pe_sim}" / f"a_p={a_p}"
+        pd.testing.assert_frame_equal(pd.read_parquet(out),
+                                      pd.read_parquet(ours / "rollout.parquet"))
+
+
 def test_nothing_to_do_after_a_run(tiny_copy):
     assert planned(tiny_copy, "config/tiny.yaml") == set()
 
@@ -375,7 +392,7 @@ def test_adding_an_omega(tiny_copy):
                     | metric_jobs(0.5, "inf", "inf") | aggregate("omega_scan")
                     | plots("esm_vs_omega", "training_curves")
                     # a noise-free training: its A* search and the optimality table
-                    | {"astar[omega=0.5]", "optimality[]", "plot_optimality[]", "claims[]"})
+                    | {"astar[astar=omega=0.5]", "optimality[]", "plot_optimality[]", "claims[]"})
 
 
 def test_adding_a_stokes_pe_sim_runs_only_stokes_rollouts(tiny_copy):

@@ -271,6 +271,11 @@ def test_a_physics_axis_is_a_path_key_after_the_seed_and_the_runs_physics():
     rollout = next(k for k in keys if k.group.run == run)
     assert wg.run_from_path(wg.rollout_file(rollout)) == run
     assert wg.group_from_dir(wg.group_dir(rollout.group)) == rollout.group
+    assert wg.rollout_from_path(wg.rollout_file(rollout)) == rollout
+    assert rollout.keys == wg.key_columns(wg.rollout_file(rollout))  # the file's seed keys
+    meta = {"omega": math.pi, "pe_train": "inf", "seed": 0,
+            "keys": {"seed": "0/barrier_strength=0.7/entropy_weight=0.001"}}
+    assert wg.run_from_metadata(meta) == run
     # the rules' wildcard patterns take the key folders (workflow/rules/common.smk)
     suffix = run.path.split("/seed=0", 1)[1]
     assert re.fullmatch(f"({wg.AXIS_FOLDER})*", suffix)

@@ -3,15 +3,14 @@
 
 from sabp.params import PhysicsParams
 from sabp.rollout import reuse_enabled, write_rollouts
-from sabp.workflow_grid import key_columns, script_log
+from sabp.workflow_grid import rollout_from_path, script_log
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])
 
 # the learner is not a key of the seed (nor of the file's keys): every learner's run sees
 # the same random numbers; the path keeps its algorithm= folder
-targets = [(p, {k: v for k, v in key_columns(p).items() if k != "algorithm"})
-           for p in snakemake.output]
+targets = [(p, rollout_from_path(p).keys) for p in snakemake.output]
 done = write_rollouts(snakemake.input.npz, targets,
                       PhysicsParams.from_dict(snakemake.params.physics),
                       snakemake.params.rollout, snakemake.params.code_version,
