@@ -24,6 +24,9 @@ from sabp.params import DEFAULT_ALGORITHM, format_key, parse_pe, split_training
 STUDIES = ("trajectories", "sorting", "noisy_training", "static", "omega_scan",
            "stokes_sorting", "learners")
 DEFAULT_NOISE_SCALING = {"stokes_sorting": "stokes"}
+# the studies whose tables the claims read (the union of sabp.claims.CLAIMS' studies; kept
+# here so that the Snakefile need not import pandas; a test checks the two agree)
+CLAIM_STUDIES = ("sorting", "noisy_training", "static")
 FIXED = "fixed"
 
 # --------------------------------------------------------------------------------------------

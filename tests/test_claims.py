@@ -2,7 +2,9 @@ import math
 
 import numpy as np
 import pandas as pd
+import pytest
 
+import sabp.workflow_grid as wg
 from sabp.claims import StudyTables, claim_rows
 
 RADII = [0.2, 0.4, 0.6, 0.8, 1.0, 2.0, 3.0]
@@ -82,3 +84,84 @@ def test_a_seed_without_wall_arrivals_does_not_hold_and_does_not_crash():
     got = _by_claim(claim_rows({"sorting": StudyTables(summary=summary)}, None, None))
     row = got[("2 Fig.4a interior minimum of <T_w>(a_p)", "a*_p")]
     assert not row.holds and math.isnan(row.value)
+
+
+# --- every claim, one by one: it holds on data shaped like the paper's, and fails on data
+# that contradict it ------------------------------------------------------------------------
+NOISY_PE = [math.inf, 1e4, 5000.0, 2000.0, 1e3, 500.0, 200.0, 1e2]
+
+
+def _inputs(paper: bool):
+    from sabp.claims import ClaimInputs
+
+    def v_shape(a):
+        return 2.0 + abs(a - 0.6) if paper else 2.0 + a
+
+    sorting_summary = pd.concat([
+        _summary(math.inf, v_shape, (lambda a: 0.01 * a) if paper else (lambda a: 0.01)),
+        _summary(100.0, lambda a: v_shape(a) + (0.05 if paper else -0.05),
+                 (lambda a: 0.1 * a) if paper else (lambda a: 0.001))])
+    if not paper:
+        sorting_summary["Y_w_mean"] = 3.0
+    esm_by_pe_sim = {math.inf: 0.8, 100.0: 0.5, 10.0: 0.2} if paper else {
+        math.inf: 0.2, 100.0: 0.5, 10.0: 0.8}
+    sorting_esm = pd.concat([_esm(p, v) for p, v in esm_by_pe_sim.items()])
+    sorting_rsm = pd.DataFrame([{"noise_scaling": "fixed", "omega": 1.0, "pe_train": math.inf,
+                                 "seed": s, "pe_sim": math.inf, "a_p": 2.0, "a_p_other": 3.0,
+                                 "rsm": 0.3 if paper else 0.0} for s in (0, 1)])
+    # noisy training: the lateral spread falls with 1/Pe_train and levels off below 500
+    spread = dict(zip(NOISY_PE, [2.0, 1.5, 1.3, 1.1, 1.0, 0.9, 0.88, 0.87], strict=True))
+    noisy_summary = pd.concat([
+        _summary(100.0, lambda a, p=p: 2.0 + (10 / p if paper else -10 / p), lambda a: 0.1,
+                 y_std=spread[p] if paper else 1.0 + 100 / p, pe_train=p)
+        for p in NOISY_PE])
+    ladder = [math.inf, 1e4, 1e3, 1e2]
+    noisy_esm = pd.concat([_esm(100.0, 0.2 + 0.1 * i if paper else 0.5 - 0.1 * i, pe_train=p)
+                           for i, p in enumerate(ladder)])
+    static_summary = pd.concat([
+        _summary(math.inf, (lambda a: 2.5 + 0.001 * a) if paper else v_shape, lambda a: 0.01,
+                 omega=0.0),
+        _summary(math.inf, lambda a: 2.0 + abs(a - 0.6), lambda a: 0.01, omega=1.0)])
+    static_esm = pd.concat([_esm(math.inf, 0.05 if paper else 0.5, omega=0.0),
+                            _esm(math.inf, 0.5, omega=1.0)])
+    y = np.linspace(0.0, 12.0 if paper else 2.0, 5)
+    paths = pd.DataFrame([{"omega": 0.0, "pe_train": math.inf, "seed": s, "kind": "greedy",
+                           "x": float(i), "y": float(v)} for s in (0, 1)
+                          for i, v in enumerate(y)])
+    opt = pd.DataFrame({"omega": [0.5, 1, 2, 4], "pe_train": [math.inf] * 4, "seed": [0] * 4,
+                        "ratio": [1.0, 1.01, 0.995, 1.019] if paper else [1.0, 1.05, 1.0, 1.0]})
+    return ClaimInputs({"sorting": StudyTables(sorting_summary, sorting_esm, sorting_rsm),
+                        "noisy_training": StudyTables(noisy_summary, noisy_esm),
+                        "static": StudyTables(static_summary, static_esm)}, opt, paths)
+
+
+def _claim_ids():
+    from sabp.claims import CLAIMS
+
+    return [c.id for c in CLAIMS]
+
+
+@pytest.mark.parametrize("claim_id", _claim_ids())
+def test_each_claim_holds_on_the_papers_shape_and_fails_against_it(claim_id):
+    from sabp.claims import CLAIMS
+
+    c = next(c for c in CLAIMS if c.id == claim_id)
+    values, holds = c.check(_inputs(paper=True))
+    assert values and all(holds), (c.claim, values)
+    if c.criterion.startswith("paper:"):  # reported, not tested
+        return
+    values, holds = c.check(_inputs(paper=False))
+    assert values and not all(holds), (c.claim, values)
+
+
+def test_claim_ids_are_unique_and_every_claim_names_its_studies():
+    from sabp.claims import CLAIMS
+
+    ids = [c.id for c in CLAIMS]
+    assert len(set(ids)) == len(ids)
+    assert all(c.studies for c in CLAIMS)
+    # the claims rule's inputs (workflow/rules/metrics.smk) are the studies the claims read
+    assert {s for c in CLAIMS for s in c.studies} - {"optimality"} == set(wg.CLAIM_STUDIES)
+    table = claim_rows(_inputs(paper=True).studies, _inputs(paper=True).optimality,
+                       _inputs(paper=True).paths)
+    assert table["id"].tolist() == ids

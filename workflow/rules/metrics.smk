@@ -2,8 +2,10 @@
 # study's own radii) and aggregated over seeds. Bump METRICS_CODE_VERSION after a change of
 # sabp/metrics.py or of these scripts that changes results.
 METRICS_CODE_VERSION = 1
+# Bump CLAIMS_CODE_VERSION after a change of sabp/claims.py (reruns the claims table only).
+CLAIMS_CODE_VERSION = 2
 # studies whose tables the claims of the paper are checked against (sabp/claims.py)
-CLAIM_STUDIES = [s for s in ("sorting", "noisy_training", "static") if s in STUDY_NAMES]
+CLAIM_STUDIES = [s for s in wg.CLAIM_STUDIES if s in STUDY_NAMES]
 
 
 rule summary:
@@ -120,7 +122,7 @@ rule claims:
         "results/tables/claims.csv",
     params:
         pe_sim_noisy=100.0,  # the paper's noisy simulation (Fig. 4d-f, 5b-d)
-        code_version=METRICS_CODE_VERSION,
+        code_version=(METRICS_CODE_VERSION, CLAIMS_CODE_VERSION),
     log:
         "logs/tables/claims.log",
     benchmark:
