@@ -266,11 +266,20 @@ properties:
         minimum: 1
         default: 201
       t_min:
-        description: lower edge of the T_w histograms; "auto" = smallest mean T_w over the radii
+        description: >-
+          lower edge of the T_w histograms: a number (the paper's 1.98), "auto" = the smallest
+          mean T_w over the radii of a (run, Pe_sim), "earliest" = its earliest arrival
         default: auto
         anyOf:
           - {$ref: "#/$defs/nonnegative"}
-          - {type: string, enum: [auto]}
+          - {type: string, enum: [auto, earliest]}
+      early_arrivals:
+        description: >-
+          arrivals before t_min: counted in the first bin (clip, the paper's reading) or left
+          out of the histograms (drop); docs/metrics.md
+        type: string
+        enum: [clip, drop]
+        default: clip
       t_max:
         $ref: "#/$defs/positive"
         default: 20.0

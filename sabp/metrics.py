@@ -164,6 +164,10 @@ def wall_time_bin_index(
     return np.where(reached, idx, int(bins))
 
 
+EARLY_ARRIVALS = ("clip", "drop")  # arrivals before t_min: in the first bin, or left out
+T_MIN_RULES = ("auto", "earliest")  # the smallest mean T_w over the radii; the first arrival
+
+
 def wall_time_histograms(
     rollouts: pd.DataFrame,
     t_min: float,
@@ -171,6 +175,7 @@ def wall_time_histograms(
     bins: int = DEFAULT_BINS,
     by: str = "a_p",
     overflow: bool = True,
+    early_arrivals: str = "clip",
 ) -> tuple[np.ndarray, np.ndarray]:
     """Normalised histograms of T_w, one row per value of ``by`` (sorted).
 
@@ -179,10 +184,18 @@ def wall_time_histograms(
     reached the wall; every row is normalised by the total number of trajectories of that key,
     so it sums to 1. With ``overflow=False`` the non-arriving trajectories are dropped and each
     row is normalised by its number of arrivals (a key without arrivals gives a row of zeros).
-    Arrivals below t_min are counted in the first bin (clip), see docs/metrics.md.
+    Arrivals below t_min are counted in the first bin (``early_arrivals="clip"``, the
+    paper's reading) or left out of the histograms, normalisation included (``"drop"``),
+    see docs/metrics.md.
     """
     bins = int(bins)
     _check_range(t_min, t_max, bins)
+    if early_arrivals not in EARLY_ARRIVALS:
+        raise ValueError(f"early_arrivals must be one of {EARLY_ARRIVALS}, got "
+                         f"{early_arrivals!r}")
+    if early_arrivals == "drop" and len(rollouts):
+        early = _wall_mask(rollouts) & (rollouts["T_w"].to_numpy(dtype=float) < t_min)
+        rollouts = rollouts[~early]
     if len(rollouts) == 0:
         return np.array([], dtype=float), np.zeros((0, bins + int(overflow)))
     keys, key_idx = np.unique(rollouts[by].to_numpy(dtype=float), return_inverse=True)
@@ -272,18 +285,23 @@ class GroupMetrics(NamedTuple):
 def metrics_by_group(
     rollouts: pd.DataFrame,
     group_keys: Sequence[str] | None = None,
-    t_min: float | None = None,
+    t_min: float | str | None = None,
     t_max: float = DEFAULT_T_MAX,
     bins: int = DEFAULT_BINS,
     overflow: bool = True,
+    early_arrivals: str = "clip",
 ) -> GroupMetrics:
     """Summary, histograms, RSM and ESM for every group of ``group_keys`` (radii compared within).
 
     ``group_keys`` defaults to the columns of :data:`GROUP_KEYS` present in ``rollouts``
-    (e.g. omega, pe_train, seed, pe_sim). ``t_min=None`` uses, per group, the smallest mean
-    wall-arrival time over its radii (:func:`t_min_from_summary`, 0 if nothing arrived); a
-    number fixes one T_min for all groups. The ``t_min`` used is a column of rsm and esm.
+    (e.g. omega, pe_train, seed, pe_sim). ``t_min=None`` or ``"auto"`` uses, per group, the
+    smallest mean wall-arrival time over its radii (:func:`t_min_from_summary`, 0 if nothing
+    arrived); ``"earliest"`` the group's earliest arrival (no arrival is then early); a number
+    fixes one T_min for all groups. The ``t_min`` used is a column of rsm and esm.
+    ``early_arrivals``: see :func:`wall_time_histograms`.
     """
+    if isinstance(t_min, str) and t_min not in T_MIN_RULES:
+        raise ValueError(f"t_min must be a number or one of {T_MIN_RULES}, got {t_min!r}")
     if group_keys is None:
         group_keys = [k for k in GROUP_KEYS if k in rollouts.columns]
     group_keys = list(group_keys)
@@ -297,12 +315,17 @@ def metrics_by_group(
         for key, part in grouped:
             key = key if isinstance(key, tuple) else (key,)
             key_map = dict(zip(group_keys, key, strict=True))
-            if t_min is None:
-                t_lo = t_min_from_summary(summary_table(part, by="a_p"))
+            if t_min is None or isinstance(t_min, str):
+                if t_min == "earliest":
+                    arrived = part["T_w"].to_numpy(dtype=float)[_wall_mask(part)]
+                    t_lo = float(arrived.min()) if arrived.size else 0.0
+                else:
+                    t_lo = t_min_from_summary(summary_table(part, by="a_p"))
                 t_lo = min(t_lo, float(t_max) - 1e-9 * max(1.0, abs(float(t_max))))
             else:
                 t_lo = float(t_min)
-            radii, hist = wall_time_histograms(part, t_lo, t_max, bins, "a_p", overflow)
+            radii, hist = wall_time_histograms(part, t_lo, t_max, bins, "a_p", overflow,
+                                               early_arrivals)
             rsm = rsm_matrix(hist)
             n = len(radii)
             r = pd.DataFrame(

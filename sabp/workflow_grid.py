@@ -94,7 +94,7 @@ def check_config(config: Mapping[str, Any],
         validate(config)
     metrics = config.get("metrics") or {}
     t_min, t_max = metrics.get("t_min", "auto"), metrics.get("t_max")
-    if t_min != "auto" and t_max is not None and not float(t_min) < float(t_max):
+    if not isinstance(t_min, str) and t_max is not None and not float(t_min) < float(t_max):
         problems.append(f"metrics.t_min ({t_min}) must be below metrics.t_max ({t_max})")
     physics = PhysicsParams.from_dict(config.get("physics"))
     if physics.decision_dt * MIN_DECISIONS > physics.t_max:

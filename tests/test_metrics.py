@@ -331,3 +331,23 @@ def test_phase_diagram_table_joins_the_searches_and_the_policies():
     assert table["a_star_p"].tolist() == [1.0, 2.0]
     assert table["depth"].tolist() == [pytest.approx(0.05), 0.0]
     assert table["esm_mean"].tolist() == [pytest.approx(0.2)] * 2
+
+
+def test_t_min_rules_and_early_arrivals():
+    """T_min = the earliest arrival leaves no arrival early; with a fixed T_min above some
+    arrivals, "clip" counts them in the first bin and "drop" leaves them out."""
+    rollouts = pd.concat([make_rollouts(1.0, [1.0, 2.0, 3.0, 4.0]),
+                          make_rollouts(2.0, [2.5, 3.5, 4.5, np.nan])])
+    m = metrics.metrics_by_group(rollouts, group_keys=[], t_min="earliest", t_max=5.0, bins=4)
+    assert m.rsm["t_min"].unique().tolist() == [1.0]
+    auto = metrics.metrics_by_group(rollouts, group_keys=[], t_min="auto", t_max=5.0, bins=4)
+    assert auto.rsm["t_min"].unique().tolist() == [2.5]  # the smaller of the two means
+    _, clip = metrics.wall_time_histograms(rollouts, 2.2, 5.0, 4)
+    _, drop = metrics.wall_time_histograms(rollouts, 2.2, 5.0, 4, early_arrivals="drop")
+    np.testing.assert_allclose(clip[0], [0.5, 0.25, 0.25, 0.0, 0.0])  # 1.0, 2.0 clipped
+    np.testing.assert_allclose(drop[0], [0.0, 0.5, 0.5, 0.0, 0.0])  # 1.0, 2.0 left out
+    np.testing.assert_allclose(drop[1], clip[1])  # nothing early at a_p = 2
+    with pytest.raises(ValueError, match="early_arrivals"):
+        metrics.wall_time_histograms(rollouts, 2.2, 5.0, 4, early_arrivals="keep")
+    with pytest.raises(ValueError, match="t_min"):
+        metrics.metrics_by_group(rollouts, group_keys=[], t_min="first")

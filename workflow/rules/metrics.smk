@@ -2,6 +2,11 @@
 # study's own radii) and aggregated over seeds. Bump METRICS_CODE_VERSION after a change of
 # sabp/metrics.py or of these scripts that changes results.
 METRICS_CODE_VERSION = 1
+# The histograms' settings; early_arrivals only where not the default, so that results made
+# before the setting existed stay up to date.
+RSM_SETTINGS = {k: METRICS[k] for k in ("bins", "t_min", "t_max")}
+if METRICS.get("early_arrivals", "clip") != "clip":
+    RSM_SETTINGS["early_arrivals"] = METRICS["early_arrivals"]
 # Bump CLAIMS_CODE_VERSION after a change of sabp/claims.py (reruns the claims table only).
 CLAIMS_CODE_VERSION = 2
 # studies whose tables the claims of the paper are checked against (sabp/claims.py)
@@ -37,7 +42,7 @@ rule rsm_esm:
         esm="results/{metrics}/esm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/esm.parquet",
         hist="results/{metrics}/hist/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/hist.parquet",
     params:
-        metrics={k: METRICS[k] for k in ("bins", "t_min", "t_max")},
+        metrics=RSM_SETTINGS,
         code_version=METRICS_CODE_VERSION,
     log:
         "logs/{metrics}/rsm_esm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.log",

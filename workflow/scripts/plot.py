@@ -50,7 +50,8 @@ if rule == "plot_fig3":
 elif rule == "plot_fig4":
     m = snakemake.params.metrics  # the histograms of Fig. 4b/e use the metrics' bins and range
     settings.update(bins=int(m["bins"]), t_max=float(m["t_max"]),
-                    t_min=None if m["t_min"] == "auto" else float(m["t_min"]))
+                    # a rule of the metrics (auto, earliest): the figure's own reference
+                    t_min=None if isinstance(m["t_min"], str) else float(m["t_min"]))
     plots.plot_fig4(tables(inp.summary), tables(inp.rsm), read_with_keys(inp.rollouts), out_stem,
                     settings)
 elif rule == "plot_fig5":

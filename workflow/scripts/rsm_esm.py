@@ -12,9 +12,10 @@ script_log(snakemake.log[0])
 settings = snakemake.params.metrics
 rollouts = pd.concat([read_parquet(p).assign(a_p=key_columns(p)["a_p"])
                       for p in snakemake.input], ignore_index=True)
-t_min = None if settings["t_min"] == "auto" else float(settings["t_min"])
+t_min = settings["t_min"] if isinstance(settings["t_min"], str) else float(settings["t_min"])
 m = metrics_by_group(rollouts, group_keys=[], t_min=t_min, t_max=float(settings["t_max"]),
-                     bins=int(settings["bins"]))
+                     bins=int(settings["bins"]),
+                     early_arrivals=settings.get("early_arrivals", "clip"))
 meta = {"stage": "rsm_esm", "keys": key_columns(snakemake.output.rsm), "metrics": settings,
         "code_version": snakemake.params.code_version}
 write_parquet(m.rsm, snakemake.output.rsm, meta)
