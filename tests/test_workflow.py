@@ -476,7 +476,8 @@ def test_adding_a_barrier_strength_runs_exactly_its_new_jobs(tiny_copy):
     assert sorted(zip(phase["barrier_strength"], phase["omega"], strict=True)) == [
         (0.5, 0), (0.5, 1), (0.8, 0), (0.8, 1)]
     assert set(phase["route"]) <= {"through", "round"} and phase["T_astar"].gt(0).all()
-    assert phase["a_star_p"].isin([1.0, 2.0]).all()
+    # a*_p is one of the radii, or NaN where no trajectory of the tiny policy reached the wall
+    assert phase["a_star_p"].dropna().isin([1.0, 2.0]).all() and phase["a_star_p"].notna().any()
     assert (tiny_copy / "results" / "figures" / "phase_diagram.png").stat().st_size > 0
 
 
