@@ -46,6 +46,8 @@ groups:
   plot_optimality: finish
   plot_esm_vs_omega: finish
   plot_noise_scaling: finish
+  plot_learners: finish
+  plot_phase_diagram: finish
 group-components:
   rollouts: 4
   paths: 1000
