@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -235,3 +236,41 @@ def test_no_display_needed():
     import matplotlib
 
     assert matplotlib.get_backend().lower() == "agg"
+
+
+# --- the figure registry (workflow/figures.yaml) ------------------------------------------
+def _registry(tmp_path, entry: str):
+    (tmp_path / "report").mkdir(exist_ok=True)
+    (tmp_path / "report" / "c.rst").write_text("a caption\n")
+    path = tmp_path / "figures.yaml"
+    path.write_text(entry)
+    return path
+
+
+def test_the_shipped_registry_loads_and_every_draw_function_exists():
+    from sabp.figures import load_registry
+
+    figures = load_registry(Path(__file__).resolve().parents[1] / "workflow" / "figures.yaml")
+    assert "fig3_trajectories" in figures and "phase_diagram" in figures
+    for figure in figures.values():
+        assert callable(figure.draw_function()), figure.name
+
+
+@pytest.mark.parametrize("entry, message", [
+    ("f:\n  rule: p\n  title: t\n  studies: []\n  inputs: {x: [nonsense]}\n  draw: m:f\n",
+     "f: inputs.x"),
+    ("f:\n  rule: p\n  title: t\n  studies: []\n  inputs: {x: [paths]}\n  draw: m:f\n",
+     "f: inputs.x"),
+    ("f:\n  rule: p\n  title: t\n  studies: []\n  inputs: {}\n  draw: m:f\n  colour: red\n",
+     "unknown keys ['colour']"),
+    ("f:\n  rule: p\n  title: t\n  studies: []\n  inputs: {}\n  draw: m:f\n  caption: x.rst\n",
+     "caption 'x.rst' is not a file"),
+    ("f:\n  rule: p\n  title: t\n  studies: []\n  inputs: {}\n  draw: m:f\n"
+     "g:\n  rule: p\n  title: t\n  studies: []\n  inputs: {}\n  draw: m:f\n", "rule 'p'"),
+    ("f:\n  rule: p\n  title: t\n  studies: []\n  inputs: {}\n  draw: mf\n", "module:function"),
+])
+def test_a_registry_entry_the_workflow_cannot_build_is_named(tmp_path, entry, message):
+    from sabp.figures import RegistryError, load_registry
+
+    with pytest.raises(RegistryError, match=re.escape(message)):
+        load_registry(_registry(tmp_path, entry))

@@ -481,6 +481,38 @@ def test_adding_a_barrier_strength_runs_exactly_its_new_jobs(tiny_copy):
     assert (tiny_copy / "results" / "figures" / "phase_diagram.png").stat().st_size > 0
 
 
+EXTRA_FIGURE = """
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+from sabp.figures import _tables
+
+
+def draw(inputs, params, settings, out_stem, outputs):
+    esm = _tables(inputs.esm)
+    fig, ax = plt.subplots()
+    ax.hist(esm["esm"].dropna(), bins=5)
+    for ext in ("png", "pdf"):
+        fig.savefig(f"{out_stem}.{ext}")
+"""
+
+
+def test_a_new_figure_is_a_function_and_a_registry_entry(tiny_copy):
+    """Adding a figure touches one module (its draw function) and the registry: the workflow
+    makes its rule, draws it after the tables it reads, and reruns nothing else."""
+    (tiny_copy / "extra_figure.py").write_text(EXTRA_FIGURE)
+    registry = tiny_copy / "workflow" / "figures.yaml"
+    registry.write_text(registry.read_text() + (
+        "esm_histogram:\n  rule: plot_esm_histogram\n  title: a histogram of the ESM\n"
+        "  studies: [sorting]\n  inputs: {esm: [tables, esm, sorting]}\n"
+        "  draw: extra_figure:draw\n"))
+    env = {"PYTHONPATH": os.pathsep.join([str(tiny_copy), os.environ.get("PYTHONPATH", "")])}
+    jobs = planned(tiny_copy, "config/tiny.yaml")
+    assert jobs == {"plot_esm_histogram[]"}
+    snakemake(tiny_copy, "--cores", "1", "--configfile", "config/tiny.yaml", env=env)
+    assert (tiny_copy / "results" / "figures" / "esm_histogram.png").stat().st_size > 0
+
+
 def test_code_version_bump_reruns_its_stage(tiny_copy):
     rules = tiny_copy / "workflow" / "rules" / "metrics.smk"
     text = rules.read_text()

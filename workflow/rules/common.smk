@@ -1,9 +1,11 @@
 # Grid expansion and path helpers shared by all rules (pure logic in sabp/workflow_grid.py).
 import dataclasses
 import math
+import os
 import re
 
 import sabp.workflow_grid as wg
+from sabp.figures import load_registry
 from sabp.params import PhysicsParams, SB3Params, TrainingParams, format_key, split_training
 
 
@@ -150,12 +152,55 @@ def sb3_budget_input(wc):
     return [wg.train_file(ours, "train_log.parquet")]
 
 
-def figure_outputs(name, caption):
-    return {
-        "png": report(f"results/figures/{name}.png", category="Figures", subcategory=caption),
-        "pdf": report(f"results/figures/{name}.pdf", category="Figures (PDF)",
-                      subcategory=caption),
+def figure_outputs(figure):
+    # the PNG and PDF in the report (with the entry's caption), and the entry's tables
+    caption = {"caption": f"../report/{figure.caption}"} if figure.caption else {}
+    out = {
+        "png": report(f"results/figures/{figure.name}.png", category="Figures",
+                      subcategory=figure.title, **caption),
+        "pdf": report(f"results/figures/{figure.name}.pdf", category="Figures (PDF)",
+                      subcategory=figure.title),
     }
+    table_caption = ({"caption": f"../report/{figure.table_caption}"}
+                     if figure.table_caption else {})
+    for name, file in figure.tables.items():
+        out[name] = report(f"results/tables/{file}", category="Tables", **table_caption)
+    return out
+
+
+def figure_inputs(figure):
+    # the files of each input of a registry entry (sabp.figures.INPUT_KINDS)
+    def files(kind, *args):
+        if kind == "paths":
+            return study_paths_files(args[0])
+        if kind == "astar":
+            return study_astar_files(args[0])
+        if kind == "tables":
+            return [t for study in args[1:] for t in study_tables(study, args[0])]
+        if kind == "rollouts":  # the one selection there is: Fig. 4's histogram radii
+            return study_rollout_files(args[0], a_p=hist_radii())
+        if kind == "train_logs":
+            return [wg.train_file(r, "train_log.parquet") for r in RUNS]
+        if kind == "train_benchmarks":
+            return [wg.train_benchmark_file(r) for r in study_runs(args[0])]
+        if kind == "optimality":
+            return "results/tables/optimality.csv"
+        raise ValueError(f"figure {figure.name}: unknown input kind {kind!r}")
+
+    return {name: files(*spec) for name, spec in figure.inputs.items()}
+
+
+def figure_params(figure):
+    # the params an entry asks for, each as the rules had them
+    known = {
+        "physics": lambda: PHYSICS,
+        "metrics": lambda: {k: METRICS[k] for k in ("bins", "t_min", "t_max")},
+        "learner_runs": lambda: [
+            {"omega": r.omega, "pe_train": r.pe_train, "seed": r.seed, "algorithm": r.algorithm}
+            for r in study_runs("learners")
+        ],
+    }
+    return {name: known[name]() for name in figure.params}
 
 
 def hist_radii():

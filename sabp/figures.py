@@ -1,0 +1,264 @@
+"""The workflow's figures: the registry (``workflow/figures.yaml``) and the functions that
+draw each figure from its rule's input files (docs/workflow.md, "Figures").
+
+A registry entry names the figure, its plot rule, its report title and caption, the studies
+it needs, its inputs (kinds the workflow resolves to files: ``INPUT_KINDS``), the extra
+params it gets (``PARAM_KINDS``) and its draw function (``module:function``). A draw
+function takes ``(inputs, params, settings, out_stem, outputs)``: the rule's named inputs
+(lists of paths), its params, the plot settings (Pe values parsed), the stem of the PNG/PDF
+files and the rule's named outputs (for an entry's extra ``tables``). This module imports
+only the standard library and PyYAML at load time: the Snakefile reads the registry.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+INPUT_KINDS = {  # kind -> number of arguments (None: one or more)
+    "paths": 1, "astar": 1, "tables": None, "rollouts": 2, "train_logs": 0,
+    "train_benchmarks": 1, "optimality": 0,
+}
+PARAM_KINDS = ("physics", "metrics", "learner_runs")
+
+
+class RegistryError(ValueError):
+    """A figure entry the workflow cannot build a rule from (names the entry and key)."""
+
+
+@dataclass(frozen=True)
+class Figure:
+    name: str  # results/figures/<name>.{png,pdf}
+    rule: str
+    title: str  # the report's subcategory
+    caption: str | None  # a file under workflow/report/
+    studies: tuple[str, ...]  # drawn when the config has every one of them
+    inputs: dict[str, tuple[Any, ...]]  # input name -> (kind, *args)
+    draw: str  # module:function
+    params: tuple[str, ...] = ()
+    tables: dict[str, str] = field(default_factory=dict)  # output name -> file in results/tables
+    table_caption: str | None = None
+    needs_noise_free_runs: bool = False
+    mem_mb: int = 2000
+
+    def draw_function(self) -> Callable[..., Any]:
+        module, _, function = self.draw.partition(":")
+        return getattr(importlib.import_module(module), function)
+
+
+_KEYS = {"rule", "title", "caption", "studies", "inputs", "draw", "params", "tables",
+         "table_caption", "needs_noise_free_runs", "mem_mb"}
+
+
+def load_registry(path: str | Path) -> dict[str, Figure]:
+    """The figures of a registry file, checked: raises RegistryError naming the entry and
+    the key of anything the workflow could not build a rule from (captions are files of
+    ``report/`` beside the registry)."""
+    import yaml
+
+    entries = yaml.safe_load(Path(path).read_text()) or {}
+    report_dir = Path(path).parent / "report"
+    figures: dict[str, Figure] = {}
+    rules: set[str] = set()
+    for name, entry in entries.items():
+        where = f"{path}: {name}"
+        if not isinstance(entry, Mapping):
+            raise RegistryError(f"{where}: expected a mapping")
+        unknown = sorted(set(entry) - _KEYS)
+        missing = sorted({"rule", "title", "studies", "inputs", "draw"} - set(entry))
+        if unknown or missing:
+            raise RegistryError(f"{where}: unknown keys {unknown}, missing keys {missing}")
+        for input_name, spec in entry["inputs"].items():
+            kind, *args = spec if isinstance(spec, list) else [spec]
+            n_args = INPUT_KINDS.get(kind, -1)
+            if n_args == -1 or (n_args is None and not args) or (
+                    n_args is not None and len(args) != n_args):
+                raise RegistryError(f"{where}: inputs.{input_name}: {spec!r} is not one of "
+                                    f"the input kinds {sorted(INPUT_KINDS)} with its arguments")
+        bad = sorted(set(entry.get("params") or ()) - set(PARAM_KINDS))
+        if bad:
+            raise RegistryError(f"{where}: params {bad} are not among {list(PARAM_KINDS)}")
+        if ":" not in str(entry["draw"]):
+            raise RegistryError(f"{where}: draw {entry['draw']!r} is not module:function")
+        for key in ("caption", "table_caption"):
+            if entry.get(key) and not (report_dir / entry[key]).is_file():
+                raise RegistryError(f"{where}: {key} {entry[key]!r} is not a file of "
+                                    f"{report_dir}")
+        if entry["rule"] in rules:
+            raise RegistryError(f"{where}: rule {entry['rule']!r} is another figure's")
+        rules.add(entry["rule"])
+        figures[name] = Figure(
+            name=name, rule=entry["rule"], title=entry["title"], caption=entry.get("caption"),
+            studies=tuple(entry["studies"]),
+            inputs={k: tuple(v if isinstance(v, list) else [v])
+                    for k, v in entry["inputs"].items()},
+            draw=entry["draw"], params=tuple(entry.get("params") or ()),
+            tables=dict(entry.get("tables") or {}), table_caption=entry.get("table_caption"),
+            needs_noise_free_runs=bool(entry.get("needs_noise_free_runs", False)),
+            mem_mb=int(entry.get("mem_mb", 2000)))
+    return figures
+
+
+def figure_of_rule(figures: Mapping[str, Figure], rule: str) -> Figure:
+    for figure in figures.values():
+        if figure.rule == rule:
+            return figure
+    raise RegistryError(f"no figure of rule {rule!r} in the registry")
+
+
+def plot_settings(settings: Mapping[str, Any]) -> dict[str, Any]:
+    """The rule's plot settings with their Pe values parsed ("inf" -> inf)."""
+    from sabp.params import parse_pe
+
+    out = dict(settings)
+    for k in ("pe_train", "pe_sim_noisy"):
+        if k in out:
+            out[k] = parse_pe(out[k])
+    for k in ("fig5_pe_sim", "fig5_pe_train"):
+        if k in out:
+            out[k] = [parse_pe(v) for v in out[k]]
+    return out
+
+
+# --- the draw functions -----------------------------------------------------------------------
+def _tables(paths):
+    """Study tables (already tidy), concatenated without the rows two studies share."""
+    import pandas as pd
+
+    from sabp.io import read_parquet
+
+    frames = [read_parquet(p) for p in paths]
+    return pd.concat(frames, ignore_index=True).drop_duplicates(ignore_index=True)
+
+
+def _physics(params):
+    from sabp.params import PhysicsParams
+
+    return PhysicsParams.from_dict(params.physics)
+
+
+def fig3_trajectories(inp, params, settings, out_stem, outputs):
+    import pandas as pd
+
+    from sabp import plots
+    from sabp.io import read_provenance
+    from sabp.workflow_grid import key_columns, read_with_keys
+
+    astar_paths = read_with_keys(inp.astar)
+    astar_times = pd.DataFrame([{"omega": key_columns(p)["omega"],
+                                 "T_astar": float(read_provenance(p)["T_astar"])}
+                                for p in inp.astar])
+    learned = read_with_keys(inp.paths)
+    # T_DRL beside T_A*: the greedy path's time to the target disc (as in optimality.csv)
+    t_target = {tuple(key_columns(p).values()): read_provenance(p)["greedy"]["T_target"]
+                for p in inp.paths}
+    key_names = list(key_columns(inp.paths[0])) if inp.paths else []
+    learned["T_target"] = [t_target[tuple(row)] for row in learned[key_names].itertuples(
+        index=False)] if inp.paths else []
+    plots.plot_trajectories(learned, astar_paths, astar_times, _physics(params), out_stem,
+                            settings)
+
+
+def fig4_sorting(inp, params, settings, out_stem, outputs):
+    from sabp import plots
+    from sabp.workflow_grid import read_with_keys
+
+    m = params.metrics  # the histograms of Fig. 4b/e use the metrics' bins and range
+    settings.update(bins=int(m["bins"]), t_max=float(m["t_max"]),
+                    # a rule of the metrics (auto, earliest): the figure's own reference
+                    t_min=None if isinstance(m["t_min"], str) else float(m["t_min"]))
+    plots.plot_fig4(_tables(inp.summary), _tables(inp.rsm), read_with_keys(inp.rollouts),
+                    out_stem, settings)
+
+
+def fig5_esm(inp, params, settings, out_stem, outputs):
+    from sabp import plots
+
+    plots.plot_fig5(_tables(inp.esm), _tables(inp.summary), out_stem, settings)
+
+
+def fig6_static(inp, params, settings, out_stem, outputs):
+    from sabp import plots
+    from sabp.workflow_grid import read_with_keys
+
+    plots.plot_fig6(read_with_keys(inp.paths), _tables(inp.summary), _tables(inp.esm),
+                    _physics(params), out_stem, settings)
+
+
+def training_curves(inp, params, settings, out_stem, outputs):
+    from sabp import plots
+    from sabp.workflow_grid import read_with_keys
+
+    plots.plot_training_curves(read_with_keys(inp.logs), out_stem, settings)
+
+
+def optimality(inp, params, settings, out_stem, outputs):
+    import pandas as pd
+
+    from sabp import plots
+
+    plots.plot_optimality(pd.read_csv(inp.table), out_stem, settings)
+
+
+def esm_vs_omega(inp, params, settings, out_stem, outputs):
+    from sabp import plots
+
+    plots.plot_esm_vs_omega(_tables(inp.esm), out_stem, settings)
+
+
+def noise_scaling(inp, params, settings, out_stem, outputs):
+    from sabp import plots
+
+    keys = ["noise_scaling", "omega", "pe_train", "seed", "pe_sim", "a_p"]
+    summary = _tables(inp.summary)[[*keys, "T_w_mean", "Y_w_std"]]
+    plots.plot_noise_scaling(_tables(inp.esm).merge(summary, on=keys, how="outer"), out_stem,
+                             settings)
+
+
+def learners(inp, params, settings, out_stem, outputs):
+    import pandas as pd
+
+    from sabp import plots
+    from sabp.params import DEFAULT_ALGORITHM, parse_pe
+
+    keys = ["omega", "pe_train", "seed", "algorithm"]
+    runs = pd.DataFrame([{**run, "wall_time_s": float(pd.read_csv(b, sep="\t")["s"].iloc[-1])}
+                         for run, b in zip(params.learner_runs, inp.benchmarks, strict=True)],
+                        columns=[*keys, "wall_time_s"])
+    table = pd.read_csv(inp.table)
+    if "algorithm" not in table:  # a config of our A2C only
+        table["algorithm"] = DEFAULT_ALGORITHM
+    table["pe_train"] = table["pe_train"].map(parse_pe)
+    plots.plot_learners(runs.merge(table[[*keys, "ratio"]], on=keys, how="left"), out_stem,
+                        settings)
+
+
+def phase_diagram(inp, params, settings, out_stem, outputs):
+    import pandas as pd
+
+    from sabp import plots
+    from sabp.io import atomic_write_text, read_parquet, read_provenance
+    from sabp.metrics import closest_approach, phase_diagram_table
+    from sabp.params import PhysicsParams
+    from sabp.workflow_grid import AXES, astar_from_path, key_columns
+
+    summary, esm = _tables(inp.summary), _tables(inp.esm)
+    axes = [c for c in summary.columns if c in AXES]
+    if len(axes) != 1:
+        raise ValueError(f"the phase_diagram study must vary one parameter axis, not {axes}")
+    searches = []
+    for p in inp.astar:  # each search: its time and how close its path comes to the peak
+        prov = read_provenance(p)
+        searched = PhysicsParams.from_dict(prov["physics"])
+        searches.append({**key_columns(p), "T_astar": float(prov["T_astar"]),
+                         "closest_approach": closest_approach(
+                             read_parquet(p), searched.r_orbit, searched.sigma,
+                             astar_from_path(p).omega_rad)})
+    table = phase_diagram_table(summary, esm, pd.DataFrame(searches), axes[0])
+    reference = getattr(_physics(params), axes[0], None)  # the config's own value of the axis
+    plots.plot_phase_diagram(table, axes[0], out_stem, settings,
+                             reference=reference if isinstance(reference, float) else None)
+    atomic_write_text(outputs.table, table.to_csv(index=False))

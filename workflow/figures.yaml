@@ -1,0 +1,113 @@
+# The figures, one entry each (docs/workflow.md, "Figures"). workflow/rules/plots.smk makes
+# one rule per entry (named `rule`), drawn when the config has every study in `studies`;
+# workflow/scripts/plot.py calls `draw` (module:function) with the rule's inputs. Adding a
+# figure is a function and an entry here (checked by sabp.figures.load_registry).
+#
+# inputs: name -> [kind, args...]:
+#   [paths, STUDY]              the greedy and sampled paths of the study's runs
+#   [astar, STUDY]              the A* searches of the study's runs
+#   [tables, KIND, STUDY...]    results/studies/<study>/<kind>.parquet of each study present
+#   [rollouts, STUDY, hist_radii]  the study's rollout files at plots.settings.hist_radii
+#   [train_logs]                every training's train_log.parquet
+#   [train_benchmarks, STUDY]   the Snakemake benchmarks of the study's training jobs
+#   [optimality]                results/tables/optimality.csv
+# params: physics (the config's), metrics (bins, t_min, t_max), learner_runs (the learners
+# study's runs); every rule also gets plots.settings and PLOTS_CODE_VERSION.
+# caption: a file under workflow/report/ (the report shows it with the figure); tables:
+# extra outputs (name -> path under results/tables/) that the draw function writes.
+fig3_trajectories:
+  rule: plot_fig3
+  title: "Fig. 3: shortest-time trajectories"
+  caption: fig3_trajectories.rst
+  studies: [trajectories]
+  inputs: {paths: [paths, trajectories], astar: [astar, trajectories]}
+  params: [physics]
+  draw: sabp.figures:fig3_trajectories
+fig4_sorting:
+  rule: plot_fig4
+  title: "Fig. 4: wall-arrival times, histograms, RSM"
+  caption: fig4_sorting.rst
+  studies: [sorting]
+  inputs:
+    summary: [tables, summary, sorting]
+    rsm: [tables, rsm, sorting]
+    rollouts: [rollouts, sorting, hist_radii]
+  params: [metrics]
+  draw: sabp.figures:fig4_sorting
+  mem_mb: 4000
+fig5_esm:
+  rule: plot_fig5
+  title: "Fig. 5: ESM, lateral spread, noisy training"
+  caption: fig5_esm.rst
+  studies: [sorting, noisy_training]
+  inputs:
+    esm: [tables, esm, sorting, noisy_training]
+    summary: [tables, summary, sorting, noisy_training]
+  draw: sabp.figures:fig5_esm
+fig6_static:
+  rule: plot_fig6
+  title: "Fig. 6: static barrier"
+  caption: fig6_static.rst
+  studies: [static]
+  inputs:
+    paths: [paths, static]
+    summary: [tables, summary, static]
+    esm: [tables, esm, static]
+  params: [physics]
+  draw: sabp.figures:fig6_static
+training_curves:
+  rule: plot_training_curves
+  title: "Training curves"
+  caption: training_curves.rst
+  studies: []
+  inputs: {logs: [train_logs]}
+  draw: sabp.figures:training_curves
+  mem_mb: 4000
+optimality:
+  rule: plot_optimality
+  title: "Optimality of every training"
+  caption: optimality_figure.rst
+  studies: []
+  needs_noise_free_runs: true
+  inputs: {table: [optimality]}
+  draw: sabp.figures:optimality
+esm_vs_omega:
+  rule: plot_esm_vs_omega
+  title: "Beyond the paper: mean ESM against omega"
+  caption: esm_vs_omega.rst
+  studies: [omega_scan]
+  inputs: {esm: [tables, esm, omega_scan]}
+  draw: sabp.figures:esm_vs_omega
+noise_scaling:
+  rule: plot_noise_scaling
+  title: "Beyond the paper: Stokes scaling of the rotational noise"
+  caption: noise_scaling.rst
+  studies: [sorting, stokes_sorting]
+  inputs:
+    esm: [tables, esm, sorting, stokes_sorting]
+    summary: [tables, summary, sorting, stokes_sorting]
+  draw: sabp.figures:noise_scaling
+learners:
+  rule: plot_learners
+  title: "Beyond the paper: our A2C against stable-baselines3"
+  caption: learners.rst
+  studies: [learners]
+  inputs:
+    table: [optimality]
+    # wall time: the training jobs' benchmarks (a run's own files stay deterministic)
+    benchmarks: [train_benchmarks, learners]
+  params: [learner_runs]
+  draw: sabp.figures:learners
+phase_diagram:
+  rule: plot_phase_diagram
+  title: "Beyond the paper: A*, a*_p and ESM over a parameter axis"
+  caption: phase_diagram_figure.rst
+  studies: [phase_diagram]
+  inputs:
+    summary: [tables, summary, phase_diagram]
+    esm: [tables, esm, phase_diagram]
+    astar: [astar, phase_diagram]
+  params: [physics]
+  tables: {table: phase_diagram.csv}
+  table_caption: phase_diagram.rst
+  draw: sabp.figures:phase_diagram
