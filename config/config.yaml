@@ -6,7 +6,8 @@ training:                 # the default learner (docs/physics.md, "The learner")
   episodes: 20000         # the paper's own setting: --configfile config/paper-a2c.yaml
   trajectories_per_episode: 10
   gamma: 0.99
-  learning_rate: 2.0e-3   # linearly to learning_rate_final at the last episode
+  learning_rate: 3.0e-3   # linearly to learning_rate_final at the last episode
+  grad_clip: 1.0          # the gradient's global norm is clipped to this (0: no clipping)
   learning_rate_final: 0.0
   entropy_weight: 1.0e-3  # linearly to entropy_weight_final
   entropy_weight_final: 0.0

@@ -9,7 +9,8 @@ training:
   episodes: 20000
   trajectories_per_episode: 10
   gamma: 0.99
-  learning_rate: 2.0e-3
+  learning_rate: 3.0e-3
+  grad_clip: 1.0
   learning_rate_final: 0.0
   entropy_weight: 1.0e-3  # linearly to entropy_weight_final
   entropy_weight_final: 0.0

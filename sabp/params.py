@@ -141,7 +141,7 @@ class TrainingParams:
     # Defaults: the learner of docs/physics.md, "The learner" (the paper's own
     # setting is config/paper-a2c.yaml: learning rate 1e-3 and entropy weight 1e-3, both
     # constant, state input xyt).
-    learning_rate: float = 2e-3  # at episode 0, linearly to learning_rate_final
+    learning_rate: float = 3e-3  # at episode 0, linearly to learning_rate_final
     policy_loss_weight: float = 1.0
     value_loss_weight: float = 0.5
     entropy_weight: float = 1e-3  # at episode 0, linearly to entropy_weight_final
@@ -150,7 +150,7 @@ class TrainingParams:
     a_p: float = 1.0  # radius of the training particle
     checkpoint_every: int = 500
     keep_checkpoints: int = 3
-    grad_clip: float = 0.0  # 0 = no clipping
+    grad_clip: float = 1.0  # global gradient norm (0 = no clipping)
     # decision 6: position, barrier phase (cos wt, sin wt) and the unit vector towards G
     state_input: str = "xy_phase_goal"
     # "softmax": one free logit per heading; "von_mises": two outputs (a, b) and logits
