@@ -42,7 +42,10 @@ def group_rollouts(root: Path, group: wg.GroupKey, radii) -> pd.DataFrame:
     return pd.concat(parts, ignore_index=True)
 
 
-def study_tables(config, root: Path, study: str, t_min, early: str, cache) -> StudyTables:
+def study_tables(config, root: Path, study: str, t_min, early: str,
+                 cache) -> tuple[StudyTables, float]:
+    """The study's tables under one variant, and the largest share of a group's arrivals
+    that come before its T_min."""
     keys = wg.rollout_keys(config, study)
     summaries, rsms, early_shares = [], [], []
     metrics = config.get("metrics") or {}
@@ -69,9 +72,8 @@ def study_tables(config, root: Path, study: str, t_min, early: str, cache) -> St
     rsm = pd.concat(rsms, ignore_index=True)
     group_cols = ["noise_scaling", "omega", "pe_train", "seed", "pe_sim"]
     esm = esm_table(rsm, keys=[*group_cols, "t_min"])
-    tables = StudyTables(summary=summary, esm=esm, rsm=rsm)
-    tables.early_share = max(early_shares) if early_shares else math.nan
-    return tables
+    return (StudyTables(summary=summary, esm=esm, rsm=rsm),
+            max(early_shares) if early_shares else math.nan)
 
 
 def main() -> None:
@@ -90,10 +92,10 @@ def main() -> None:
     cache: dict = {}
     results = {}
     for name, (t_min, early) in VARIANTS.items():
-        studies = {s: study_tables(config, root, s, t_min, early, cache) for s in studies_needed}
-        table = claim_rows(studies, optimality, paths)
+        made = {s: study_tables(config, root, s, t_min, early, cache) for s in studies_needed}
+        table = claim_rows({s: m[0] for s, m in made.items()}, optimality, paths)
         results[name] = table.set_index("id")
-        shares = ", ".join(f"{s} {t.early_share:.3f}" for s, t in studies.items())
+        shares = ", ".join(f"{s} {m[1]:.3f}" for s, m in made.items())
         print(f"{name}: largest share of arrivals before T_min in a group: {shares}")
     print()
     names = list(VARIANTS)

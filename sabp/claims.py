@@ -119,6 +119,11 @@ def _has(df: pd.DataFrame | None) -> bool:
     return df is not None and not df.empty
 
 
+def _each_seed(df: pd.DataFrame | None, stat) -> PerSeed | None:
+    """``stat`` per seed of ``df``, or None (no row) when there are no data."""
+    return _per_seed(df, stat) if _has(df) else None
+
+
 def _sorting_noise_free(inputs: ClaimInputs) -> pd.DataFrame:
     return _select(inputs.study("sorting").summary, omega=1, pe_train=INF, pe_sim=INF)
 
@@ -159,7 +164,7 @@ def fig4a_interior_minimum(inputs: ClaimInputs) -> PerSeed | None:
         return a_star, bool(left and right)
 
     s_inf = _sorting_noise_free(inputs)
-    return _per_seed(s_inf, interior_minimum) if _has(s_inf) else None
+    return _each_seed(s_inf, interior_minimum)
 
 
 @claim("2b", "2 Fig.4a interior minimum of <T_w>(a_p)", "<T_w>(a*_p)",
@@ -183,7 +188,7 @@ def fig4a_lateral_position(inputs: ClaimInputs) -> PerSeed | None:
         return worst, worst < 0
 
     s_inf = _sorting_noise_free(inputs)
-    return _per_seed(s_inf, lateral) if _has(s_inf) else None
+    return _each_seed(s_inf, lateral)
 
 
 # 4. The spread of T_w grows with a_p above a*_p; the histograms at 2 and 3 overlap.
@@ -203,7 +208,7 @@ def fig4a_spread_grows(inputs: ClaimInputs) -> PerSeed | None:
         return rho, rho > 0.5
 
     s_inf = _sorting_noise_free(inputs)
-    return _per_seed(s_inf, spread_growth) if _has(s_inf) else None
+    return _each_seed(s_inf, spread_growth)
 
 
 @claim("4b", "4 Fig.4b histograms at a_p = 2 and 3 overlap", "RSM(2, 3)", "> 0",
@@ -215,7 +220,7 @@ def fig4b_histograms_overlap(inputs: ClaimInputs) -> PerSeed | None:
         return v, bool(v > 0)
 
     r_inf = _select(inputs.study("sorting").rsm, omega=1, pe_train=INF, pe_sim=INF)
-    return _per_seed(r_inf, overlap) if _has(r_inf) else None
+    return _each_seed(r_inf, overlap)
 
 
 # 5. Simulation noise broadens T_w to the right; the mean ESM falls inf -> 100 -> 10.

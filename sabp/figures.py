@@ -124,7 +124,7 @@ def plot_settings(settings: Mapping[str, Any]) -> dict[str, Any]:
 
 
 # --- the draw functions -----------------------------------------------------------------------
-def _tables(paths):
+def read_tables(paths):
     """Study tables (already tidy), concatenated without the rows two studies share."""
     import pandas as pd
 
@@ -170,21 +170,21 @@ def fig4_sorting(inp, params, settings, out_stem, outputs):
     settings.update(bins=int(m["bins"]), t_max=float(m["t_max"]),
                     # a rule of the metrics (auto, earliest): the figure's own reference
                     t_min=None if isinstance(m["t_min"], str) else float(m["t_min"]))
-    plots.plot_fig4(_tables(inp.summary), _tables(inp.rsm), read_with_keys(inp.rollouts),
+    plots.plot_fig4(read_tables(inp.summary), read_tables(inp.rsm), read_with_keys(inp.rollouts),
                     out_stem, settings)
 
 
 def fig5_esm(inp, params, settings, out_stem, outputs):
     from sabp import plots
 
-    plots.plot_fig5(_tables(inp.esm), _tables(inp.summary), out_stem, settings)
+    plots.plot_fig5(read_tables(inp.esm), read_tables(inp.summary), out_stem, settings)
 
 
 def fig6_static(inp, params, settings, out_stem, outputs):
     from sabp import plots
     from sabp.workflow_grid import read_with_keys
 
-    plots.plot_fig6(read_with_keys(inp.paths), _tables(inp.summary), _tables(inp.esm),
+    plots.plot_fig6(read_with_keys(inp.paths), read_tables(inp.summary), read_tables(inp.esm),
                     _physics(params), out_stem, settings)
 
 
@@ -206,15 +206,15 @@ def optimality(inp, params, settings, out_stem, outputs):
 def esm_vs_omega(inp, params, settings, out_stem, outputs):
     from sabp import plots
 
-    plots.plot_esm_vs_omega(_tables(inp.esm), out_stem, settings)
+    plots.plot_esm_vs_omega(read_tables(inp.esm), out_stem, settings)
 
 
 def noise_scaling(inp, params, settings, out_stem, outputs):
     from sabp import plots
 
     keys = ["noise_scaling", "omega", "pe_train", "seed", "pe_sim", "a_p"]
-    summary = _tables(inp.summary)[[*keys, "T_w_mean", "Y_w_std"]]
-    plots.plot_noise_scaling(_tables(inp.esm).merge(summary, on=keys, how="outer"), out_stem,
+    summary = read_tables(inp.summary)[[*keys, "T_w_mean", "Y_w_std"]]
+    plots.plot_noise_scaling(read_tables(inp.esm).merge(summary, on=keys, how="outer"), out_stem,
                              settings)
 
 
@@ -245,7 +245,7 @@ def phase_diagram(inp, params, settings, out_stem, outputs):
     from sabp.params import PhysicsParams
     from sabp.workflow_grid import AXES, astar_from_path, key_columns
 
-    summary, esm = _tables(inp.summary), _tables(inp.esm)
+    summary, esm = read_tables(inp.summary), read_tables(inp.esm)
     axes = [c for c in summary.columns if c in AXES]
     if len(axes) != 1:
         raise ValueError(f"the phase_diagram study must vary one parameter axis, not {axes}")

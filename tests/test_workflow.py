@@ -485,11 +485,11 @@ EXTRA_FIGURE = """
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-from sabp.figures import _tables
+from sabp.figures import read_tables
 
 
 def draw(inputs, params, settings, out_stem, outputs):
-    esm = _tables(inputs.esm)
+    esm = read_tables(inputs.esm)
     fig, ax = plt.subplots()
     ax.hist(esm["esm"].dropna(), bins=5)
     for ext in ("png", "pdf"):
