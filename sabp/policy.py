@@ -1,10 +1,13 @@
 """The actor-critic network: torch's definition and the compiled forward pass everyone runs.
 
 ``build_network`` (torch) defines the architecture and its initialisation, and is the
-reference the tests compare with. ``forward_rows`` (numba) is the one forward pass that runs:
-``NumpyPolicy`` (the torch-free policy of the simulation stage; ``import torch`` alone costs
-about a second and rollout jobs are many and short) and the training episode, which keeps the
-activations for the update (``sabp.training``). Weights keep torch's names and layout.
+reference the tests compare with. The numba kernels here are the forward pass that runs, built
+from one set of inline pieces (``_dense``, ``_body_and_value``, ``_low_rank_logits``):
+``forward_rows`` and ``forward_rows_low_rank`` (the training episode, which keeps the
+activations for the update, ``sabp.training``) and ``_act_rows`` (``NumpyPolicy.act``, the
+torch-free policy of the simulation stage: ``import torch`` alone costs about a second; it keeps
+no activations and evaluates a low-rank policy layer in factored form). Weights keep torch's
+names and layout.
 """
 
 from __future__ import annotations
@@ -91,6 +94,7 @@ class NumpyPolicy:
         self.state_input = state_input
         self.physics = physics
         self.metadata = dict(metadata or {})
+        self._head = low_rank_head(self.w[4], self.w[5])  # (empty arrays: full rank)
 
     # --- evaluation ---------------------------------------------------------------------
     def forward(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
@@ -120,12 +124,24 @@ class NumpyPolicy:
         return self.forward(states)[3]
 
     def act(self, states: np.ndarray, uniforms: np.ndarray | None) -> np.ndarray:
-        """Action indices: sampled by inverse CDF from ``uniforms``, or greedy when None."""
-        logits = self.logits(states)
-        if uniforms is None:
-            return logits.argmax(axis=1)
-        out = np.empty(logits.shape[0], dtype=np.int64)
-        _sample_categorical(logits, uniforms, out)
+        """Action indices: sampled by inverse CDF from ``uniforms``, or greedy when None.
+
+        A policy layer of low rank (the von Mises head's) is evaluated in its factored form
+        (``low_rank_head``), whose logits equal ``logits``' up to float rounding.
+        """
+        states = np.ascontiguousarray(states, dtype=self.w[0].dtype)
+        out = np.empty(states.shape[0], dtype=np.int64)
+        greedy = uniforms is None
+        uniforms = np.zeros(0) if greedy else np.ascontiguousarray(uniforms, dtype=float)
+        if not greedy and uniforms.shape[0] != states.shape[0]:
+            raise ValueError(f"{uniforms.shape[0]} uniforms for {states.shape[0]} states")
+        basis, head_w, head_b = self._head
+        if basis.shape[0] > 0:
+            wp, bp = head_w, head_b
+        else:
+            wp, bp = self.w[4], self.w[5]
+        _act_rows(states, self.w[0], self.w[1], self.w[2], self.w[3], wp, bp, basis,
+                  self.w[6], self.w[7], uniforms, greedy, out)
         return out
 
     # --- files --------------------------------------------------------------------------
@@ -215,16 +231,22 @@ def forward_rows_low_rank(states, w1, b1, w2, b2, head_w, head_b, basis, wv, bv,
     of n_actions dot products (the von Mises head of ``sabp.training``, whose episodes use
     it). Equal to ``forward_rows`` with the product's wp, bp up to float rounding.
     """
-    r = head_w.shape[0]
-    z = np.empty(r, logits.dtype)
+    z = np.empty(head_w.shape[0], logits.dtype)
     for i in range(states.shape[0]):
         values[i] = _body_and_value(states[i], w1, b1, w2, b2, wv, bv, h1[i], h2[i])
-        _dense(h2[i], head_w, head_b, z, False)
-        for k in range(basis.shape[0]):
-            acc = basis[k, 0] * z[0]
-            for j in range(1, r):
-                acc += basis[k, j] * z[j]
-            logits[i, k] = acc
+        _low_rank_logits(h2[i], head_w, head_b, basis, z, logits[i])
+
+
+@nb.njit(inline="always")
+def _low_rank_logits(h2_row, head_w, head_b, basis, z, logits_row):
+    """logits_row = basis (head_w h2_row + head_b), through the r entries of z."""
+    r = head_w.shape[0]
+    _dense(h2_row, head_w, head_b, z, False)
+    for k in range(basis.shape[0]):
+        acc = basis[k, 0] * z[0]
+        for j in range(1, r):
+            acc += basis[k, j] * z[j]
+        logits_row[k] = acc
 
 
 @nb.njit(inline="always")
@@ -266,11 +288,58 @@ def argmax_row(logits_row):
     return best
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy")
-def _sample_categorical(logits, uniforms, out):
-    weights = np.empty(logits.shape[1])
-    for i in range(logits.shape[0]):
-        out[i] = sample_row(logits[i], uniforms[i], weights)
+@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+def _act_rows(states, w1, b1, w2, b2, wp, bp, basis, wv, bv, uniforms, greedy, actions):
+    """The action of every row of ``states``: the network (``forward_rows``, or its low-rank
+    form when ``basis`` is not empty, as in ``sabp.training._episode``) and the draw
+    (``sample_row`` from ``uniforms``, or ``argmax_row`` when ``greedy``), one row at a time:
+    the activations are not kept, so a rollout's decision step touches no arrays of size
+    (rows, hidden). Compiled with the training episode's flags, so the draw vectorises as
+    there.
+    """
+    dtype = states.dtype
+    h1 = np.empty(w1.shape[0], dtype)
+    h2 = np.empty(w2.shape[0], dtype)
+    low_rank = basis.shape[0] > 0
+    logits = np.empty(basis.shape[0] if low_rank else wp.shape[0], dtype)
+    z = np.empty(wp.shape[0], dtype)
+    weights = np.empty(logits.shape[0])
+    for i in range(states.shape[0]):
+        _body_and_value(states[i], w1, b1, w2, b2, wv, bv, h1, h2)
+        if low_rank:
+            _low_rank_logits(h2, wp, bp, basis, z, logits)
+        else:
+            _dense(h2, wp, bp, logits, False)
+        if greedy:
+            actions[i] = argmax_row(logits)
+        else:
+            actions[i] = sample_row(logits, uniforms[i], weights)
+
+
+LOW_RANK_RTOL = 1e-5  # singular values below this fraction of the largest are rounding
+LOW_RANK_MAX = 8  # above this rank the factored product costs about as much as the layer
+
+
+def low_rank_head(wp: np.ndarray, bp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(basis, head_w, head_b) with [wp | bp] = basis [head_w | head_b] up to float rounding,
+    when the policy layer's numerical rank r is at most ``LOW_RANK_MAX``; else empty arrays.
+
+    The von Mises head's files hold wp = B U, bp = B c with B = [cos theta, sin theta]
+    (``sabp.training.VonMisesHead``): rank 2, so a decision costs 2 dot products over the
+    hidden layer and a (64, 2) product in place of 64 dot products. The factors come from
+    the SVD of the file's layer (which is already rounded to float32), so any file works and
+    a full-rank layer is left as it is.
+    """
+    layer = np.column_stack([wp, bp]).astype(np.float64)
+    u, s, vt = np.linalg.svd(layer, full_matrices=False)
+    rank = int(np.sum(s > LOW_RANK_RTOL * s[0])) if s[0] > 0 else 0
+    if not 0 < rank <= LOW_RANK_MAX:
+        empty = np.zeros((0, 0), wp.dtype)
+        return empty, empty, np.zeros(0, wp.dtype)
+    head = s[:rank, None] * vt[:rank]
+    return (np.ascontiguousarray(u[:, :rank], dtype=wp.dtype),
+            np.ascontiguousarray(head[:, :-1], dtype=wp.dtype),
+            np.ascontiguousarray(head[:, -1], dtype=wp.dtype))
 
 
 def build_network(n_in: int, hidden: tuple[int, int], n_actions: int):

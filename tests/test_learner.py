@@ -195,6 +195,43 @@ def test_low_rank_episode_forward_matches_the_policy_files_forward(physics):
     np.testing.assert_array_equal(low_rank.actions, full.actions)
 
 
+def _reference_draw(logits: np.ndarray, uniforms: np.ndarray) -> np.ndarray:
+    """Inverse-CDF draw from softmax(logits) in float64 numpy: the first j with cdf >= u."""
+    weights = np.exp(logits - logits.max(axis=1, keepdims=True))
+    cdf = np.cumsum(weights, axis=1)
+    return (cdf < uniforms[:, None] * cdf[:, -1:]).sum(axis=1)
+
+
+@pytest.mark.parametrize("head", ["von_mises", "softmax"])
+def test_act_draws_from_the_files_softmax(physics, head):
+    """Rollouts' actions: the von Mises head's files are evaluated in factored form (rank 2),
+    a softmax layer as it is; either way the draw is softmax(logits of the file's layer)."""
+    _, params = _net_and_params("xy_phase_goal", hidden=(16, 16))
+    if head == "von_mises":
+        vm = VonMisesHead(params, physics.action_angles())
+        vm.rescale(40.0)  # concentrated, as trained policies are
+        vm.expand()
+    policy = NumpyPolicy(params.as_dict(), physics.action_angles(), "xy_phase_goal", physics)
+    basis, head_w, head_b = policy._head
+    assert basis.shape == ((64, 2) if head == "von_mises" else (0, 0))
+    if head == "von_mises":  # the factors give back the file's layer
+        np.testing.assert_allclose(basis @ head_w, policy.w[4], rtol=1e-5, atol=1e-4)
+        np.testing.assert_allclose(basis @ head_b, policy.w[5], rtol=1e-5, atol=1e-4)
+    rng = np.random.default_rng(3)
+    feats = state_features(rng.uniform(-26, 26, 4000), rng.uniform(-26, 26, 4000), 1.3,
+                           physics, "xy_phase_goal", math.pi)
+    logits = policy.logits(feats).astype(float)
+    uniforms = rng.random(4000)
+    sampled = policy.act(feats, uniforms)
+    # equal but where u falls within rounding of a cdf step
+    assert (sampled == _reference_draw(logits, uniforms)).mean() > 0.998
+    greedy = policy.act(feats, None)
+    assert (greedy == logits.argmax(axis=1)).mean() > 0.998
+    np.testing.assert_array_equal(policy.act(feats, uniforms), sampled)  # deterministic
+    with pytest.raises(ValueError, match="uniforms"):
+        policy.act(feats, uniforms[:10])
+
+
 def test_adam_matches_torch():
     rng = np.random.default_rng(0)
     p0 = rng.standard_normal(50).astype(np.float32)

@@ -10,7 +10,8 @@
 # `paths` rule.
 # Bump ROLLOUT_CODE_VERSION after a change of sabp/rollout.py, sabp/env.py or sabp/physics.py
 # that changes results (reruns rollouts, paths and everything downstream, never training).
-ROLLOUT_CODE_VERSION = 2
+# 3: actions from the factored von Mises layer (sabp.policy.low_rank_head), draw vectorised.
+ROLLOUT_CODE_VERSION = 3
 # Bump PATHS_CODE_VERSION after a change of workflow/scripts/paths.py (reruns paths onward).
 PATHS_CODE_VERSION = 2
 
