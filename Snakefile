@@ -4,7 +4,13 @@ import os
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
-from sabp.workflow_grid import ConfigError, check_config, check_yaml, coerce_numbers
+from sabp.workflow_grid import (
+    ConfigError,
+    apply_seeds,
+    check_config,
+    check_yaml,
+    coerce_numbers,
+)
 
 min_version("9.0")
 
@@ -21,12 +27,13 @@ if "studies" not in config:
     configfile: DEFAULT_CONFIG
 
 
-# YAML 1.1 reads 1e2 as a string; numbers in scientific notation become floats here.
-_coerced = coerce_numbers(dict(config))
-config.clear()
-config.update(_coerced)
+# YAML 1.1 reads 1e2 as a string; numbers in scientific notation become floats here. A
+# top-level `seeds` list (--config 'seeds=[0,1,2,3,4]') replaces every study's seeds.
 SCHEMA = os.path.join(workflow.basedir, "config", "schema.yaml")
 try:  # NaN, the schema, and the rules across keys (sabp.workflow_grid.check_config)
+    _checked = apply_seeds(coerce_numbers(dict(config)))
+    config.clear()
+    config.update(_checked)
     check_config(config, lambda c: validate(c, SCHEMA, set_default=True))
 except ConfigError as err:
     raise WorkflowError(f"Error in config: {err}") from None

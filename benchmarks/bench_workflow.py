@@ -22,6 +22,8 @@ Asserts nothing: the machine may be shared; compare runs made side by side.
     python benchmarks/bench_workflow.py --tree /path/to/other   # another checkout
     python benchmarks/bench_workflow.py --scheduler greedy      # extra Snakemake arguments
     python benchmarks/bench_workflow.py --config paper          # the full reproduction
+    python benchmarks/bench_workflow.py --episodes 20000 --keep A   # trained policies ...
+    python benchmarks/bench_workflow.py --reuse-training A --tree T # ... then simulate only
 """
 
 from __future__ import annotations
@@ -151,6 +153,14 @@ def main(argv: list[str] | None = None) -> int:
         help="skip the untimed tiny run that fills the numba cache first",
     )
     ap.add_argument("--keep", type=Path, help="run here (kept) instead of a temporary dir")
+    ap.add_argument(
+        "--reuse-training",
+        type=Path,
+        metavar="DIR",
+        help="start from the trainings and A* searches of an earlier --keep DIR (its "
+        "results/train, results/astar and Snakemake's metadata), so that two trees' "
+        "simulation, metrics and figure stages are compared on the same trained policies",
+    )
     args, extra = ap.parse_known_args(argv)
     tree = args.tree.resolve()
     env = {
@@ -172,6 +182,12 @@ def main(argv: list[str] | None = None) -> int:
         )
     work = base / "run"
     copy_tree(tree, work)
+    if args.reuse_training:
+        for part in ("results/train", "results/astar", ".snakemake/metadata"):
+            src = args.reuse_training / "run" / part
+            if not src.is_dir():
+                raise SystemExit(f"--reuse-training: {src} is not a directory")
+            shutil.copytree(src, work / part)  # copy2: the mtimes stay, nothing looks stale
     sm_args = ["--cores", str(args.cores), *extra]
     if args.config == "scaled":
         cfg = scaled_config(tree, args.seeds, args.radius_step, args.episodes, args.trajectories)

@@ -47,6 +47,28 @@ def coerce_numbers(obj: Any) -> Any:
     return obj
 
 
+def apply_seeds(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The config with a top-level ``seeds`` list in place of every study's seeds (and
+    without the key), or the config as it is when it has none.
+
+    ``snakemake --config 'seeds=[0,1,2,3,4]'`` reruns the default grid with five seeds:
+    seeds are keys of the result paths, so the runs of seeds 0-2 stay up to date and only
+    the new seeds' jobs run. Studies keep their other settings; a bad value is named.
+    """
+    if "seeds" not in config:
+        return dict(config)
+    seeds = config["seeds"]
+    if (not isinstance(seeds, list) or not seeds
+            or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0
+                       for s in seeds)):
+        raise ConfigError(f"seeds must be a non-empty list of integers >= 0 (every study's "
+                          f"seeds), got {seeds!r}")
+    out = {k: v for k, v in config.items() if k != "seeds"}
+    out["studies"] = {name: {**spec, "seeds": list(seeds)}
+                      for name, spec in (config.get("studies") or {}).items()}
+    return out
+
+
 MIN_DECISIONS = 10  # an episode of fewer decisions than this is not a steering problem
 
 

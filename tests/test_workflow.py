@@ -384,6 +384,19 @@ def test_adding_a_seed_trains_only_the_new_runs(tiny_copy):
                     | {"optimality[]", "plot_optimality[]", "claims[]"})
 
 
+def test_a_seeds_list_replaces_every_studys_seeds(tiny_copy):
+    """--config seeds=[...]: the grid of every study with those seeds; the runs of the
+    seeds already done stay, so exactly the per-study edits' jobs are planned."""
+    jobs = planned(tiny_copy, "config/tiny.yaml", "--config", "seeds=[0,1]")
+    cfg = tiny_with(lambda c: [spec.update(seeds=[0, 1]) for spec in c["studies"].values()])
+    assert jobs == planned(tiny_copy, write_config(tiny_copy, cfg))
+    trained = {j for j in jobs if rule_of(j) == "train"}
+    assert trained and all(j.endswith("seed=1]") for j in trained)
+    bad = snakemake(tiny_copy, "-n", "--configfile", "config/tiny.yaml", "--config",
+                    "seeds=[-1]", check=False)
+    assert bad.returncode != 0 and "seeds must be a non-empty list" in bad.stdout + bad.stderr
+
+
 def test_adding_an_omega(tiny_copy):
     cfg = tiny_with(lambda c: c["studies"]["omega_scan"]["omega"].append(0.5))
     jobs = planned(tiny_copy, write_config(tiny_copy, cfg))

@@ -325,3 +325,15 @@ def test_optimality_table_has_a_column_per_axis():
     assert list(table.columns[:4]) == ["omega", "pe_train", "seed", "barrier_strength"]
     assert table["barrier_strength"].tolist() == [0.5, 0.7]
     assert table["converged"].tolist() == [True, False]
+
+
+def test_apply_seeds_sets_every_studys_seeds_and_names_a_bad_value():
+    cfg = load("tiny.yaml")
+    out = wg.apply_seeds({**cfg, "seeds": [0, 3]})
+    assert "seeds" not in out
+    assert {name: spec["seeds"] for name, spec in out["studies"].items()} == {
+        name: [0, 3] for name in cfg["studies"]}
+    assert wg.apply_seeds(cfg) == cfg
+    for bad in ([], [1.5], "0", [True], [-2]):
+        with pytest.raises(wg.ConfigError, match="seeds must be"):
+            wg.apply_seeds({**cfg, "seeds": bad})
