@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 CLAIM_COLUMNS = ("id", "claim", "statistic", "value", "spread", "n_seeds", "holds",
-                 "criterion")
+                 "seeds_holding", "per_seed", "criterion")
 INF = math.inf
 PE_LADDER = (INF, 1e4, 1e3, 1e2)  # Pe_train of the noisy-training study, Fig. 5b-c
 
@@ -107,7 +107,11 @@ def _row(c: Claim, values: list[float], holds: list[bool]) -> dict:
             "spread": float(np.nanstd(vals, ddof=1)) if np.isfinite(vals).sum() > 1
             else math.nan,
             "n_seeds": int(vals.size),
-            "holds": (bool(all(holds)) if holds else pd.NA), "criterion": c.criterion}
+            "holds": (bool(all(holds)) if holds else pd.NA),
+            # a verdict that differs between seeds shows here, with each seed's value
+            "seeds_holding": int(sum(holds)),
+            "per_seed": "; ".join(f"{v:.4g}" for v in vals),
+            "criterion": c.criterion}
 
 
 def _minimum(summary: pd.DataFrame) -> tuple[float, pd.DataFrame]:

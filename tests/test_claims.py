@@ -165,3 +165,12 @@ def test_claim_ids_are_unique_and_every_claim_names_its_studies():
     table = claim_rows(_inputs(paper=True).studies, _inputs(paper=True).optimality,
                        _inputs(paper=True).paths)
     assert table["id"].tolist() == ids
+
+
+def test_a_verdict_that_differs_between_seeds_shows_each_seed():
+    """Claim 1 per run: one run within 2 %, one outside; the row names both values."""
+    opt = pd.DataFrame({"omega": [1.0, 1.0], "pe_train": [math.inf] * 2, "seed": [0, 1],
+                        "ratio": [1.004, 1.05]})
+    row = claim_rows({}, opt, None).set_index("id").loc["1"]
+    assert not row["holds"] and row["seeds_holding"] == 1 and row["n_seeds"] == 2
+    assert row["per_seed"] == "0.004; 0.05"

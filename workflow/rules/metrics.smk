@@ -8,7 +8,8 @@ RSM_SETTINGS = {k: METRICS[k] for k in ("bins", "t_min", "t_max")}
 if METRICS.get("early_arrivals", "clip") != "clip":
     RSM_SETTINGS["early_arrivals"] = METRICS["early_arrivals"]
 # Bump CLAIMS_CODE_VERSION after a change of sabp/claims.py (reruns the claims table only).
-CLAIMS_CODE_VERSION = 2
+# 3: columns seeds_holding and per_seed.
+CLAIMS_CODE_VERSION = 3
 # studies whose tables the claims of the paper are checked against (sabp/claims.py)
 CLAIM_STUDIES = [s for s in wg.CLAIM_STUDIES if s in STUDY_NAMES]
 
