@@ -57,12 +57,15 @@ def apply_seeds(config: Mapping[str, Any]) -> dict[str, Any]:
     """
     if "seeds" not in config:
         return dict(config)
-    seeds = config["seeds"]
+    given = config["seeds"]
+    # --config gives the items as text ('seeds=[0,1]' arrives as ['0', '1'])
+    seeds = ([int(s) if isinstance(s, str) and s.strip().isdigit() else s for s in given]
+             if isinstance(given, list) else given)
     if (not isinstance(seeds, list) or not seeds
             or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0
                        for s in seeds)):
         raise ConfigError(f"seeds must be a non-empty list of integers >= 0 (every study's "
-                          f"seeds), got {seeds!r}")
+                          f"seeds), got {given!r}")
     out = {k: v for k, v in config.items() if k != "seeds"}
     out["studies"] = {name: {**spec, "seeds": list(seeds)}
                       for name, spec in (config.get("studies") or {}).items()}

@@ -334,6 +334,7 @@ def test_apply_seeds_sets_every_studys_seeds_and_names_a_bad_value():
     assert {name: spec["seeds"] for name, spec in out["studies"].items()} == {
         name: [0, 3] for name in cfg["studies"]}
     assert wg.apply_seeds(cfg) == cfg
-    for bad in ([], [1.5], "0", [True], [-2]):
+    assert wg.apply_seeds({**cfg, "seeds": ["0", " 2"]})["studies"]["static"]["seeds"] == [0, 2]
+    for bad in ([], [1.5], "0", [True], [-2], ["-1"], ["x"]):
         with pytest.raises(wg.ConfigError, match="seeds must be"):
             wg.apply_seeds({**cfg, "seeds": bad})
