@@ -58,7 +58,9 @@ def study_tables(config, root: Path, study: str, t_min, early: str,
                              t_max=float(metrics.get("t_max", 20.0)),
                              bins=int(metrics.get("bins", 201)), early_arrivals=early)
         cols = {"noise_scaling": group.noise_scaling, **group.run.keys, "pe_sim": group.pe_sim}
-        t_lo = float(m.rsm["t_min"].iloc[0])
+        # the T_min used (dropping every arrival leaves no RSM rows to read it from)
+        t_lo = (float(m.rsm["t_min"].iloc[0]) if not m.rsm.empty
+                else float(t_min) if not isinstance(t_min, str) else math.nan)
         arrived = rollouts["reached_wall"].astype(bool)
         early_shares.append(float((rollouts["T_w"][arrived] < t_lo).mean()))
         keep = set(radii)
