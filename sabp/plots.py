@@ -1235,7 +1235,7 @@ def plot_phase_diagram(table: pd.DataFrame, axis: str, out_stem: str | os.PathLi
         for k, (ax, (_, label)) in enumerate(zip(axes, panels, strict=True)):
             ax.set_xlabel(r"$\lambda$" if axis == "barrier_strength" else axis)
             ax.set_ylabel(label)
-            _panel_label(ax, f"({'abcde'[k]})")
+            _panel_label(ax, 'abcde'[k])
             if reference is not None:
                 ax.axvline(reference, color="0.8", lw=0.8, zorder=0)
         axes[0].legend(fontsize="x-small", title="filled: through", title_fontsize="x-small")
