@@ -94,7 +94,8 @@ class NumpyPolicy:
         self.state_input = state_input
         self.physics = physics
         self.metadata = dict(metadata or {})
-        self._head = low_rank_head(self.w[4], self.w[5])  # (empty arrays: full rank)
+        self._head: tuple[np.ndarray, ...] | None = None  # act's factors (_factored_head)
+        self._head_of: tuple[np.ndarray, np.ndarray] | None = None  # the layer they are of
 
     # --- evaluation ---------------------------------------------------------------------
     def forward(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
@@ -135,7 +136,7 @@ class NumpyPolicy:
         uniforms = np.zeros(0) if greedy else np.ascontiguousarray(uniforms, dtype=float)
         if not greedy and uniforms.shape[0] != states.shape[0]:
             raise ValueError(f"{uniforms.shape[0]} uniforms for {states.shape[0]} states")
-        basis, head_w, head_b = self._head
+        basis, head_w, head_b = self._factored_head()
         if basis.shape[0] > 0:
             wp, bp = head_w, head_b
         else:
@@ -143,6 +144,16 @@ class NumpyPolicy:
         _act_rows(states, self.w[0], self.w[1], self.w[2], self.w[3], wp, bp, basis,
                   self.w[6], self.w[7], uniforms, greedy, out)
         return out
+
+    def _factored_head(self) -> tuple[np.ndarray, ...]:
+        """``low_rank_head`` of the policy layer, recomputed when the layer has changed (a
+        policy over live training weights moves under it); the check costs a few us."""
+        wp, bp = self.w[4], self.w[5]
+        if (self._head is None or not np.array_equal(self._head_of[0], wp)
+                or not np.array_equal(self._head_of[1], bp)):
+            self._head = low_rank_head(wp, bp)
+            self._head_of = (wp.copy(), bp.copy())
+        return self._head
 
     # --- files --------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:

@@ -212,7 +212,7 @@ def test_act_draws_from_the_files_softmax(physics, head):
         vm.rescale(40.0)  # concentrated, as trained policies are
         vm.expand()
     policy = NumpyPolicy(params.as_dict(), physics.action_angles(), "xy_phase_goal", physics)
-    basis, head_w, head_b = policy._head
+    basis, head_w, head_b = policy._factored_head()
     assert basis.shape == ((64, 2) if head == "von_mises" else (0, 0))
     if head == "von_mises":  # the factors give back the file's layer
         np.testing.assert_allclose(basis @ head_w, policy.w[4], rtol=1e-5, atol=1e-4)
@@ -230,6 +230,11 @@ def test_act_draws_from_the_files_softmax(physics, head):
     np.testing.assert_array_equal(policy.act(feats, uniforms), sampled)  # deterministic
     with pytest.raises(ValueError, match="uniforms"):
         policy.act(feats, uniforms[:10])
+    # a policy over live weights: act follows the layer when it changes under it
+    policy.w[4][...] = np.flip(policy.w[4], axis=0)
+    policy.w[5][...] = np.flip(policy.w[5], axis=0)
+    moved = policy.logits(feats).astype(float)
+    assert (policy.act(feats, None) == moved.argmax(axis=1)).mean() > 0.998
 
 
 def test_adam_matches_torch():
