@@ -3,8 +3,9 @@
 The histograms clip arrivals before T_min into their first bin, and T_min = auto differs per
 (run, Pe_sim) group while the paper fixes 1.98 for every curve (docs/metrics.md). This script
 recomputes the claims' tables of a finished workflow run under each alternative of
-``metrics.t_min`` and ``metrics.early_arrivals`` (from its rollout files, as the rsm_esm and
-aggregate rules do: RSM per group over all its radii, ESM over the study's radii) and prints,
+``metrics.t_min`` and ``metrics.early_arrivals`` (from its rollout files, as the rules
+group_metrics and aggregate do: RSM per group over all its radii, ESM over the study's
+radii) and prints,
 per claim, the statistic and whether it holds under each, and each group's share of
 arrivals before T_min.
 

@@ -103,7 +103,7 @@ def rollout(omega, pe_train, pe_sim, radii, seed=0, root="rollouts"):
             f"seed={seed}/pe_sim={pe_sim}]")
 
 
-def metric_jobs(omega, pe_train, pe_sim, seed=0, root="metrics", rules=("summary", "rsm_esm")):
+def metric_jobs(omega, pe_train, pe_sim, seed=0, root="metrics", rules=("group_metrics",)):
     return {f"{r}[metrics={root}, omega={omega}, pe_train={pe_train}, seed={seed}, "
             f"pe_sim={pe_sim}]" for r in rules}
 
@@ -167,7 +167,7 @@ def test_paper_config_job_counts(tmp_path):
         # + stokes 2 Pe_sim) x 3 seeds + dense 4 Pe_train x 3 seeds + trajectories w=1/2... -
         # one job per (run, Pe_sim) for all its radii: 1962 radius files
         "rollout": 51,
-        "summary": 51, "rsm_esm": 51,
+        "group_metrics": 51,  # summary, histograms, RSM, ESM of each (run, Pe_sim)
         "aggregate": 6, "optimality": 1, "claims": 1,
         **{p: 1 for p in PLOTS},
     }
@@ -184,7 +184,7 @@ def test_shared_jobs_run_once_and_stokes_never_trains(tmp_path):
     assert train == {f"train[{run(1, 'inf')}]", f"train[{run(1, 100)}]",
                      f"train[{run(1, 1000)}]", f"train[{run(0, 'inf')}]"}
     added = jobs_with - jobs_without
-    assert {rule_of(j) for j in added} == {"rollout", "summary", "rsm_esm", "aggregate",
+    assert {rule_of(j) for j in added} == {"rollout", "group_metrics", "aggregate",
                                            "plot_noise_scaling"}
     assert all("stokes" in j for j in added if not j.startswith("plot_"))
     # sorting, static, omega_scan and trajectories share omega=1, Pe=inf: one job, radii 1, 2
@@ -419,7 +419,7 @@ def test_adding_a_stokes_pe_sim_runs_only_stokes_rollouts(tiny_copy):
 def test_rollout_setting_reruns_rollouts_never_training(tiny_copy):
     cfg = tiny_with(lambda c: c["rollout"].update(trajectories=30))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
-    assert counts == {"rollout": 6, "summary": 6, "rsm_esm": 6, "aggregate": 6, "claims": 1,
+    assert counts == {"rollout": 6, "group_metrics": 6, "aggregate": 6, "claims": 1,
                       "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
                       "plot_noise_scaling": 1}
 
@@ -441,8 +441,9 @@ def test_plot_setting_reruns_plots_only(tiny_copy):
 def test_metric_setting_reruns_rsm_and_what_follows(tiny_copy):
     cfg = tiny_with(lambda c: c["metrics"].update(bins=31))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
-    assert counts == {"rsm_esm": 6, "aggregate": 6, "claims": 1, "plot_fig4": 1, "plot_fig5": 1,
-                      "plot_fig6": 1, "plot_esm_vs_omega": 1, "plot_noise_scaling": 1}
+    assert counts == {"group_metrics": 6, "aggregate": 6, "claims": 1, "plot_fig4": 1,
+                      "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
+                      "plot_noise_scaling": 1}
 
 
 def test_adding_a_learner_runs_only_its_jobs_and_ours_keep_their_paths(tiny_copy):
@@ -451,7 +452,7 @@ def test_adding_a_learner_runs_only_its_jobs_and_ours_keep_their_paths(tiny_copy
     learner = "omega=1, pe_train=inf, seed=0, algorithm=sb3_ppo"
     assert f"train_sb3[{learner}]" in jobs
     assert not any(j.startswith("train[") for j in jobs)  # ours: nothing retrains
-    per_run = {j for j in jobs if j.split("[")[0] in ("paths", "rollout", "summary", "rsm_esm")}
+    per_run = {j for j in jobs if j.split("[")[0] in ("paths", "rollout", "group_metrics")}
     assert per_run and all("seed=0/algorithm=sb3_ppo" in j for j in per_run), per_run
     assert rules_of(jobs)["rollout"] == 1  # trajectories: one radius, one Pe_sim
 
@@ -532,7 +533,7 @@ def test_code_version_bump_reruns_its_stage(tiny_copy):
     assert "METRICS_CODE_VERSION = 1\n" in text
     rules.write_text(text.replace("METRICS_CODE_VERSION = 1\n", "METRICS_CODE_VERSION = 2\n"))
     counts = rules_of(planned(tiny_copy, "config/tiny.yaml"))
-    assert counts == {"summary": 6, "rsm_esm": 6, "aggregate": 6, "optimality": 1,
+    assert counts == {"group_metrics": 6, "aggregate": 6, "optimality": 1,
                       "claims": 1, "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1,
                       "plot_optimality": 1, "plot_esm_vs_omega": 1, "plot_noise_scaling": 1}
 

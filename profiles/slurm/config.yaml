@@ -27,13 +27,12 @@ default-resources:
 cores: 1
 
 # Bundling: each (training run, pe_sim) component -- its rollouts over all radii plus the
-# summary and rsm_esm on them -- is one connected piece of the DAG; group-components packs
+# group_metrics on them -- is one connected piece of the DAG; group-components packs
 # several such pieces into one SLURM job. The noise-free paths of all runs go into one job,
 # and the aggregation tables, the optimality table and the figures into another.
 groups:
   rollout: rollouts
-  summary: rollouts
-  rsm_esm: rollouts
+  group_metrics: rollouts
   paths: paths
   aggregate: finish
   optimality: finish

@@ -14,31 +14,15 @@ CLAIMS_CODE_VERSION = 3
 CLAIM_STUDIES = [s for s in wg.CLAIM_STUDIES if s in STUDY_NAMES]
 
 
-rule summary:
+# One job per (run, pe_sim) group: the per-radius summary and the histograms, RSM and ESM
+# from one read of the group's rollout files (two jobs of about 1 CPU s each, mostly process
+# start, until session 8; docs/workflow.md, "Job sizes"). The summary does not depend on the
+# metrics settings, but a change of them recomputes it too (0.1 s).
+rule group_metrics:
     input:
         rollouts_of_group,
     output:
-        "results/{metrics}/summary/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/summary.parquet",
-    params:
-        code_version=METRICS_CODE_VERSION,
-    log:
-        "logs/{metrics}/summary/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.log",
-    benchmark:
-        "logs/benchmarks/{metrics}/summary/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.tsv"
-    threads: 1
-    resources:
-        mem_mb=2000,
-        runtime=2,
-    conda:
-        CONDA_ENV
-    script:
-        "../scripts/summary.py"
-
-
-rule rsm_esm:
-    input:
-        rollouts_of_group,
-    output:
+        summary="results/{metrics}/summary/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/summary.parquet",
         rsm="results/{metrics}/rsm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/rsm.parquet",
         esm="results/{metrics}/esm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/esm.parquet",
         hist="results/{metrics}/hist/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/hist.parquet",
@@ -46,9 +30,9 @@ rule rsm_esm:
         metrics=RSM_SETTINGS,
         code_version=METRICS_CODE_VERSION,
     log:
-        "logs/{metrics}/rsm_esm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.log",
+        "logs/{metrics}/group_metrics/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.log",
     benchmark:
-        "logs/benchmarks/{metrics}/rsm_esm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.tsv"
+        "logs/benchmarks/{metrics}/group_metrics/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.tsv"
     threads: 1
     resources:
         mem_mb=2000,
@@ -56,7 +40,7 @@ rule rsm_esm:
     conda:
         CONDA_ENV
     script:
-        "../scripts/rsm_esm.py"
+        "../scripts/group_metrics.py"
 
 
 rule aggregate:

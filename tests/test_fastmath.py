@@ -1,0 +1,64 @@
+"""The branch-free elementary functions of sabp.fastmath hold the accuracy their docstring
+states, compiled with the flags of the kernels that call them (sabp.policy, sabp.training)."""
+
+import math
+
+import numba as nb
+import numpy as np
+import pytest
+
+from sabp.fastmath import EXP_NEG_ZMAX, exp_neg, exp_neg_wide, sincos, tanh
+
+FLAGS = {"error_model": "numpy", "fastmath": {"reassoc", "contract"}}
+
+
+@nb.njit(**FLAGS)
+def _tanh_all(x, out):
+    for i in range(x.shape[0]):
+        out[i] = tanh(x[i])
+
+
+@nb.njit(**FLAGS)
+def _exp_all(z, out, wide):
+    for i in range(z.shape[0]):
+        out[i] = exp_neg_wide(z[i]) if wide else exp_neg(z[i])
+
+
+@nb.njit(**FLAGS)
+def _sincos_all(x, s, c):
+    for i in range(x.shape[0]):
+        s[i], c[i] = sincos(x[i])
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_tanh_within_3e_7_in_the_arguments_precision(dtype):
+    x = np.concatenate([np.linspace(-12, 12, 400_001), [0.0, 1e-30, -1e-30, 50.0, -50.0]])
+    x = x.astype(dtype)
+    out = np.empty_like(x)
+    _tanh_all(x, out)
+    np.testing.assert_allclose(out, np.tanh(x.astype(np.float64)), rtol=0, atol=3e-7)
+    assert np.all(np.abs(out) <= 1.0)
+    np.testing.assert_array_equal(np.sign(out), np.sign(x))  # odd, 0 at 0
+
+
+def test_exp_neg_and_exp_neg_wide_relative_error():
+    z = np.linspace(0.0, EXP_NEG_ZMAX, 100_001)
+    out = np.empty_like(z)
+    _exp_all(z, out, False)
+    np.testing.assert_allclose(out, np.exp(-z), rtol=5e-15, atol=0)
+    z = np.linspace(0.0, 64.0, 100_001)
+    _exp_all(z, out, True)
+    np.testing.assert_allclose(out, np.exp(-z), rtol=5e-14, atol=0)
+    beyond = np.array([64.0, 100.0, 1e6])
+    out = np.empty_like(beyond)
+    _exp_all(beyond, out, True)
+    np.testing.assert_allclose(out, math.exp(-64.0), rtol=5e-14)
+
+
+def test_sincos_absolute_error_below_1e_14_for_x_below_1e6():
+    x = np.concatenate([np.linspace(-20, 20, 100_001), np.linspace(-1e6, 1e6, 100_001)])
+    s = np.empty_like(x)
+    c = np.empty_like(x)
+    _sincos_all(x, s, c)
+    np.testing.assert_allclose(s, np.sin(x), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(c, np.cos(x), rtol=0, atol=1e-14)
