@@ -1194,8 +1194,10 @@ def plot_phase_diagram(table: pd.DataFrame, axis: str, out_stem: str | os.PathLi
     """The phase diagram over a parameter ``axis`` (a row per axis value, omega, seed of
     ``metrics.phase_diagram_table``), a line per omega against the axis: (a) T_A*, filled
     markers where A*'s path goes through the barrier, open where it goes round; (b) the
-    trained policy's a*_p (the paper's 0.6 dotted); (c) <T_w>(a*_p); (d) the depth of the
-    minimum; (e) the ESM averaged over the radii. Mean over seeds, +-1 std across seeds.
+    trained policy's a*_p (the paper's 0.6 dotted): the median over seeds and each seed's
+    value as a dot, since a mean +- std of an argmin over radii leaves the radii (seeds at 5,
+    5 and 0.4 gave 3.5 +- 2.6); (c) <T_w>(a*_p); (d) the depth of the minimum; (e) the ESM
+    averaged over the radii. (c)-(e): mean over seeds, +-1 std across seeds.
     ``reference``: the config's own value of the axis (a vertical line)."""
     s = _settings(settings)
     width = s["fig_width"]
@@ -1227,6 +1229,12 @@ def plot_phase_diagram(table: pd.DataFrame, axis: str, out_stem: str | os.PathLi
                     ax.scatter(xv[through], yv[through], color=colors[i], s=16)
                     ax.scatter(xv[~through], yv[~through], facecolors="none",
                                edgecolors=colors[i], s=16)
+                elif col == "a_star_p":  # an argmin over the radii: median and each seed
+                    median = part.groupby(axis)[col].median().sort_index()
+                    ax.plot(median.index, median.to_numpy(), color=colors[i], lw=1.2,
+                            marker="o", ms=3)
+                    ax.scatter(part[axis], part[col], color=colors[i], s=7, alpha=0.5,
+                               linewidths=0)
                 else:
                     _line(ax, agg, axis, col, color=colors[i],
                           yerr=f"{col}_seed_std" if (agg["n_seeds"] > 1).any() else None,
