@@ -1,8 +1,9 @@
 # Our A2C against stable-baselines3's A2C and PPO at equal environment steps (docs/workflow.md,
-# "Learners"): snakemake --configfile config/learners.yaml. Not in config/config.yaml: SB3
-# runs at ~1e4 decision steps per CPU second, ~7e6 steps per run is ~12 min, and the 20 SB3
-# runs (4 CPU h) would break the default reproduction's budget. The settings are those of
-# config/config.yaml (keep them equal: the a2c runs are then the default config's own).
+# "Learners"): snakemake --configfile config/learners.yaml. Not in config/config.yaml: at
+# equal steps (~7.2e6) an SB3 run took 20 min (A2C) and 74 min (PPO) on the 2-core machine
+# (docs/results.md, "Beyond the paper"), so the 20 SB3 runs are about 16 CPU hours. The
+# settings are those of config/config.yaml (keep them equal: the a2c runs are then the
+# default config's own).
 physics: {}
 
 training:

@@ -232,8 +232,8 @@ def learners(inp, params, settings, out_stem, outputs):
     if "algorithm" not in table:  # a config of our A2C only
         table["algorithm"] = DEFAULT_ALGORITHM
     table["pe_train"] = table["pe_train"].map(parse_pe)
-    plots.plot_learners(runs.merge(table[[*keys, "ratio"]], on=keys, how="left"), out_stem,
-                        settings)
+    runs = runs.merge(table[[*keys, "ratio", "bar"]], on=keys, how="left")
+    plots.plot_learners(runs, out_stem, settings)
 
 
 def phase_diagram(inp, params, settings, out_stem, outputs):

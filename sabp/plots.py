@@ -1146,7 +1146,8 @@ def plot_learners(runs: pd.DataFrame, out_stem: str | os.PathLike,
     """The learners study: T_DRL / T_A* (left) and the training's wall time (right) per
     learner, one point per seed, colour = omega. ``runs``: one row per training run with
     ``algorithm``, ``omega``, ``seed``, ``ratio`` (optimality.csv's) and ``wall_time_s``
-    (the training job's, from its Snakemake benchmark)."""
+    (the training job's, from its Snakemake benchmark); optionally ``bar`` (optimality.csv's,
+    dotted)."""
     s = _settings(settings)
     width = s["fig_width"]
     with plt.rc_context(_rc(s)):
@@ -1176,6 +1177,10 @@ def plot_learners(runs: pd.DataFrame, out_stem: str | os.PathLike,
             axes[1].scatter(x[sel], runs["wall_time_s"].to_numpy(dtype=float)[sel],
                             color=colors[i], s=18)
         axes[0].axhline(1.0, color="0.7", lw=0.8)
+        if "bar" in runs:  # optimality.csv's bar of each omega: where a run counts as converged
+            for k, bar in enumerate(sorted(runs["bar"].dropna().unique())):
+                axes[0].axhline(bar, color="0.5", ls=":", lw=0.8,
+                                label="optimality bar" if k == 0 else None)
         axes[0].set_ylabel(r"$\mathcal{T}_{DRL} / \mathcal{T}_{A^*}$")
         axes[1].set_ylabel("training wall time (s)")
         axes[1].set_yscale("log")
@@ -1183,8 +1188,9 @@ def plot_learners(runs: pd.DataFrame, out_stem: str | os.PathLike,
             ax.set_xticks(range(len(learners)), learners)
             ax.set_xlabel("learner")
         axes[0].legend(fontsize="x-small")
-        fig.suptitle(f"learners at equal environment steps ({runs['seed'].nunique()} seed(s))",
-                     fontsize="small")
+        n_seeds = runs["seed"].nunique()
+        fig.suptitle(f"learners at equal environment steps ({n_seeds} "
+                     f"seed{'' if n_seeds == 1 else 's'})", fontsize="small")
         return _save(fig, out_stem, s)
 
 
