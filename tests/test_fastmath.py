@@ -31,7 +31,7 @@ def _sincos_all(x, s, c):
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_tanh_within_3e_7_in_the_arguments_precision(dtype):
+def test_tanh_within_3e_7_for_float32_and_float64_arguments(dtype):
     x = np.concatenate([np.linspace(-12, 12, 400_001), [0.0, 1e-30, -1e-30, 50.0, -50.0]])
     x = x.astype(dtype)
     out = np.empty_like(x)

@@ -103,9 +103,10 @@ def rollout(omega, pe_train, pe_sim, radii, seed=0, root="rollouts"):
             f"seed={seed}/pe_sim={pe_sim}]")
 
 
-def metric_jobs(omega, pe_train, pe_sim, seed=0, root="metrics", rules=("group_metrics",)):
-    return {f"{r}[metrics={root}, omega={omega}, pe_train={pe_train}, seed={seed}, "
-            f"pe_sim={pe_sim}]" for r in rules}
+def metric_jobs(omega, pe_train, pe_sim, seed=0, root="metrics"):
+    """The metrics job of one (run, pe_sim), as a set for the union of planned jobs."""
+    return {f"group_metrics[metrics={root}, omega={omega}, pe_train={pe_train}, seed={seed}, "
+            f"pe_sim={pe_sim}]"}
 
 
 CLAIM_STUDIES = {"sorting", "noisy_training", "static"}  # read by the claims rule
@@ -438,7 +439,7 @@ def test_plot_setting_reruns_plots_only(tiny_copy):
                          "esm_vs_omega", "noise_scaling")
 
 
-def test_metric_setting_reruns_rsm_and_what_follows(tiny_copy):
+def test_metric_setting_reruns_group_metrics_and_what_follows(tiny_copy):
     cfg = tiny_with(lambda c: c["metrics"].update(bins=31))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
     assert counts == {"group_metrics": 6, "aggregate": 6, "claims": 1, "plot_fig4": 1,
