@@ -76,6 +76,20 @@ $defs:
         type: object
         minProperties: 1
         additionalProperties: {$ref: "#/$defs/axis_values"}
+      cells:
+        description: >-
+          chosen combinations of parameter axes instead of (or times) their product: a list
+          of mappings {axis: value} over physics and training fields ({} is the config's own
+          settings, today's paths); each cell is a run per grid point (the readings study,
+          docs/workflow.md, "Parameter axes")
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties:
+            anyOf:
+              - {$ref: "#/$defs/finite"}
+              - {type: string, pattern: "^[A-Za-z0-9_.+-]+$"}
       dense:
         description: an extra grid that shares omega, pe_sim and seeds (Fig. 5d)
         type: object
@@ -132,6 +146,13 @@ properties:
       substeps: {type: integer, minimum: 1}
       target_radius_factor: {$ref: "#/$defs/positive"}
       heading_noise: {type: string, enum: [persistent, reset]}
+      noise_reading:
+        description: >-
+          the unit of Pe and alpha (docs/physics.md, decision 9): rescaled (D_R = 1 / Pe per
+          our time unit, the default), paper (D_R = v0 / Pe: Pe per the paper's unit d / v0,
+          alpha as given) or paper_rates (alpha converted too: alpha v0)
+        type: string
+        enum: [rescaled, paper, paper_rates]
       n_actions: {type: integer, minimum: 2}
       action_set: {type: string, enum: [full_circle, half_circle]}
   training:

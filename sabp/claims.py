@@ -397,10 +397,38 @@ def fig6a_static_path_round_the_rim(inputs: ClaimInputs) -> PerSeed | None:
     return _per_seed(p0, brim)
 
 
+def read_claim_inputs(tables: list[str], optimality: list[str], paths: list[str]
+                      ) -> tuple[dict[str, StudyTables], pd.DataFrame | None,
+                                 pd.DataFrame | None]:
+    """The claims' inputs from the workflow's files: the study tables
+    (``results/studies/<study>/<kind>.parquet``) by study, the optimality table (a list of
+    none or one file) and the static study's paths files."""
+    from pathlib import Path
+
+    from sabp.io import read_parquet
+    from sabp.workflow_grid import read_with_keys
+
+    studies: dict[str, StudyTables] = {}
+    for path in map(Path, tables):
+        setattr(studies.setdefault(path.parent.name, StudyTables()), path.stem,
+                read_parquet(path))
+    return (studies, pd.read_csv(optimality[0]) if optimality else None,
+            read_with_keys(paths) if paths else None)
+
+
 def claim_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | None,
                paths: pd.DataFrame | None, pe_sim_noisy: float = 100.0) -> pd.DataFrame:
     """Every registered claim whose data are there (claim 1 always: NA without its table),
-    one row each, in the order of ``CLAIMS``."""
+    one row each, in the order of ``CLAIMS``. Only the runs of the config's own settings
+    count (no parameter axes: the claims of a cell are ``reading_rows``'), so that the
+    seeds of two settings are never mixed."""
+    frames = [t for s in studies.values() for t in (s.summary, s.esm, s.rsm)]
+    axes = _axis_columns([*frames, optimality, paths])
+    if axes:
+        studies = {name: StudyTables(*(_in_cell(t, (), axes) for t in
+                                       (tables.summary, tables.esm, tables.rsm)))
+                   for name, tables in studies.items()}
+        optimality, paths = _in_cell(optimality, (), axes), _in_cell(paths, (), axes)
     inputs = ClaimInputs(studies, optimality, paths, pe_sim_noisy)
     rows = []
     for c in CLAIMS:
@@ -408,3 +436,102 @@ def claim_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | None,
         if result is not None:
             rows.append(_row(c, *result))
     return pd.DataFrame(rows, columns=list(CLAIM_COLUMNS))
+
+
+# --- the claims under each reading of the paper (docs/results.md, "Readings") --------------
+READINGS_COLUMNS = ("reading", "noise_reading", "state_input", "barrier_strength", "id",
+                    "claim", "statistic", "per_seed", "n_seeds", "seeds_holding", "verdict",
+                    "value", "spread", "criterion")
+REPORTED_ONLY = ("2b",)  # a value the paper reports, no test: its verdict is "reported"
+
+
+def _axis_columns(frames: list[pd.DataFrame | None]) -> list[str]:
+    from sabp.workflow_grid import AXES
+
+    return sorted({c for df in frames if _has(df) for c in df.columns if c in AXES})
+
+
+def _cells(frames: list[pd.DataFrame | None], axes: list[str]) -> list[tuple]:
+    """The distinct combinations of axis values in ``frames`` (None: the axis is absent,
+    i.e. the config's own setting), each ((name, value), ...) without the absent ones."""
+    cells = set()
+    for df in frames:
+        if not _has(df):
+            continue
+        present = [a for a in axes if a in df.columns]
+        if not present:
+            cells.add(())
+            continue
+        for row in df[present].drop_duplicates().itertuples(index=False):
+            cells.add(tuple((a, v) for a, v in zip(present, row, strict=True)
+                            if not (isinstance(v, float) and math.isnan(v)) and v is not None
+                            and v is not pd.NA))
+    return sorted(cells, key=lambda c: [(n, str(v)) for n, v in c])
+
+
+def _in_cell(df: pd.DataFrame | None, cell: tuple, axes: list[str]) -> pd.DataFrame | None:
+    """The rows of ``df`` that belong to ``cell``: each axis equal to the cell's value, or
+    absent (NaN, or no column) where the cell has none."""
+    if not _has(df):
+        return df
+    values = dict(cell)
+    mask = pd.Series(True, index=df.index)
+    for a in axes:
+        column = df[a] if a in df.columns else pd.Series(math.nan, index=df.index)
+        if a not in values:
+            mask &= column.isna()
+        elif isinstance(values[a], str):
+            mask &= column.astype(object) == values[a]
+        else:
+            mask &= np.isclose(pd.to_numeric(column, errors="coerce").astype(float),
+                               float(values[a]))
+    return df[mask].drop(columns=[a for a in axes if a in df.columns])
+
+
+def reading_of(cell: tuple, physics: dict, training: dict) -> dict:
+    """The reading a cell stands for: its noise reading, state input and barrier strength
+    lambda, resolved from the config's settings (``physics``, ``training``) and the cell's
+    axes; ``reading`` is its label (other axes of the cell appended)."""
+    from sabp.params import PhysicsParams, TrainingParams
+    from sabp.workflow_grid import AXES, apply_axes
+
+    p = PhysicsParams.from_dict(apply_axes(physics, cell, "physics"))
+    t = TrainingParams.from_dict(apply_axes(training, cell, "training"))
+    label = f"{p.noise_reading}, {t.state_input}, lambda={p.barrier_strength:.3g}"
+    others = [f"{n}={AXES[n].text(v)}" for n, v in cell
+              if n not in ("noise_reading", "state_input", "barrier_strength",
+                           "friction_ratio")]
+    return {"reading": ", ".join([label, *others]), "noise_reading": p.noise_reading,
+            "state_input": t.state_input, "barrier_strength": float(p.barrier_strength)}
+
+
+def _verdict(claim_id: str, n_seeds: int, seeds_holding: int) -> str:
+    if claim_id in REPORTED_ONLY:
+        return "reported"
+    if seeds_holding == n_seeds:
+        return "reproduced"
+    return "not reproduced" if seeds_holding == 0 else f"{seeds_holding} of {n_seeds}"
+
+
+def reading_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | None,
+                 paths: pd.DataFrame | None, physics: dict, training: dict,
+                 pe_sim_noisy: float = 100.0) -> pd.DataFrame:
+    """Every claim under every reading the tables hold: the tables split by the
+    combinations of parameter axes of their runs (the study's ``cells``), each decided by
+    ``claim_rows`` as a run of its own; a row per (reading, claim) with data. ``verdict``:
+    reproduced (every seed), not reproduced (none), "k of n", or reported (2b)."""
+    frames = [t for s in studies.values() for t in (s.summary, s.esm, s.rsm)]
+    frames += [optimality, paths]
+    axes = _axis_columns(frames)
+    rows = []
+    for cell in _cells(frames, axes):
+        cut = {name: StudyTables(*(_in_cell(t, cell, axes) for t in
+                                   (tables.summary, tables.esm, tables.rsm)))
+               for name, tables in studies.items()}
+        claims = claim_rows(cut, _in_cell(optimality, cell, axes), _in_cell(paths, cell, axes),
+                            pe_sim_noisy)
+        reading = reading_of(cell, physics, training)
+        for row in claims[claims["n_seeds"] > 0].to_dict("records"):
+            rows.append({**reading, **row,
+                         "verdict": _verdict(row["id"], row["n_seeds"], row["seeds_holding"])})
+    return pd.DataFrame(rows, columns=list(READINGS_COLUMNS))

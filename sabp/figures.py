@@ -22,7 +22,7 @@ INPUT_KINDS = {  # kind -> number of arguments (None: one or more)
     "paths": 1, "astar": 1, "tables": None, "rollouts": 2, "train_logs": 0,
     "train_benchmarks": 1, "optimality": 0,
 }
-PARAM_KINDS = ("physics", "metrics", "learner_runs")
+PARAM_KINDS = ("physics", "training", "metrics", "learner_runs")
 
 
 class RegistryError(ValueError):
@@ -42,6 +42,7 @@ class Figure:
     tables: dict[str, str] = field(default_factory=dict)  # output name -> file in results/tables
     table_caption: str | None = None
     needs_noise_free_runs: bool = False
+    needs_cells: bool = False  # drawn only where the claim studies hold several axis cells
     mem_mb: int = 2000
 
     def draw_function(self) -> Callable[..., Any]:
@@ -50,7 +51,7 @@ class Figure:
 
 
 _KEYS = {"rule", "title", "caption", "studies", "inputs", "draw", "params", "tables",
-         "table_caption", "needs_noise_free_runs", "mem_mb"}
+         "table_caption", "needs_noise_free_runs", "needs_cells", "mem_mb"}
 
 
 def load_registry(path: str | Path) -> dict[str, Figure]:
@@ -98,6 +99,7 @@ def load_registry(path: str | Path) -> dict[str, Figure]:
             draw=entry["draw"], params=tuple(entry.get("params") or ()),
             tables=dict(entry.get("tables") or {}), table_caption=entry.get("table_caption"),
             needs_noise_free_runs=bool(entry.get("needs_noise_free_runs", False)),
+            needs_cells=bool(entry.get("needs_cells", False)),
             mem_mb=int(entry.get("mem_mb", 2000)))
     return figures
 
@@ -261,4 +263,20 @@ def phase_diagram(inp, params, settings, out_stem, outputs):
     reference = getattr(_physics(params), axes[0], None)  # the config's own value of the axis
     plots.plot_phase_diagram(table, axes[0], out_stem, settings,
                              reference=reference if isinstance(reference, float) else None)
+    atomic_write_text(outputs.table, table.to_csv(index=False))
+
+
+def readings(inp, params, settings, out_stem, outputs):
+    """The claims under each reading (a cell of the claim studies' axes): the heatmap and
+    results/tables/readings.csv."""
+    from sabp import plots
+    from sabp.claims import read_claim_inputs, reading_rows
+    from sabp.io import atomic_write_text
+
+    studies, optimality, paths = read_claim_inputs(
+        [*inp.summary, *inp.esm, *inp.rsm], [inp.optimality] if inp.optimality else [],
+        list(inp.paths))
+    # Pe_sim = 100, the paper's noisy simulation, as the claims rule's
+    table = reading_rows(studies, optimality, paths, params.physics, params.training)
+    plots.plot_readings(table, out_stem, settings)
     atomic_write_text(outputs.table, table.to_csv(index=False))

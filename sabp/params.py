@@ -16,6 +16,11 @@ import numpy as np
 
 HEADING_NOISE_MODES = ("persistent", "reset")
 NOISE_SCALINGS = ("fixed", "stokes")
+# How a Pe and alpha of the paper become rates in our time unit (docs/physics.md, decision 9):
+# "rescaled" reads both in our unit (D_R = 1 / Pe); "paper" reads Pe in the paper's unit d / v0
+# (D_R = v0 / (Pe d) in ours) and alpha as given; "paper_rates" converts both (alpha v0 too)
+NOISE_READINGS = ("rescaled", "paper", "paper_rates")
+DEFAULT_NOISE_READING = "rescaled"
 ACTION_SETS = ("full_circle", "half_circle")
 # network inputs (physics.md, decision 6); xy_phase_goal adds the direction to G
 STATE_INPUTS = ("xyt", "xy", "xyt_phase", "xy_phase", "xy_phase_goal")
@@ -44,6 +49,7 @@ class PhysicsParams:
     target_radius_factor: float = 0.5  # target disc radius = factor * a_p
     heading_noise: str = "persistent"  # decision 8
     noise_scaling: str = "fixed"
+    noise_reading: str = DEFAULT_NOISE_READING  # decision 9: the unit of Pe and alpha
     n_actions: int = 64  # l
     action_set: str = "full_circle"  # decision 4
 
@@ -67,6 +73,9 @@ class PhysicsParams:
         if self.noise_scaling not in NOISE_SCALINGS:
             raise ValueError(f"physics.noise_scaling must be one of {NOISE_SCALINGS}, "
                              f"got {self.noise_scaling!r}")
+        if self.noise_reading not in NOISE_READINGS:
+            raise ValueError(f"physics.noise_reading must be one of {NOISE_READINGS}, "
+                             f"got {self.noise_reading!r}")
         if self.action_set not in ACTION_SETS:
             raise ValueError(f"physics.action_set must be one of {ACTION_SETS}, "
                              f"got {self.action_set!r}")
@@ -119,6 +128,18 @@ class PhysicsParams:
             # D_R = kT / (8 pi eta a_p^3): Pe = v0 / (D_R d) grows as a_p^3 (referenced to a_p = 1)
             return pe * a_p**3
         return pe
+
+    def heading_noise_rates(self, pe: float, a_p: float) -> tuple[float, float]:
+        """(alpha, Pe) of the heading noise in our time unit, D_R = 1 / Pe, for the Pe label
+        ``pe`` (the paper's numbers: configs, paths and tables keep them) and a particle of
+        radius a_p, under ``noise_reading`` (decision 9). inf stays inf (no noise)."""
+        pe = self.effective_pe(pe, a_p)
+        if self.noise_reading == "rescaled":
+            return self.alpha, pe
+        # the paper's time unit is d / v0 = 1 / v0 of ours (d = 1): a rate per its unit is
+        # v0 times that rate per ours
+        alpha = self.alpha * self.v0 if self.noise_reading == "paper_rates" else self.alpha
+        return alpha, pe / self.v0
 
     @classmethod
     def from_dict(cls, d: dict[str, Any] | None) -> PhysicsParams:

@@ -229,7 +229,8 @@ class Integrator:
         self.params = params
         self.omega = float(omega)
         self.a_p = float(a_p)
-        self.pe = params.effective_pe(float(pe), float(a_p))
+        # the Pe label's rates in our time unit (physics.noise_reading, decision 9)
+        self.alpha, self.pe = params.heading_noise_rates(float(pe), float(a_p))
         self.noisy = math.isfinite(self.pe)
         self.stop_at_wall = bool(stop_at_wall)
         self.stop_at_target = bool(stop_at_target)
@@ -241,7 +242,7 @@ class Integrator:
                 + self._substep_offsets[None, :])
         self._grid_cx = params.r_orbit * np.cos(self.omega * grid)
         self._grid_cy = params.r_orbit * np.sin(self.omega * grid)
-        a = params.alpha
+        a = self.alpha
         # Exact OU update over a substep: var(psi) -> 1/(alpha Pe) (persistent mode).
         self.noise_std_exact = (math.sqrt((1.0 - math.exp(-2.0 * a * self.dt)) / (a * self.pe))
                                 if self.noisy else 0.0)
@@ -251,7 +252,7 @@ class Integrator:
         p = params
         self.constants_before_normals = (
             self.dt, p.v0, p.drift_coefficient / self.a_p, 1.0 / (2.0 * p.sigma**2),
-            1.0 / p.sigma**2, p.cutoff_radius**2, p.alpha, self.noise_std_exact)
+            1.0 / p.sigma**2, p.cutoff_radius**2, self.alpha, self.noise_std_exact)
         self.constants_after_normals = (
             p.wall_x, p.goal[0], p.goal[1], p.target_radius(self.a_p) ** 2, p.box_half_width,
             self.stop_at_wall, self.stop_at_target)

@@ -1255,3 +1255,42 @@ def plot_phase_diagram(table: pd.DataFrame, axis: str, out_stem: str | os.PathLi
         axes[0].legend(fontsize="x-small", title="filled: through", title_fontsize="x-small")
         _seed_note(axes[-1], _over_seeds(sub, ["esm_mean"], [axis, "omega"]))
         return _save(fig, out_stem, s)
+
+
+def plot_readings(table: pd.DataFrame, out_stem: str | os.PathLike,
+                  settings: dict[str, Any] | None = None) -> list[Path]:
+    """The claims under each reading of the paper (``sabp.claims.reading_rows``): a claim
+    per row, a reading per column, coloured by the share of seeds in which the claim holds
+    (1: reproduced in every seed), each cell annotated with "k/n"; a claim the reading does
+    not decide is left blank, and 2b (a value the paper reports, not a test) shows its
+    mean value in grey."""
+    s = _settings(settings)
+    with plt.rc_context(_rc(s)):
+        if _empty(table):
+            fig, ax = plt.subplots(figsize=(s["fig_width"] * 0.5, s["fig_width"] * 0.3))
+            _no_data(ax, "no readings")
+            return _save(fig, out_stem, s)
+        readings = list(dict.fromkeys(table["reading"]))
+        claims = list(dict.fromkeys(table["id"]))
+        share = np.full((len(claims), len(readings)), np.nan)
+        notes = np.full(share.shape, "", dtype=object)
+        for row in table.itertuples(index=False):
+            i, j = claims.index(row.id), readings.index(row.reading)
+            if row.verdict == "reported":
+                notes[i, j] = f"{row.value:.3g}"
+                continue
+            share[i, j] = row.seeds_holding / row.n_seeds
+            notes[i, j] = f"{row.seeds_holding}/{row.n_seeds}"
+        fig, ax = plt.subplots(figsize=(1.2 + 0.95 * len(readings), 0.9 + 0.32 * len(claims)),
+                               layout="constrained")
+        image = ax.imshow(share, cmap="RdYlGn", vmin=0, vmax=1, aspect="auto")
+        for (i, j), text in np.ndenumerate(notes):
+            ax.text(j, i, text, ha="center", va="center", fontsize="small",
+                    color="0.4" if np.isnan(share[i, j]) else "black")
+        ax.set_xticks(range(len(readings)),
+                      [r.replace(", ", "\n") for r in readings], fontsize="x-small")
+        ax.set_yticks(range(len(claims)), [f"claim {c}" for c in claims])
+        ax.set_xlabel("reading: noise, state input, barrier strength")
+        fig.colorbar(image, ax=ax, label="share of seeds in which the claim holds")
+        ax.set_title("The paper's claims under each reading")
+        return _save(fig, out_stem, s)

@@ -158,6 +158,7 @@ def _study_problems(config: Mapping[str, Any], studies: Mapping[str, Any]) -> li
                             f"{close[0]!r}?); a study of its own needs another name")
             continue
         try:
+            problems += _noise_reading_problems(name, spec)
             for axes in study_axes(name, spec):
                 where = ", ".join(f"{k} = {v}" for k, v in axes)
                 try:
@@ -169,6 +170,21 @@ def _study_problems(config: Mapping[str, Any], studies: Mapping[str, Any]) -> li
         except ConfigError as err:
             problems.append(str(err))
     return problems
+
+
+def _noise_reading_problems(name: str, spec: Mapping[str, Any]) -> list[str]:
+    """A noise reading (physics.noise_reading) in a study without noise contradicts it: it
+    changes nothing but the runs' keys, so every run would be trained again for nothing."""
+    axes = study_axes(name, spec)
+    if not any(n == "noise_reading" for combo in axes for n, _ in combo):
+        return []
+    pes = [_canon(parse_pe(p, f"studies.{name}.{k}"))
+           for grid in (spec, spec.get("dense") or {}) for k in ("pe_train", "pe_sim")
+           for p in grid.get(k) or []]
+    if all(math.isinf(p) for p in pes):
+        return [f"studies.{name}: noise_reading is set but pe_train and pe_sim are all inf; "
+                "a reading of the noise changes nothing without noise"]
+    return []
 
 
 def canonical(obj: Any) -> Any:
@@ -232,6 +248,8 @@ _GRID_KEYS = {"omega", "pe_train", "pe_sim", "a_p", "seed", "seeds", "algorithm"
 # training fields that do not change what is learnt (or are no single value)
 _NOT_AXES = {"checkpoint_every", "keep_checkpoints", "hidden", "start", "goal"}
 BARRIER_STRENGTH = "barrier_strength"  # lambda: a derived axis, set through friction_ratio
+# physics axes that act only through the noise: not keys of the (noise-free) A* search
+NOISE_AXES = ("noise_reading",)
 
 
 def _axes() -> dict[str, Axis]:
@@ -328,9 +346,10 @@ class RunKey:
 
     @property
     def astar(self) -> AStarKey:
-        """The A* search this run is compared with: its omega and physics."""
+        """The A* search this run is compared with: its omega and noise-free physics."""
         return AStarKey(self.omega, tuple((n, v) for n, v in self.axes
-                                          if AXES[n].section == "physics"))
+                                          if AXES[n].section == "physics"
+                                          and n not in NOISE_AXES))
 
 
 @dataclass(frozen=True, order=True)
@@ -421,9 +440,48 @@ def study_grids(study: str, spec: Mapping[str, Any],
 
 
 def study_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, Any], ...]]:
-    """The product of the study's parameter axes (``physics: {name: [values]}``,
-    ``training: {name: [values]}``), each combination ((name, value), ...) sorted by name;
-    [()] for a study without axes. Raises ConfigError naming a key that is no axis."""
+    """The study's combinations of parameter axes, each ((name, value), ...) sorted by name:
+    the product of its axis lists (``physics: {name: [values]}``, ``training: {name:
+    [values]}``), times its ``cells`` (chosen combinations ``[{name: value, ...}, ...]``,
+    ``{}`` for the config's own settings) where it has some; [()] for a study without axes.
+    Raises ConfigError naming a key that is no axis, or one set twice."""
+    product_axes = _product_axes(study, spec)
+    cells = spec.get("cells")
+    if cells is None:
+        return product_axes
+    if not isinstance(cells, list) or not cells:
+        raise ConfigError(f"studies.{study}.cells: expected a non-empty list of mappings")
+    listed = {name for combo in product_axes for name, _ in combo}
+    out = []
+    for i, cell in enumerate(cells):
+        where = f"studies.{study}.cells[{i}]"
+        if not isinstance(cell, Mapping):
+            raise ConfigError(f"{where}: expected a mapping {{axis: value}}, got {cell!r}")
+        values = []
+        for name, raw in cell.items():
+            axis = AXES.get(name)
+            if axis is None:
+                raise ConfigError(f"{where}.{name}: not a physics or training field a study "
+                                  f"can vary; known: {sorted(AXES)}")
+            if name in listed:
+                raise ConfigError(f"{where}.{name}: also a list of the study's "
+                                  f"{axis.section} axes; set it in one place")
+            values.append((name, axis.value(raw, f"{where}.{name}")))
+        _check_one_quantity(dict(values), where)
+        out += [tuple(sorted(values + list(combo))) for combo in product_axes]
+    if len(set(out)) != len(out):
+        raise ConfigError(f"studies.{study}.cells: two cells give the same runs")
+    return out
+
+
+def _check_one_quantity(names: Iterable[str], where: str) -> None:
+    if BARRIER_STRENGTH in names and "friction_ratio" in names:
+        raise ConfigError(f"{where}: barrier_strength and friction_ratio set the same "
+                          "quantity; vary one of them")
+
+
+def _product_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, Any], ...]]:
+    """The product of the study's axis lists (see study_axes)."""
     lists: dict[str, list] = {}
     for section in ("physics", "training"):
         for name, values in (spec.get(section) or {}).items():
@@ -436,9 +494,7 @@ def study_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, Any
             if not isinstance(values, list) or not values:
                 raise ConfigError(f"{where}: expected a non-empty list of values")
             lists[name] = sorted({axis.value(v, where) for v in values})
-    if BARRIER_STRENGTH in lists and "friction_ratio" in lists:
-        raise ConfigError(f"studies.{study}.physics: barrier_strength and friction_ratio "
-                          "set the same quantity; vary one of them")
+    _check_one_quantity(lists, f"studies.{study}.physics")
     names = sorted(lists)
     return [tuple(zip(names, combo, strict=True)) for combo in product(*(lists[n] for n in names))]
 

@@ -111,3 +111,19 @@ phase_diagram:
   tables: {table: phase_diagram.csv}
   table_caption: phase_diagram.rst
   draw: sabp.figures:phase_diagram
+readings:
+  rule: plot_readings
+  title: "Beyond the paper: the claims under each reading"
+  caption: readings_figure.rst
+  studies: [sorting, noisy_training, static]
+  needs_cells: true
+  inputs:
+    summary: [tables, summary, sorting, noisy_training, static]
+    esm: [tables, esm, sorting, noisy_training, static]
+    rsm: [tables, rsm, sorting, noisy_training, static]
+    optimality: [optimality]
+    paths: [paths, static]
+  params: [physics, training]
+  tables: {table: readings.csv}
+  table_caption: readings.rst
+  draw: sabp.figures:readings

@@ -194,6 +194,7 @@ def figure_params(figure):
     # the params an entry asks for, each as the rules had them
     known = {
         "physics": lambda: PHYSICS,
+        "training": lambda: TRAINING,
         "metrics": lambda: {k: METRICS[k] for k in ("bins", "t_min", "t_max")},
         "learner_runs": lambda: [
             {"omega": r.omega, "pe_train": r.pe_train, "seed": r.seed, "algorithm": r.algorithm}

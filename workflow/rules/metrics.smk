@@ -12,6 +12,9 @@ if METRICS.get("early_arrivals", "clip") != "clip":
 CLAIMS_CODE_VERSION = 3
 # studies whose tables the claims of the paper are checked against (sabp/claims.py)
 CLAIM_STUDIES = [s for s in wg.CLAIM_STUDIES if s in STUDY_NAMES]
+# several cells of parameter axes in the claim studies (a readings study): the claims are
+# decided per cell too (the readings figure and results/tables/readings.csv)
+CLAIM_CELLS = any(r.axes for s in CLAIM_STUDIES for r in wg.run_keys(config, s))
 
 
 # One job per (run, pe_sim) group: the per-radius summary and the histograms, RSM and ESM

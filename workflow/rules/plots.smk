@@ -12,7 +12,9 @@ FIGURE_REGISTRY = load_registry(os.path.join(workflow.basedir, "workflow", "figu
 DRAWN = [
     f
     for f in FIGURE_REGISTRY.values()
-    if all(s in STUDY_NAMES for s in f.studies) and (not f.needs_noise_free_runs or NOISE_FREE_RUNS)
+    if all(s in STUDY_NAMES for s in f.studies)
+    and (not f.needs_noise_free_runs or NOISE_FREE_RUNS)
+    and (not f.needs_cells or CLAIM_CELLS)
 ]
 FIGURES = [f.name for f in DRAWN]
 
