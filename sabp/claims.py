@@ -488,6 +488,13 @@ def _in_cell(df: pd.DataFrame | None, cell: tuple, axes: list[str]) -> pd.DataFr
     return df[mask].drop(columns=[a for a in axes if a in df.columns])
 
 
+def default_cell(df: pd.DataFrame | None) -> pd.DataFrame | None:
+    """The rows of a table whose runs set no parameter axis (the config's own settings),
+    without the axis columns: the paper's figures of a config with cells draw these."""
+    axes = _axis_columns([df])
+    return _in_cell(df, (), axes) if axes else df
+
+
 def reading_of(cell: tuple, physics: dict, training: dict) -> dict:
     """The reading a cell stands for: its noise reading, state input and barrier strength
     lambda, resolved from the config's settings (``physics``, ``training``) and the cell's

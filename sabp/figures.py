@@ -166,27 +166,32 @@ def fig3_trajectories(inp, params, settings, out_stem, outputs):
 
 def fig4_sorting(inp, params, settings, out_stem, outputs):
     from sabp import plots
+    from sabp.claims import default_cell  # a readings config: the paper's figure, its own cell
     from sabp.workflow_grid import read_with_keys
 
     m = params.metrics  # the histograms of Fig. 4b/e use the metrics' bins and range
     settings.update(bins=int(m["bins"]), t_max=float(m["t_max"]),
                     # a rule of the metrics (auto, earliest): the figure's own reference
                     t_min=None if isinstance(m["t_min"], str) else float(m["t_min"]))
-    plots.plot_fig4(read_tables(inp.summary), read_tables(inp.rsm), read_with_keys(inp.rollouts),
-                    out_stem, settings)
+    plots.plot_fig4(default_cell(read_tables(inp.summary)), default_cell(read_tables(inp.rsm)),
+                    default_cell(read_with_keys(inp.rollouts)), out_stem, settings)
 
 
 def fig5_esm(inp, params, settings, out_stem, outputs):
     from sabp import plots
+    from sabp.claims import default_cell  # a readings config: the paper's figure, its own cell
 
-    plots.plot_fig5(read_tables(inp.esm), read_tables(inp.summary), out_stem, settings)
+    plots.plot_fig5(default_cell(read_tables(inp.esm)), default_cell(read_tables(inp.summary)),
+                    out_stem, settings)
 
 
 def fig6_static(inp, params, settings, out_stem, outputs):
     from sabp import plots
+    from sabp.claims import default_cell  # a readings config: the paper's figure, its own cell
     from sabp.workflow_grid import read_with_keys
 
-    plots.plot_fig6(read_with_keys(inp.paths), read_tables(inp.summary), read_tables(inp.esm),
+    plots.plot_fig6(default_cell(read_with_keys(inp.paths)),
+                    default_cell(read_tables(inp.summary)), default_cell(read_tables(inp.esm)),
                     _physics(params), out_stem, settings)
 
 

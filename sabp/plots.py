@@ -1285,6 +1285,8 @@ def plot_readings(table: pd.DataFrame, out_stem: str | os.PathLike,
                                layout="constrained")
         image = ax.imshow(share, cmap="RdYlGn", vmin=0, vmax=1, aspect="auto")
         for (i, j), text in np.ndenumerate(notes):
+            if not text:  # the reading does not decide this claim: a blank cell
+                continue
             ax.text(j, i, text, ha="center", va="center", fontsize="small",
                     color="0.4" if np.isnan(share[i, j]) else "black")
         ax.set_xticks(range(len(readings)),

@@ -174,3 +174,54 @@ def test_a_verdict_that_differs_between_seeds_shows_each_seed():
     row = claim_rows({}, opt, None).set_index("id").loc["1"]
     assert not row["holds"] and row["seeds_holding"] == 1 and row["n_seeds"] == 2
     assert row["per_seed"] == "0.004; 0.05"
+
+
+# --- the claims under each reading (sabp.claims.reading_rows) --------------------------------
+def _v_shape(a):
+    return 2.0 + abs(a - 0.6)
+
+
+def test_readings_split_the_tables_by_cell_and_never_mix_their_seeds():
+    """Two cells of one study (the default, and noise_reading = paper): the claim holds in
+    one and not in the other; claims.csv (claim_rows) sees the default cell only."""
+    default = _summary(math.inf, _v_shape, lambda a: 0.01 * a)
+    paper = _summary(math.inf, lambda a: 2.0 + a, lambda a: 0.01).assign(
+        noise_reading="paper")  # monotonic: no interior minimum
+    summary = pd.concat([default, paper], ignore_index=True)
+    studies = {"sorting": StudyTables(summary=summary)}
+    from sabp.claims import reading_rows
+
+    table = reading_rows(studies, None, None, physics={}, training={})
+    minimum = table[table["id"] == "2a"].set_index("noise_reading")
+    assert minimum.loc["rescaled", "verdict"] == "reproduced"
+    assert minimum.loc["paper", "verdict"] == "not reproduced"
+    assert (minimum["n_seeds"] == 2).all()  # each cell its own two seeds
+    assert minimum.loc["paper", "reading"] == "paper, xy_phase_goal, lambda=0.607"
+    assert set(table["state_input"]) == {"xy_phase_goal"}
+    # claims.csv: the default cell's seeds only (a mix would fail the claim)
+    row = _by_claim(claim_rows(studies, None, None))[
+        ("2 Fig.4a interior minimum of <T_w>(a_p)", "a*_p")]
+    assert row.holds and row.n_seeds == 2
+
+
+def test_a_reading_is_resolved_from_the_config_and_the_cell():
+    from sabp.claims import reading_of
+
+    cell = (("barrier_strength", 0.0607), ("state_input", "xy_phase"))
+    got = reading_of(cell, {"friction_ratio": 0.1}, {"episodes": 5})
+    assert got["barrier_strength"] == pytest.approx(0.0607)
+    assert got["state_input"] == "xy_phase" and got["noise_reading"] == "rescaled"
+    assert reading_of((), {"noise_reading": "paper_rates"}, {})["noise_reading"] == "paper_rates"
+    # an axis that is no reading is named in the label
+    assert reading_of((("sigma", 8.0),), {}, {})["reading"].endswith("sigma=8")
+
+
+def test_a_claim_that_holds_in_some_seeds_says_how_many():
+    from sabp.claims import reading_rows
+
+    good = _summary(math.inf, _v_shape, lambda a: 0.01, seeds=(0, 1))
+    bad = _summary(math.inf, lambda a: 2.0 + a, lambda a: 0.01, seeds=(2,))
+    cell = pd.concat([good, bad], ignore_index=True).assign(barrier_strength=0.0607)
+    table = reading_rows({"sorting": StudyTables(summary=cell)}, None, None, {}, {})
+    assert table.set_index("id").loc["2a", "verdict"] == "2 of 3"
+    assert table.set_index("id").loc["2b", "verdict"] == "reported"

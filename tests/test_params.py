@@ -75,3 +75,8 @@ def test_non_numbers_are_named():
 def test_bad_pe_names_the_key(value):
     with pytest.raises(ValueError, match=r"pe_sim must be a number > 0 or 'inf'"):
         parse_pe(value, "pe_sim")
+
+
+def test_an_unknown_noise_reading_is_named():
+    with pytest.raises(ValueError, match=r"physics.noise_reading must be one of .*'papr'"):
+        PhysicsParams(noise_reading="papr")

@@ -170,3 +170,34 @@ def test_barrier_strength_and_astar_bound_use_the_kernel_gaussian():
     short = PhysicsParams(cutoff_radius=5.0)  # the drift peaks at the cutoff, r = 5 < sigma
     assert max_drift(short, 2.0) == pytest.approx(
         short.drift_coefficient / 2.0 * 5.0 / 100.0 * math.exp(-25.0 / 200.0), rel=1e-14)
+
+
+@pytest.mark.parametrize("reading, var_at_pe_100, alpha", [
+    ("rescaled", 1 / 100, 1.0),          # D_R = 1 / Pe per our time unit
+    ("paper", 25 / 100, 1.0),            # D_R = v0 / Pe: Pe per the paper's unit d / v0
+    ("paper_rates", 25 / 100 / 25, 25.0),  # alpha converted too: var = D_R / alpha
+])
+def test_each_noise_reading_gives_its_stationary_variance(reading, var_at_pe_100, alpha):
+    """docs/physics.md, decision 9: the integrator's psi reaches D_R / alpha of the reading
+    (v0 = 25), the Pe label staying the paper's number."""
+    p = PhysicsParams(U0=0.0, noise_reading=reading)
+    assert p.heading_noise_rates(100.0, 1.0) == pytest.approx(
+        (alpha, 1 / (var_at_pe_100 * alpha)))
+    n = 20000
+    psi = _psi_after(p, 100.0, steps=100, n=n)  # 5 time units: 5 relaxation times at alpha 1
+    assert psi.var() == pytest.approx(var_at_pe_100, rel=5 * math.sqrt(2 / n) + 0.01)
+
+
+def test_the_default_reading_keeps_the_integrators_constants_bit_for_bit():
+    """Runs of today's reading keep their bytes: the same alpha and noise amplitude, to the
+    last bit, as the formula before the readings existed; and no noise at Pe = inf."""
+    p = PhysicsParams()
+    integ = Integrator(p, math.pi, 1.0, 100.0, stop_at_wall=True, stop_at_target=False)
+    dt = p.substep_dt
+    assert integ.alpha == p.alpha
+    assert integ.noise_std_exact == math.sqrt((1.0 - math.exp(-2.0 * p.alpha * dt))
+                                              / (p.alpha * 100.0))
+    for reading in ("paper", "paper_rates"):
+        free = Integrator(PhysicsParams(noise_reading=reading), math.pi, 1.0, math.inf,
+                          stop_at_wall=True, stop_at_target=False)
+        assert not free.noisy and free.noise_std_exact == 0.0

@@ -274,3 +274,46 @@ def test_a_registry_entry_the_workflow_cannot_build_is_named(tmp_path, entry, me
 
     with pytest.raises(RegistryError, match=re.escape(message)):
         load_registry(_registry(tmp_path, entry))
+
+
+def _drawn(monkeypatch):
+    """Capture the figure a plot function saves (to check what it draws)."""
+    figures = []
+    save = plots._save
+
+    def capture(fig, out_stem, s):
+        figures.append(fig)
+        return save(fig, out_stem, s)
+
+    monkeypatch.setattr(plots, "_save", capture)
+    return figures
+
+
+def test_plot_readings_draws_a_cell_per_claim_and_reading(tmp_path, monkeypatch):
+    from sabp.claims import READINGS_COLUMNS
+
+    rows = [("rescaled, xy_phase_goal, lambda=0.607", "2a", 3, 3, "reproduced", 0.6),
+            ("rescaled, xy_phase_goal, lambda=0.607", "2b", 3, 3, "reported", 1.75),
+            ("rescaled, xy_phase_goal, lambda=0.607", "6", 3, 0, "not reproduced", 0.0),
+            ("paper, xy_phase_goal, lambda=0.607", "6", 3, 2, "2 of 3", 0.01)]
+    table = pd.DataFrame([{c: None for c in READINGS_COLUMNS} | {
+        "reading": r, "id": i, "n_seeds": n, "seeds_holding": k, "verdict": v, "value": x}
+        for r, i, n, k, v, x in rows])
+    figures = _drawn(monkeypatch)
+    plots.plot_readings(table, tmp_path / "readings")
+    ax = figures[0].axes[0]
+    share = ax.images[0].get_array()
+    assert share.shape == (3, 2)  # claims 2a, 2b, 6 x two readings
+    assert share[0, 0] == 1.0 and share[2, 0] == 0.0 and share[2, 1] == pytest.approx(2 / 3)
+    assert np.ma.is_masked(share[0, 1]) or np.isnan(share[0, 1])  # 2a: not decided there
+    texts = sorted(t.get_text() for t in ax.texts)
+    assert texts == sorted(["3/3", "1.75", "0/3", "2/3"])
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["claim 2a", "claim 2b", "claim 6"]
+    assert [t.get_text().split("\n")[0] for t in ax.get_xticklabels()] == ["rescaled", "paper"]
+    assert (tmp_path / "readings.png").stat().st_size > 1000
+
+
+def test_plot_readings_says_no_data_for_an_empty_table(tmp_path, monkeypatch):
+    figures = _drawn(monkeypatch)
+    plots.plot_readings(pd.DataFrame(), tmp_path / "readings")
+    assert "no readings" in " ".join(t.get_text() for t in figures[0].axes[0].texts)

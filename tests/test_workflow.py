@@ -222,6 +222,14 @@ BAD = {
     "misspelt SB3 key": (lambda c: c["training"].update(sb3={"nsteps": 5}), "sb3", "nsteps"),
     "unknown axis": (lambda c: c["studies"]["static"].update(physics={"lambda_": [0.7]}),
                      "studies.static.physics.lambda_", "not a physics field"),
+    "unknown noise reading": (lambda c: c["physics"].update(noise_reading="papr"),
+                              "noise_reading", "papr"),
+    "unknown noise reading of a cell": (
+        lambda c: c["studies"]["sorting"].update(cells=[{}, {"noise_reading": "papr"}]),
+        "studies.sorting at noise_reading = papr", "physics.noise_reading must be one of"),
+    "noise reading without noise": (
+        lambda c: c["studies"]["static"].update(cells=[{}, {"noise_reading": "paper"}]),
+        "studies.static: noise_reading is set", "are all inf"),
     "axis value the package rejects": (
         lambda c: c["studies"]["static"].update(physics={"sigma": [10.0, -1.0]}),
         "studies.static at sigma = -1.0", "physics.sigma must be > 0"),
@@ -445,6 +453,53 @@ def test_metric_setting_reruns_group_metrics_and_what_follows(tiny_copy):
     assert counts == {"group_metrics": 6, "aggregate": 6, "claims": 1, "plot_fig4": 1,
                       "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
                       "plot_noise_scaling": 1}
+
+
+def test_readings_cells_run_only_their_jobs_and_decide_the_claims_per_reading(tiny_copy):
+    """The readings study (config/readings.yaml) on the tiny grid: cells beside the default
+    ({}) run only the new cells' jobs, the default's results stay; readings.csv decides the
+    claims once per reading, and claims.csv keeps the default cell's values."""
+    before = pd.read_csv(tiny_copy / "results" / "tables" / "claims.csv")
+
+    def cells(c):
+        c["studies"]["sorting"]["cells"] = [{}, {"noise_reading": "paper"}]
+        c["studies"]["noisy_training"]["cells"] = [{}, {"noise_reading": "paper"}]
+        c["studies"]["static"]["cells"] = [{}, {"barrier_strength": 0.0607}]
+
+    cfg = tiny_with(cells)
+    jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
+    trained = {j for j in jobs if j.startswith("train[")}
+    assert trained and all("noise_reading=paper" in j or "barrier_strength=0.0607" in j
+                           for j in trained), trained
+    # no A* search for a noise reading (noise-free), one per new lambda and omega
+    assert {j for j in jobs if j.startswith("astar[")} == {
+        f"astar[astar=omega={w}/barrier_strength=0.0607]" for w in (0, 1)}
+    assert "plot_readings[]" in jobs
+    snakemake(tiny_copy, "--cores", "2", "--configfile", write_config(tiny_copy, cfg))
+    table = pd.read_csv(tiny_copy / "results" / "tables" / "readings.csv")
+    assert set(table["reading"]) == {"rescaled, xy_phase_goal, lambda=0.607",
+                                     "paper, xy_phase_goal, lambda=0.607",
+                                     "rescaled, xy_phase_goal, lambda=0.0607"}
+    claims = table.groupby("reading")["id"].apply(set)
+    assert {"6", "7a"} <= claims["paper, xy_phase_goal, lambda=0.607"]
+    assert {"8b", "8c"} <= claims["rescaled, xy_phase_goal, lambda=0.0607"]
+    assert not {"6", "7a"} & claims["rescaled, xy_phase_goal, lambda=0.0607"]
+    assert table["verdict"].notna().all() and (table["n_seeds"] == 1).all()
+    # the default reading's rows are claims.csv's, which the cells do not change
+    after = pd.read_csv(tiny_copy / "results" / "tables" / "claims.csv")
+    pd.testing.assert_frame_equal(before, after)
+    default = table[table["reading"] == "rescaled, xy_phase_goal, lambda=0.607"]
+    assert sorted(default["id"]) == sorted(after.loc[after["n_seeds"] > 0, "id"])
+    assert (tiny_copy / "results" / "figures" / "readings.png").stat().st_size > 0
+    # a provenance records the reading
+    policy = NumpyPolicy.load(tiny_copy / "results" / "train" / "omega=1" / "pe_train=100"
+                              / "seed=0" / "noise_reading=paper" / "policy.npz")
+    assert policy.physics.noise_reading == "paper"
+
+
+def test_the_default_config_draws_no_readings(tiny_run):
+    assert not (tiny_run / "results" / "tables" / "readings.csv").exists()
+    assert not (tiny_run / "results" / "figures" / "readings.png").exists()
 
 
 def test_adding_a_learner_runs_only_its_jobs_and_ours_keep_their_paths(tiny_copy):

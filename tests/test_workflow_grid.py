@@ -338,3 +338,57 @@ def test_apply_seeds_sets_every_studys_seeds_and_names_a_bad_value():
     for bad in ([], [1.5], "0", [True], [-2], ["-1"], ["x"]):
         with pytest.raises(wg.ConfigError, match="seeds must be"):
             wg.apply_seeds({**cfg, "seeds": bad})
+
+
+READINGS_STUDY = {"omega": [1], "pe_train": ["inf"], "pe_sim": ["inf", 100], "a_p": [1.0],
+                  "seeds": [0], "cells": [{}, {"noise_reading": "paper"},
+                                          {"noise_reading": "paper", "state_input": "xy_phase"},
+                                          {"barrier_strength": 0.0607}]}
+
+
+def test_cells_are_chosen_combinations_and_the_empty_cell_keeps_todays_paths():
+    runs = sorted({k.group.run for k in wg.study_rollouts("sorting", READINGS_STUDY)})
+    assert [r.path for r in runs] == [
+        "omega=1/pe_train=inf/seed=0",
+        "omega=1/pe_train=inf/seed=0/barrier_strength=0.0607",
+        "omega=1/pe_train=inf/seed=0/noise_reading=paper",
+        "omega=1/pe_train=inf/seed=0/noise_reading=paper/state_input=xy_phase"]
+    # the reading of a cell is its run's physics; the empty cell's physics are the config's
+    by_path = {r.path: r for r in runs}
+    assert by_path["omega=1/pe_train=inf/seed=0"].physics({}) == {}
+    assert by_path["omega=1/pe_train=inf/seed=0/noise_reading=paper"].physics({}) == {
+        "noise_reading": "paper"}
+    # cells times the product of the study's axis lists
+    spec = {**READINGS_STUDY, "physics": {"sigma": [8.0, 10.0]}}
+    assert len(wg.study_axes("sorting", spec)) == 8
+
+
+def test_astar_does_not_take_the_noise_reading_as_a_key():
+    run = wg.RunKey(1.0, math.inf, 0, axes=(("barrier_strength", 0.0607),
+                                            ("noise_reading", "paper")))
+    assert run.astar == wg.AStarKey(1.0, (("barrier_strength", 0.0607),))
+
+
+@pytest.mark.parametrize("cells, message", [
+    ([{"noise_reading": "papr"}], "physics.noise_reading must be one of"),
+    ([{"lambda": 0.1}], "studies.sorting.cells[0].lambda: not a physics or training field"),
+    ([{"sigma": 8.0}], "studies.sorting.cells[0].sigma: also a list of the study's physics"),
+    ([{"barrier_strength": 0.1, "friction_ratio": 1.0}], "set the same quantity"),
+    ([{}, {}], "two cells give the same runs"),
+    ([["noise_reading", "paper"]], "studies.sorting.cells[0]: expected a mapping"),
+])
+def test_a_bad_cell_is_named(cells, message):
+    spec = {**READINGS_STUDY, "cells": cells, "physics": {"sigma": [8.0]}}
+    config = {"physics": {}, "training": {}, "studies": {"sorting": spec}}
+    with pytest.raises(wg.ConfigError, match=re.escape(message)):
+        wg.check_config(config)
+
+
+def test_a_noise_reading_in_a_study_without_noise_is_rejected():
+    spec = {**READINGS_STUDY, "pe_sim": ["inf"]}
+    with pytest.raises(wg.ConfigError, match=r"studies.static: noise_reading is set but "
+                                             r"pe_train and pe_sim are all inf"):
+        wg.check_config({"physics": {}, "training": {}, "studies": {"static": spec}})
+    # with noise in the dense grid only, the reading acts: accepted
+    dense = {**spec, "dense": {"pe_train": [100], "a_p": [1.0]}}
+    wg.check_config({"physics": {}, "training": {}, "studies": {"static": dense}})

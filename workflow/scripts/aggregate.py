@@ -21,7 +21,9 @@ SEED_KEYS = [*(k for k in GROUP if k != "seed"), "a_p"]  # the keys of the rows 
 
 
 def keys_of(path):
-    return {"algorithm": DEFAULT_ALGORITHM, **key_columns(path)}
+    # an axis a run does not set (the study's cells: {} beside others) is None in its rows,
+    # "the config's own setting" (sabp.claims reads it so)
+    return {"algorithm": DEFAULT_ALGORITHM, **dict.fromkeys(STUDY_AXES), **key_columns(path)}
 
 
 selected = {tuple(keys_of(p)[k] for k in [*GROUP, "a_p"]) for p in snakemake.input.rollouts}
