@@ -147,7 +147,8 @@ for cmd in "snakemake --cores 2" \
   "snakemake --cores 2 --configfile config/learner.yaml config/paper-a2c.yaml" \
   "snakemake --cores 2 --configfile config/quick.yaml" \
   "snakemake --cores 2 --config 'seeds=[0,1,2,3,4]'" \
-  "snakemake --cores 2 --configfile config/phase-diagram.yaml"; do
+  "snakemake --cores 2 --configfile config/phase-diagram.yaml" \
+  "snakemake --cores 2 --configfile config/readings.yaml"; do
   step "$cmd" -n
 done
 

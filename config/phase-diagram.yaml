@@ -1,6 +1,6 @@
 # The phase diagram (docs/results.md, "Phase diagram"): the barrier strength lambda against
 # omega, three seeds, noise-free rollouts over the radii. A whole config (it defines its
-# studies): about 84 trainings and 28 A* searches, so an hour or more on 2 cores, beside
+# studies): 144 trainings and 48 A* searches, so two hours or more on 2 cores, beside
 # the default reproduction rather than inside its 20 minutes:
 #   snakemake --cores 2 --configfile config/phase-diagram.yaml
 # results/figures/phase_diagram.png, results/tables/phase_diagram.csv.
@@ -21,4 +21,5 @@ studies:
     a_p: [0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0]
     seeds: [0, 1, 2]
     physics:
-      barrier_strength: [0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+      # 0.006: the paper's real-units example; 0.06: its literal 6 pi eta d^2 v0 / U0 = 1
+      barrier_strength: [0.006, 0.03, 0.06, 0.1, 0.2, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]

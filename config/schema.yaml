@@ -86,6 +86,12 @@ $defs:
         minItems: 1
         items:
           type: object
+          properties:
+            seeds:
+              description: the cell's own seeds, in place of the study's
+              type: array
+              minItems: 1
+              items: {type: integer, minimum: 0}
           additionalProperties:
             anyOf:
               - {$ref: "#/$defs/finite"}

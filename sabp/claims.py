@@ -542,3 +542,27 @@ def reading_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | Non
             rows.append({**reading, **row,
                          "verdict": _verdict(row["id"], row["n_seeds"], row["seeds_holding"])})
     return pd.DataFrame(rows, columns=list(READINGS_COLUMNS))
+
+
+def reading_trainings(success: pd.DataFrame, optimality: pd.DataFrame | None, physics: dict,
+                      training: dict) -> pd.DataFrame:
+    """A row per training run (``success``: ``sabp.metrics.final_success``'s rows) with its
+    reading (``reading_of``), its ``success_last`` and, for noise-free runs, the optimality
+    table's ``ratio``, ``bar`` and ``converged``."""
+    from sabp.workflow_grid import AXES
+
+    if success.empty:
+        return success
+    axes = [c for c in success.columns if c in AXES]
+    out = success.copy()
+    if _has(optimality):
+        keys = ["omega", "pe_train", "seed", *(a for a in axes if a in optimality.columns)]
+        opt = optimality[[*keys, "ratio", "bar", "converged"]]
+        if "algorithm" in out.columns and "algorithm" not in opt.columns:
+            out = out[out["algorithm"].fillna("a2c") == "a2c"]
+        out = out.merge(opt, on=keys, how="left")
+    labels = []
+    for row in out[axes].itertuples(index=False):
+        cell = tuple((a, v) for a, v in zip(axes, row, strict=True) if not pd.isna(v))
+        labels.append(reading_of(cell, physics, training))
+    return pd.concat([pd.DataFrame(labels, index=out.index), out], axis=1)

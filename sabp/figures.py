@@ -275,8 +275,10 @@ def readings(inp, params, settings, out_stem, outputs):
     """The claims under each reading (a cell of the claim studies' axes): the heatmap and
     results/tables/readings.csv."""
     from sabp import plots
-    from sabp.claims import read_claim_inputs, reading_rows
+    from sabp.claims import read_claim_inputs, reading_rows, reading_trainings
     from sabp.io import atomic_write_text
+    from sabp.metrics import final_success
+    from sabp.workflow_grid import read_with_keys
 
     studies, optimality, paths = read_claim_inputs(
         [*inp.summary, *inp.esm, *inp.rsm], [inp.optimality] if inp.optimality else [],
@@ -285,3 +287,8 @@ def readings(inp, params, settings, out_stem, outputs):
     table = reading_rows(studies, optimality, paths, params.physics, params.training)
     plots.plot_readings(table, out_stem, settings)
     atomic_write_text(outputs.table, table.to_csv(index=False))
+    # every training of the claim studies: its reading, its success rate over the last
+    # 1,000 episodes and, noise-free, its optimality ratio
+    runs = reading_trainings(final_success(read_with_keys(inp.logs)), optimality,
+                             params.physics, params.training)
+    atomic_write_text(outputs.training, runs.to_csv(index=False))

@@ -516,3 +516,20 @@ def phase_diagram_table(summary: pd.DataFrame, esm: pd.DataFrame, astar: pd.Data
                      "a_star_p": a_star, "T_w_at_a_star": t_at, "depth": depth,
                      "esm_mean": float(mean_esm.get(key, math.nan))})
     return pd.DataFrame(rows, columns=columns)
+
+
+def final_success(logs: pd.DataFrame, last: int = 1000) -> pd.DataFrame:
+    """Per training run of ``logs`` (train_log.parquet rows with their path keys, e.g.
+    ``read_with_keys``): the mean success rate of its last ``last`` episodes
+    (``success_last``) and its number of episodes. The run keys are the columns before
+    ``episode``."""
+    if logs.empty:
+        return pd.DataFrame(columns=["success_last", "episodes"])
+    keys = list(logs.columns[:list(logs.columns).index("episode")])
+    rows = []
+    for key, part in logs.groupby(keys, dropna=False, sort=True):
+        tail = part.sort_values("episode").tail(last)
+        rows.append({**dict(zip(keys, key if isinstance(key, tuple) else (key,), strict=True)),
+                     "success_last": float(tail["success_rate"].mean()),
+                     "episodes": int(len(part))})
+    return pd.DataFrame(rows)

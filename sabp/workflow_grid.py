@@ -67,8 +67,10 @@ def apply_seeds(config: Mapping[str, Any]) -> dict[str, Any]:
         raise ConfigError(f"seeds must be a non-empty list of integers >= 0 (every study's "
                           f"seeds), got {given!r}")
     out = {k: v for k, v in config.items() if k != "seeds"}
-    out["studies"] = {name: {**spec, "seeds": list(seeds)}
-                      for name, spec in (config.get("studies") or {}).items()}
+    out["studies"] = {name: {**spec, "seeds": list(seeds), **(
+        {"cells": [{k: v for k, v in c.items() if k != CELL_SEEDS} if isinstance(c, Mapping)
+                   else c for c in spec["cells"]]} if isinstance(spec.get("cells"), list)
+        else {})} for name, spec in (config.get("studies") or {}).items()}
     return out
 
 
@@ -459,6 +461,8 @@ def study_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, Any
             raise ConfigError(f"{where}: expected a mapping {{axis: value}}, got {cell!r}")
         values = []
         for name, raw in cell.items():
+            if name == CELL_SEEDS:  # the cell's own seeds (cell_seeds), not an axis
+                continue
             axis = AXES.get(name)
             if axis is None:
                 raise ConfigError(f"{where}.{name}: not a physics or training field a study "
@@ -471,6 +475,30 @@ def study_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, Any
         out += [tuple(sorted(values + list(combo))) for combo in product_axes]
     if len(set(out)) != len(out):
         raise ConfigError(f"studies.{study}.cells: two cells give the same runs")
+    return out
+
+
+CELL_SEEDS = "seeds"  # a cell's own seeds, in place of its study's
+
+
+def cell_seeds(study: str, spec: Mapping[str, Any]) -> dict[tuple, list[int]]:
+    """The combinations of axes (as ``study_axes`` gives them) of the cells that list their
+    own ``seeds`` (e.g. five where a verdict sits within three seeds' spread), with those
+    seeds; the other combinations take the study's."""
+    out: dict[tuple, list[int]] = {}
+    cells = spec.get("cells") or []
+    axes = study_axes(study, spec)
+    per_cell = len(axes) // len(cells) if cells else 0
+    for i, cell in enumerate(cells):
+        if not isinstance(cell, Mapping) or CELL_SEEDS not in cell:
+            continue
+        seeds = cell[CELL_SEEDS]
+        if (not isinstance(seeds, list) or not seeds or not all(
+                isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in seeds)):
+            raise ConfigError(f"studies.{study}.cells[{i}].seeds: expected a non-empty list "
+                              f"of integers >= 0, got {seeds!r}")
+        for combo in axes[i * per_cell:(i + 1) * per_cell]:
+            out[combo] = sorted(set(seeds))
     return out
 
 
@@ -502,12 +530,13 @@ def _product_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, 
 def study_rollouts(study: str, spec: Mapping[str, Any],
                    default_algorithm: str = DEFAULT_ALGORITHM) -> list[RolloutKey]:
     keys = set()
+    own_seeds = cell_seeds(study, spec)
     for g in study_grids(study, spec, default_algorithm):
-        for w, pt, s, ps, a, alg, axes in product(g["omega"], g["pe_train"], g["seeds"],
-                                                  g["pe_sim"], g["a_p"], g["algorithm"],
-                                                  g["axes"]):
+        for w, pt, ps, a, alg, axes in product(g["omega"], g["pe_train"], g["pe_sim"],
+                                               g["a_p"], g["algorithm"], g["axes"]):
             ns = effective_noise_scaling(g["noise_scaling"], ps)
-            keys.add(RolloutKey(GroupKey(RunKey(w, pt, s, alg, axes), ps, ns), a))
+            keys.update(RolloutKey(GroupKey(RunKey(w, pt, s, alg, axes), ps, ns), a)
+                        for s in own_seeds.get(axes, g["seeds"]))
     return sorted(keys)
 
 

@@ -351,3 +351,13 @@ def test_t_min_rules_and_early_arrivals():
         metrics.wall_time_histograms(rollouts, 2.2, 5.0, 4, early_arrivals="keep")
     with pytest.raises(ValueError, match="t_min"):
         metrics.metrics_by_group(rollouts, group_keys=[], t_min="first")
+
+
+def test_final_success_is_the_mean_over_each_runs_last_episodes():
+    from sabp.metrics import final_success
+
+    logs = pd.DataFrame({"omega": 1.0, "seed": [0] * 5 + [1] * 5, "episode": list(range(5)) * 2,
+                         "success_rate": [0, 0, 1, 1, 1, 0, 0, 0, 0, 1]})
+    got = final_success(logs, last=3).set_index("seed")
+    assert got.loc[0, "success_last"] == 1.0 and got.loc[1, "success_last"] == pytest.approx(1 / 3)
+    assert (got["episodes"] == 5).all()

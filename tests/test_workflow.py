@@ -18,6 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -491,6 +492,14 @@ def test_readings_cells_run_only_their_jobs_and_decide_the_claims_per_reading(ti
     default = table[table["reading"] == "rescaled, xy_phase_goal, lambda=0.607"]
     assert sorted(default["id"]) == sorted(after.loc[after["n_seeds"] > 0, "id"])
     assert (tiny_copy / "results" / "figures" / "readings.png").stat().st_size > 0
+    # every training with its reading and last-1,000-episode success; noise-free: its ratio
+    runs = pd.read_csv(tiny_copy / "results" / "tables" / "readings_training.csv")
+    assert len(runs) == len(list((tiny_copy / "results" / "train").rglob("policy.npz")))
+    assert runs["success_last"].between(0, 1).all() and (runs["episodes"] == 20).all()
+    free = runs[np.isinf(runs["pe_train"])]
+    assert free["ratio"].notna().all() and runs.loc[~runs.index.isin(free.index),
+                                                    "ratio"].isna().all()
+    assert set(runs["noise_reading"]) == {"rescaled", "paper"}
     # a provenance records the reading
     policy = NumpyPolicy.load(tiny_copy / "results" / "train" / "omega=1" / "pe_train=100"
                               / "seed=0" / "noise_reading=paper" / "policy.npz")

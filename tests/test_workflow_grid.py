@@ -392,3 +392,17 @@ def test_a_noise_reading_in_a_study_without_noise_is_rejected():
     # with noise in the dense grid only, the reading acts: accepted
     dense = {**spec, "dense": {"pe_train": [100], "a_p": [1.0]}}
     wg.check_config({"physics": {}, "training": {}, "studies": {"static": dense}})
+
+
+def test_a_cell_may_have_its_own_seeds_and_a_top_level_list_replaces_them():
+    spec = {**READINGS_STUDY, "cells": [{}, {"noise_reading": "paper", "seeds": [0, 3, 4]}]}
+    runs = {(r.seed, r.axes) for r in {k.group.run for k in wg.study_rollouts("sorting", spec)}}
+    paper = (("noise_reading", "paper"),)
+    assert runs == {(0, ()), (0, paper), (3, paper), (4, paper)}
+    same = wg.apply_seeds({"studies": {"sorting": spec}, "seeds": [1]})
+    runs = {(r.seed, r.axes) for r in {k.group.run for k in
+                                       wg.study_rollouts("sorting", same["studies"]["sorting"])}}
+    assert runs == {(1, ()), (1, paper)}
+    bad = {**spec, "cells": [{"noise_reading": "paper", "seeds": [-1]}]}
+    with pytest.raises(wg.ConfigError, match=re.escape("studies.sorting.cells[0].seeds")):
+        wg.study_rollouts("sorting", bad)

@@ -123,7 +123,8 @@ readings:
     rsm: [tables, rsm, sorting, noisy_training, static]
     optimality: [optimality]
     paths: [paths, static]
+    logs: [train_logs]
   params: [physics, training]
-  tables: {table: readings.csv}
+  tables: {table: readings.csv, training: readings_training.csv}
   table_caption: readings.rst
   draw: sabp.figures:readings
