@@ -43,6 +43,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/train.smk"
 include: "workflow/rules/rollout.smk"
 include: "workflow/rules/astar.smk"
+include: "workflow/rules/noise_optimum.smk"
 include: "workflow/rules/metrics.smk"
 include: "workflow/rules/plots.smk"
 
@@ -58,4 +59,5 @@ rule all:
         [t for s in STUDY_NAMES for t in study_tables(s, "summary", "esm")],
         ["results/tables/optimality.csv"] if NOISE_FREE_RUNS else [],
         ["results/tables/claims.csv"] if CLAIM_STUDIES else [],
+        ["results/tables/noise_optimum.csv"] if NOISE_OPTIMA else [],
         [wg.paths_file(r) for r in RUNS],

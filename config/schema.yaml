@@ -314,6 +314,50 @@ properties:
         properties:
           rotating: {$ref: "#/$defs/nonnegative", default: 0.02}
           static: {$ref: "#/$defs/nonnegative", default: 0.05}
+  noise_optimum:
+    description: >-
+      the noise-aware optimum (docs/noise_optimum.md): a stochastic DP of the noisy
+      training MDP per (omega, physics axes, noise reading) of the noisy_training study's
+      runs and Pe of `pe`, its controllers simulated by the simulation stage;
+      results/tables/noise_optimum.csv. Absent: no such jobs
+    type: object
+    additionalProperties: false
+    required: [pe]
+    properties:
+      pe:
+        description: Pe labels (under each run's noise reading) to solve and simulate at
+        $ref: "#/$defs/pe_list"
+      trajectories:
+        description: trajectories per controller in the simulation stage
+        type: integer
+        minimum: 1
+        default: 10000
+      spacing:
+        description: (x, y) node spacing (may exceed the target radius with segment_hit_test)
+        $ref: "#/$defs/positive"
+      psi_nodes:
+        description: nodes of psi's Rouwenhorst chain (odd)
+        type: integer
+        minimum: 1
+      phase_nodes:
+        description: >-
+          barrier-phase nodes; null: one per decision over a period when a period is a
+          whole number of decisions (40 at w = pi, exact), else 40
+        anyOf: [{type: integer, minimum: 1}, {type: "null"}]
+      harmonics:
+        description: Fourier harmonics of a step's end point in the heading
+        type: integer
+        minimum: 1
+      fit_headings:
+        description: headings integrated per (node, phase) for the Fourier fit
+        type: integer
+        minimum: 4
+      segment_hit_test:
+        description: exact segment-disc test for the target (else the end point in the disc)
+        type: boolean
+      stored_decisions:
+        description: decisions whose value function the policy file keeps (null - all)
+        anyOf: [{type: integer, minimum: 1}, {type: "null"}]
   astar:
     type: object
     default: {}

@@ -45,8 +45,11 @@ def simulate(policy: NumpyPolicy, physics: PhysicsParams, omega: float, a_p: flo
     n_paths = min(int(n_paths), n)
     path_rows: list[np.ndarray] = []
     while not swarm.done:
-        feats = state_features(swarm.x, swarm.y, swarm.t, physics, policy.state_input, omega,
-                               dtype=policy.w[0].dtype)
+        if hasattr(policy, "features"):  # a policy of the exact state (sabp.noise_optimum)
+            feats = policy.features(swarm.x, swarm.y, swarm.t, swarm.psi)
+        else:
+            feats = state_features(swarm.x, swarm.y, swarm.t, physics, policy.state_input,
+                                   omega, dtype=policy.w[0].dtype)
         a = policy.act(feats, None if greedy else rng.random(swarm.n_running))
         theta = policy.angles[a]
         if n_paths:

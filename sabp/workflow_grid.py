@@ -372,6 +372,68 @@ class AStarKey:
 
 
 @dataclass(frozen=True, order=True)
+class NoiseOptimumKey:
+    """One noise-aware optimum (sabp.noise_optimum): the A* search's omega and physics axes,
+    the noise reading and the Pe label. The reading is always in the path (it sets what Pe
+    means), even where the runs it serves take the config's."""
+
+    astar: AStarKey
+    noise_reading: str
+    pe: float
+
+    @property
+    def path(self) -> str:
+        return (f"{self.astar.path}/noise_reading={self.noise_reading}/"
+                f"pe={format_key(self.pe)}")
+
+    @property
+    def keys(self) -> dict[str, Any]:
+        """Keys of its random stream and table rows (omega in units of pi)."""
+        return {"omega": self.astar.omega, **dict(self.astar.axes),
+                "noise_reading": self.noise_reading, "pe": self.pe}
+
+    def physics(self, base: Mapping[str, Any]) -> dict[str, Any]:
+        return canonical({**self.astar.physics(base), "noise_reading": self.noise_reading})
+
+
+NOISE_OPTIMUM_STUDY = "noisy_training"  # the study whose runs it serves
+
+
+def noise_optimum_keys(config: Mapping[str, Any]) -> list[NoiseOptimumKey]:
+    """The noise optima of a config: one per (A* search, noise reading) of the
+    ``noisy_training`` study's runs and Pe of ``noise_optimum.pe``; none without the key."""
+    section = config.get("noise_optimum")
+    studies = config.get("studies") or {}
+    if not section or NOISE_OPTIMUM_STUDY not in studies:
+        return []
+    from sabp.params import DEFAULT_NOISE_READING
+
+    default_reading = (config.get("physics") or {}).get("noise_reading", DEFAULT_NOISE_READING)
+    pes = [_canon(parse_pe(p, "noise_optimum.pe")) for p in section.get("pe") or []]
+    out = set()
+    for run in run_keys(config, NOISE_OPTIMUM_STUDY):
+        reading = dict(run.axes).get("noise_reading", default_reading)
+        out.update(NoiseOptimumKey(run.astar, reading, pe) for pe in pes)
+    return sorted(out)
+
+
+def noise_optimum_dir(key: NoiseOptimumKey) -> str:
+    return f"results/noise_optimum/{key.path}"
+
+
+def noise_optimum_from_wildcards(wc: Mapping[str, str]) -> NoiseOptimumKey:
+    """The noise optimum of the ``noise_optimum`` wildcard
+    ("omega=1/noise_reading=rescaled/pe=100")."""
+    text = str(wc["noise_optimum"])
+    head, sep, pe = text.rpartition("/pe=")
+    astar_text, sep2, reading = head.rpartition("/noise_reading=")
+    if not sep or not sep2:
+        raise ValueError(f"noise_optimum wildcard {text!r}: expected "
+                         "omega=<value>[/axes]/noise_reading=<r>/pe=<Pe>")
+    return NoiseOptimumKey(astar_from_wildcards({"astar": astar_text}), reading, parse_pe(pe))
+
+
+@dataclass(frozen=True, order=True)
 class GroupKey:
     """One set of trajectories whose radii are compared: (run, pe_sim, noise_scaling)."""
 

@@ -34,6 +34,9 @@ groups:
   rollout: rollouts
   group_metrics: rollouts
   paths: paths
+  noise_optimum: noise_optimum
+  noise_optimum_rollouts: noise_optimum
+  noise_optimum_table: finish
   aggregate: finish
   optimality: finish
   claims: finish
@@ -50,6 +53,7 @@ groups:
 group-components:
   rollouts: 4
   paths: 1000
+  noise_optimum: 1
   finish: 1000
 
 # A job killed by the scheduler (preemption, node failure) is requeued by SLURM; a failed job

@@ -1,0 +1,808 @@
+"""The optimum of the noisy training MDP: stochastic dynamic programming (docs/noise_optimum.md).
+
+A* (``sabp.astar``) is the optimum of the noise-free problem. With heading noise the state of
+the particle is (x, y, t, psi): psi, the Ornstein-Uhlenbeck fluctuation of the heading, is part
+of the physics' state (``sabp.physics._advance``) but not of the learner's input. This module
+solves the training MDP (64 headings, Delta t, rewards -Delta t per decision, +100 in the target
+disc, -100 R_g on leaving the box or at T_max, gamma) by backward induction over the
+``max_decisions`` decisions of an episode (T_max is exact: a finite horizon) on a grid:
+
+- (x, y): nodes of spacing h over the box, values interpolated bilinearly between them
+  (semi-Lagrangian); the target is tested on the segment of each step, exactly, so h may
+  exceed the target radius;
+- the barrier's phase: one node per decision over a period when a period is a whole number
+  of decisions (40 at w = pi: exact), else ``phase_nodes`` nodes (nearest);
+- psi: ``psi_nodes`` nodes of a Rouwenhorst chain of its OU update over Delta t (the chain has
+  the OU's conditional mean, stationary variance and autocorrelation at every lag exactly;
+  a Gauss-Hermite grid with interpolated transitions does not: see the docs);
+- transitions: the project's integrator (``Integrator``, its substeps and drift), run once
+  per (node, phase) at ``fit_headings`` headings, its end point expanded in ``harmonics``
+  Fourier harmonics of the heading (the end point is smooth in it); within a decision the
+  heading is theta + c psi with c psi the conditional mean of psi over the step.
+
+Two controllers: ``observe_psi`` (the optimum when psi is seen: an upper bound on every
+policy of (x, y, t)) and ``qmdp`` (psi not seen: the action that maximises the optimal Q
+averaged over psi's unconditional law at that decision; an achievable policy of (x, y, t),
+so its simulated performance is a lower bound on the best such policy). ``DPPolicy`` runs
+either in the simulation stage (``sabp.rollout.simulate``) by one-step lookahead with the
+real integrator from the particle's exact state; ``HeadingSequencePolicy`` replays A*'s
+headings open loop.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time as _time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numba as nb
+import numpy as np
+
+from sabp.astar import max_speed
+from sabp.io import atomic_write
+from sabp.params import PhysicsParams, TrainingParams
+from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, Integrator
+from sabp.training import PENALTY_PER_DISTANCE, REWARD_TARGET
+
+CONTROLLERS = ("observe_psi", "qmdp")
+# Among the hitting actions of one decision the earliest hit wins: a preference of this much
+# reward per decision step of arrival time (1e-3 times the fraction of the step), so that
+# without noise the DP minimises the continuous arrival time (A*'s objective), not only the
+# number of decisions. It is far below the value of one more decision (100 gamma^k (1 -
+# gamma) >= 0.018 up to T_max) and above float32's resolution of the stored values near the
+# target (8e-6 at 100), so it survives into the policy's lookahead.
+HIT_TIE_BREAK = 1e-3
+_RUNNING, _TARGET, _EXIT = 0, 2, 3  # transition kinds (the integrator's event codes)
+TRAIN_GAMMA = TrainingParams().gamma  # the training MDP's discount (0.99)
+
+
+@dataclass(frozen=True)
+class NoiseOptimumSettings:
+    """Resolution of the DP (the config's ``noise_optimum`` section; docs/noise_optimum.md)."""
+
+    spacing: float = 0.5  # (x, y) node spacing h
+    psi_nodes: int = 11  # nodes of psi's chain (odd: psi = 0, the start, is one)
+    phase_nodes: int | None = None  # None: one per decision over a period if whole, else 40
+    harmonics: int = 3  # Fourier harmonics of the end point in the heading
+    fit_headings: int = 16  # integrated headings per (node, phase) for the fit
+    segment_hit_test: bool = True  # exact segment-disc test (else: the end point in the disc)
+    stored_decisions: int | None = 200  # V kept for the policy (None: all max_decisions)
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.spacing, (int, float)) and self.spacing > 0
+                and math.isfinite(self.spacing)):
+            raise ValueError(f"noise_optimum.spacing must be a number > 0, got "
+                             f"{self.spacing!r}")
+        for name, low in (("psi_nodes", 1), ("harmonics", 1), ("fit_headings", 4)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or int(v) != v or v < low:
+                raise ValueError(f"noise_optimum.{name} must be an integer >= {low}, got {v!r}")
+            object.__setattr__(self, name, int(v))
+        if self.psi_nodes % 2 == 0:
+            raise ValueError(f"noise_optimum.psi_nodes must be odd (psi = 0, where every "
+                             f"trajectory starts, is then a node), got {self.psi_nodes}")
+        if self.fit_headings < 2 * self.harmonics + 2:
+            raise ValueError(f"noise_optimum.fit_headings ({self.fit_headings}) must be at "
+                             f"least 2 harmonics + 2 = {2 * self.harmonics + 2}")
+        for name in ("phase_nodes", "stored_decisions"):
+            v = getattr(self, name)
+            if v is not None:
+                if isinstance(v, bool) or int(v) != v or v < 1:
+                    raise ValueError(f"noise_optimum.{name} must be a positive integer or "
+                                     f"null, got {v!r}")
+                object.__setattr__(self, name, int(v))
+        object.__setattr__(self, "spacing", float(self.spacing))
+        object.__setattr__(self, "segment_hit_test", bool(self.segment_hit_test))
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any] | None) -> NoiseOptimumSettings:
+        d = dict(d or {})
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(d) - names)
+        if unknown:
+            raise ValueError(f"unknown key(s) in noise_optimum: {unknown}; known: "
+                             f"{sorted(names)}")
+        return cls(**d)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+# ------------------------------------------------------------------------------------------
+# psi: the Rouwenhorst chain of its OU update
+def rouwenhorst(n: int, rho: float) -> np.ndarray:
+    """Transition matrix of the n-state Rouwenhorst chain of an AR(1) with autocorrelation rho
+    (Kopecky & Suen 2010): rows are distributions over n evenly spaced nodes."""
+    p = (1.0 + rho) / 2.0
+    theta = np.array([[p, 1.0 - p], [1.0 - p, p]])
+    if n == 1:
+        return np.ones((1, 1))
+    for m in range(3, n + 1):
+        big = np.zeros((m, m))
+        big[:-1, :-1] += p * theta
+        big[:-1, 1:] += (1.0 - p) * theta
+        big[1:, :-1] += (1.0 - p) * theta
+        big[1:, 1:] += p * theta
+        big[1:-1] /= 2.0
+        theta = big
+    return theta
+
+
+@dataclass(frozen=True)
+class PsiChain:
+    """psi's nodes (rad), its transition matrix over a decision and its laws per decision."""
+
+    nodes: np.ndarray  # (n,)
+    transition: np.ndarray  # (n, n), rows sum to 1
+    laws: np.ndarray  # (max_decisions + 1, n): the law at decision k from psi(0) = 0
+    mean_factor: float  # c: E[mean of psi over a step | psi at its start] = c psi
+    stationary_std: float
+    alpha: float
+    pe: float
+
+
+def psi_chain(physics: PhysicsParams, pe: float, a_p: float,
+              settings: NoiseOptimumSettings) -> PsiChain:
+    """psi's chain for the Pe label ``pe`` (rates from ``physics.heading_noise_rates``: the
+    noise reading, decision 9). Pe = inf: one node, psi = 0. Raises ValueError naming
+    ``noise_optimum.pe`` when the nodes cannot resolve the fluctuation: node spacing d psi
+    with v0 Delta t d psi / 2 above h / 2, i.e. a heading error of half a node moving the
+    particle by more than half a grid cell in one decision."""
+    alpha, pe_eff = physics.heading_noise_rates(float(pe), float(a_p))
+    n_dec = physics.max_decisions
+    if not math.isfinite(pe_eff):
+        return PsiChain(np.zeros(1), np.ones((1, 1)), np.ones((n_dec + 1, 1)), 1.0, 0.0,
+                        alpha, pe_eff)
+    if physics.heading_noise != "persistent":
+        raise ValueError("physics.heading_noise must be 'persistent' for the noise optimum "
+                         f"(psi carried across decisions), got {physics.heading_noise!r}")
+    n = settings.psi_nodes
+    std = 1.0 / math.sqrt(alpha * pe_eff)
+    dt = physics.decision_dt
+    rho = math.exp(-alpha * dt)
+    half_span = std * math.sqrt(n - 1) if n > 1 else 0.0
+    nodes = np.linspace(-half_span, half_span, n)
+    d_psi = nodes[1] - nodes[0] if n > 1 else 0.0
+    step_error = physics.v0 * dt * d_psi / 2.0
+    if n == 1 or step_error > settings.spacing / 2.0:
+        raise ValueError(
+            f"noise_optimum.pe = {pe:g} (alpha = {alpha:g}, Pe = {pe_eff:g} in our time unit "
+            f"under noise_reading {physics.noise_reading!r}): psi's stationary std "
+            f"{std:.3g} rad on noise_optimum.psi_nodes = {n} nodes is a node spacing of "
+            f"{d_psi:.3g} rad, whose half moves the particle by v0 Delta t d_psi / 2 = "
+            f"{step_error:.3g} per decision, more than half the grid spacing "
+            f"({settings.spacing / 2:g}): the nodes cannot resolve the fluctuation (more "
+            "psi_nodes, a larger spacing, or a larger Pe)")
+    transition = rouwenhorst(n, rho)
+    laws = np.zeros((n_dec + 1, n))
+    laws[0, n // 2] = 1.0
+    for k in range(n_dec):
+        laws[k + 1] = laws[k] @ transition
+    c = (1.0 - rho) / (alpha * dt)
+    return PsiChain(nodes, transition, laws, c, std, alpha, pe_eff)
+
+
+# ------------------------------------------------------------------------------------------
+# The barrier's phase
+def phase_schedule(physics: PhysicsParams, omega: float,
+                   settings: NoiseOptimumSettings) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(times of the phase nodes, node of every decision k, exact): one node per decision of
+    a period when the period is a whole number of decisions (exact), else
+    ``phase_nodes`` (default 40) evenly spaced nodes, decision k on the nearest."""
+    dt, n_dec = physics.decision_dt, physics.max_decisions
+    if omega == 0:
+        return np.zeros(1), np.zeros(n_dec, np.int64), True
+    period = 2.0 * math.pi / abs(omega)
+    per = period / dt
+    if settings.phase_nodes is None and abs(per - round(per)) < 1e-6 and round(per) >= 1:
+        n = int(round(per))
+        return np.arange(n) * dt, np.arange(n_dec, dtype=np.int64) % n, True
+    n = settings.phase_nodes or 40
+    frac = np.mod(np.arange(n_dec) * dt, period) / period
+    return np.arange(n) * period / n, np.round(frac * n).astype(np.int64) % n, False
+
+
+# ------------------------------------------------------------------------------------------
+# Transitions: the integrator's end point in Fourier harmonics of the heading
+@dataclass(frozen=True)
+class Grid:
+    """(x, y) nodes -L + i h, i = 0..n-1, on both axes."""
+
+    lo: float
+    h: float
+    n: int
+
+    @property
+    def coords(self) -> np.ndarray:
+        return self.lo + self.h * np.arange(self.n)
+
+
+def make_grid(physics: PhysicsParams, spacing: float) -> Grid:
+    n = int(round(2.0 * physics.box_half_width / spacing)) + 1
+    h = 2.0 * physics.box_half_width / (n - 1)
+    return Grid(-physics.box_half_width, h, n)
+
+
+def fit_transitions(physics: PhysicsParams, omega: float, a_p: float, grid: Grid,
+                    phase_times: np.ndarray, settings: NoiseOptimumSettings) -> np.ndarray:
+    """Fourier coefficients (phase, ix, iy, axis, 2K + 1) of the end-point displacement of one
+    noise-free decision step against the heading phi: d(phi) = a0 + sum_n a_n cos n phi +
+    b_n sin n phi, from ``fit_headings`` headings integrated by the project's ``Integrator``
+    (its substeps and drift). The box is opened for the fit (no exit event), so that every
+    end point is the free step's; exits are tested on the DP's segment."""
+    wide = dataclasses.replace(physics, box_half_width=1e9)
+    integ = Integrator(wide, omega, a_p, math.inf, stop_at_wall=False, stop_at_target=False)
+    m, k_h = settings.fit_headings, settings.harmonics
+    phis = 2.0 * np.pi * np.arange(m) / m
+    xs = grid.coords
+    x0 = np.repeat(np.repeat(xs, grid.n), m)
+    y0 = np.repeat(np.tile(xs, grid.n), m)
+    th = np.tile(phis, grid.n * grid.n)
+    n = x0.shape[0]
+    basis = np.empty((2 * k_h + 1, m))
+    basis[0] = 1.0 / m
+    for h in range(1, k_h + 1):
+        basis[2 * h - 1] = 2.0 / m * np.cos(h * phis)
+        basis[2 * h] = 2.0 / m * np.sin(h * phis)
+    coef = np.empty((phase_times.shape[0], grid.n, grid.n, 2, 2 * k_h + 1))
+    for p, t0 in enumerate(phase_times):
+        x, y = x0.copy(), y0.copy()
+        event = np.zeros(n, np.int8)
+        integ.advance(x, y, np.zeros(n), th, np.ones(n, bool), float(t0),
+                      integ.draw_normals(None, n), event, np.zeros(n), np.zeros(n),
+                      np.zeros(n, bool))
+        for axis, d in enumerate(((x - x0).reshape(grid.n, grid.n, m),
+                                  (y - y0).reshape(grid.n, grid.n, m))):
+            coef[p, :, :, axis, :] = d @ basis.T
+    return coef
+
+
+def harmonic_table(angles: np.ndarray, offsets: np.ndarray, harmonics: int) -> np.ndarray:
+    """(offset, action, 2K + 1): [1, cos phi, sin phi, cos 2 phi, ...] at phi = angle +
+    offset."""
+    phi = offsets[:, None] + angles[None, :]
+    out = np.empty(phi.shape + (2 * harmonics + 1,))
+    out[..., 0] = 1.0
+    for h in range(1, harmonics + 1):
+        out[..., 2 * h - 1] = np.cos(h * phi)
+        out[..., 2 * h] = np.sin(h * phi)
+    return out
+
+
+# ------------------------------------------------------------------------------------------
+# numba kernels
+@nb.njit(inline="always")
+def _segment(x0, y0, x1, y1, goal_x, goal_y, r2, box, substeps, segment_test):
+    """(kind, fraction of the step, x, y at the event or the end) of the straight step
+    (x0, y0) -> (x1, y1): the first entry into the target disc (quantised to the end of a
+    substep, as the integrator tests it), else leaving the box (the exit point), else
+    running."""
+    dx = x1 - x0
+    dy = y1 - y0
+    # target
+    f_hit = 2.0
+    if segment_test:
+        mx = x0 - goal_x
+        my = y0 - goal_y
+        a = dx * dx + dy * dy
+        b = mx * dx + my * dy
+        c = mx * mx + my * my - r2
+        if c <= 0.0:
+            f_hit = 0.0
+        elif b < 0.0 and a > 0.0:
+            disc = b * b - a * c
+            if disc >= 0.0:
+                f = (-b - math.sqrt(disc)) / a
+                if f <= 1.0:
+                    f_hit = f
+    else:
+        gx = x1 - goal_x
+        gy = y1 - goal_y
+        if gx * gx + gy * gy <= r2:
+            f_hit = 1.0
+    # box: the first side crossed
+    f_exit = 2.0
+    if x1 > box:
+        f_exit = min(f_exit, (box - x0) / dx)
+    if x1 < -box:
+        f_exit = min(f_exit, (-box - x0) / dx)
+    if y1 > box:
+        f_exit = min(f_exit, (box - y0) / dy)
+    if y1 < -box:
+        f_exit = min(f_exit, (-box - y0) / dy)
+    if f_hit <= 1.0 and f_hit <= f_exit:
+        q = math.ceil(f_hit * substeps - 1e-9)
+        q = max(q, 1.0)
+        f = q / substeps
+        return _TARGET, f, x0 + f * dx, y0 + f * dy
+    if f_exit <= 1.0:
+        return _EXIT, f_exit, x0 + f_exit * dx, y0 + f_exit * dy
+    return _RUNNING, 1.0, x1, y1
+
+
+@nb.njit(inline="always")
+def _bilinear(field, j, x, y, lo, inv_h, n):
+    """field[j] (n x n nodes, [ix, iy]) at (x, y), bilinear; clamped to the grid."""
+    u = (x - lo) * inv_h
+    v = (y - lo) * inv_h
+    i = min(max(int(math.floor(u)), 0), n - 2)
+    k = min(max(int(math.floor(v)), 0), n - 2)
+    fu = min(max(u - i, 0.0), 1.0)
+    fv = min(max(v - k, 0.0), 1.0)
+    return ((1.0 - fu) * ((1.0 - fv) * field[j, i, k] + fv * field[j, i, k + 1])
+            + fu * ((1.0 - fv) * field[j, i + 1, k] + fv * field[j, i + 1, k + 1]))
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract", "nsz"})
+def _backward_step(coef, harm_t, belief, lo, h, n, goal_x, goal_y, r2, box, substeps,
+                   decision_dt, t_k, last, gamma, reward_target, penalty, tie, segment_test,
+                   reach, w_v, w_s, w_m, w_vq, w_sq, w_mq, v, s, m, vq, sq, mq):
+    """One decision of backward induction on every (node, psi node).
+
+    ``harm_t`` (2K + 1, psi node * action) holds the heading harmonics; ``reach`` bounds the
+    length of a step (a node farther than it from the target disc cannot hit it). w_* are
+    the next decision's fields averaged over psi's transition (w[j] = sum_m P[j, m]
+    field[m]): values, success probabilities and E[arrival time; success] of the optimal
+    controller (observe psi) and of the QMDP controller. Writes this decision's fields.
+    Returns the backups done."""
+    n_psi = v.shape[0]
+    n_ja = harm_t.shape[1]
+    n_act = n_ja // n_psi
+    n_h = harm_t.shape[0]
+    inv_h = 1.0 / h
+    reach2 = (reach + math.sqrt(r2)) ** 2
+    q_all = np.empty(n_ja)
+    kinds = np.empty(n_ja, np.int8)
+    fr = np.empty(n_ja)
+    xe = np.empty(n_ja)
+    ye = np.empty(n_ja)
+    for ix in range(n):
+        x0 = lo + ix * h
+        for iy in range(n):
+            y0 = lo + iy * h
+            cx = coef[ix, iy, 0]
+            cy = coef[ix, iy, 1]
+            # end points of every (psi node, action): a loop the compiler vectorises
+            for ja in range(n_ja):
+                xe[ja] = x0 + cx[0]
+                ye[ja] = y0 + cy[0]
+            for hh in range(1, n_h):
+                ch = cx[hh]
+                sh = cy[hh]
+                for ja in range(n_ja):
+                    xe[ja] += ch * harm_t[hh, ja]
+                    ye[ja] += sh * harm_t[hh, ja]
+            near = (x0 - goal_x) ** 2 + (y0 - goal_y) ** 2 <= reach2
+            edge = abs(x0) > box - reach or abs(y0) > box - reach
+            for ja in range(n_ja):
+                kind = _RUNNING
+                f = 1.0
+                x1 = xe[ja]
+                y1 = ye[ja]
+                if near or edge:
+                    kind, f, x1, y1 = _segment(x0, y0, x1, y1, goal_x, goal_y, r2, box,
+                                               substeps, segment_test)
+                kinds[ja] = kind
+                fr[ja] = f
+                xe[ja] = x1
+                ye[ja] = y1
+            for j in range(n_psi):
+                best = -np.inf
+                best_a = 0
+                for a in range(n_act):
+                    ja = j * n_act + a
+                    kind = kinds[ja]
+                    if kind == _TARGET:
+                        q = -decision_dt + reward_target - tie * fr[ja]
+                    elif kind == _EXIT or last:
+                        q = -decision_dt - penalty * math.hypot(xe[ja] - goal_x,
+                                                                ye[ja] - goal_y)
+                    else:
+                        q = -decision_dt + gamma * _bilinear(w_v, j, xe[ja], ye[ja], lo,
+                                                             inv_h, n)
+                    q_all[ja] = q
+                    if q > best:
+                        best = q
+                        best_a = ja
+                v[j, ix, iy] = best
+                s[j, ix, iy], m[j, ix, iy] = _success_time(
+                    kinds[best_a], fr[best_a], xe[best_a], ye[best_a], j, last, t_k,
+                    decision_dt, w_s, w_m, lo, inv_h, n)
+            # QMDP: the action best against psi's law at this decision, psi unseen
+            best = -np.inf
+            aq = 0
+            for a in range(n_act):
+                acc = 0.0
+                for j in range(n_psi):
+                    acc += belief[j] * q_all[j * n_act + a]
+                if acc > best:
+                    best = acc
+                    aq = a
+            for j in range(n_psi):
+                ja = j * n_act + aq
+                kind = kinds[ja]
+                x1 = xe[ja]
+                y1 = ye[ja]
+                if kind == _TARGET:
+                    q = -decision_dt + reward_target - tie * fr[ja]
+                elif kind == _EXIT or last:
+                    q = -decision_dt - penalty * math.hypot(x1 - goal_x, y1 - goal_y)
+                else:
+                    q = -decision_dt + gamma * _bilinear(w_vq, j, x1, y1, lo, inv_h, n)
+                vq[j, ix, iy] = q
+                sq[j, ix, iy], mq[j, ix, iy] = _success_time(
+                    kind, fr[ja], x1, y1, j, last, t_k, decision_dt, w_sq, w_mq, lo, inv_h, n)
+    return n * n * n_ja
+
+
+@nb.njit(inline="always")
+def _success_time(kind, f, x1, y1, j, last, t_k, decision_dt, w_s, w_m, lo, inv_h, n):
+    if kind == _TARGET:
+        return 1.0, t_k + f * decision_dt
+    if kind == _EXIT or last:
+        return 0.0, 0.0
+    return (_bilinear(w_s, j, x1, y1, lo, inv_h, n), _bilinear(w_m, j, x1, y1, lo, inv_h, n))
+
+
+# ------------------------------------------------------------------------------------------
+# The solution
+@dataclass
+class NoiseOptimum:
+    """The DP's value of the optimal controller (observe psi) per stored decision, and what
+    the policies and the report need."""
+
+    values: np.ndarray  # (stored decisions, psi nodes, n, n) float32: V* of decision k
+    grid: Grid
+    chain: PsiChain
+    phase_of_decision: np.ndarray
+    physics: PhysicsParams
+    omega: float
+    a_p: float
+    pe: float  # the Pe label (the paper's number)
+    settings: NoiseOptimumSettings
+    predictions: dict[str, float]  # from S at t = 0, psi = 0, per controller
+    info: dict[str, Any]
+
+    def value_slice(self, k: int) -> np.ndarray:
+        """V* of decision k (a decision beyond the stored ones: the stored one of the same
+        phase, a whole number of phase periods earlier)."""
+        n_store = self.values.shape[0]
+        if k < n_store:
+            return self.values[k]
+        n_phase = int(self.info["phase_nodes"])
+        back = n_phase * math.ceil((k - n_store + 1) / n_phase)
+        return self.values[max(k - back, 0)]
+
+    def metadata(self) -> dict[str, Any]:
+        return {"omega": self.omega, "omega_over_pi": self.omega / math.pi, "a_p": self.a_p,
+                "pe": self.pe, "alpha": self.chain.alpha, "pe_effective": self.chain.pe,
+                "settings": self.settings.to_dict(), "predictions": self.predictions,
+                **self.info}
+
+    def save(self, path: str | Path, provenance: dict[str, Any] | None = None) -> Path:
+        meta = {**self.metadata(), "physics": self.physics.to_dict(), **(provenance or {})}
+        arrays = {"values": self.values, "psi_nodes": self.chain.nodes,
+                  "psi_transition": self.chain.transition, "psi_laws": self.chain.laws,
+                  "phase_of_decision": self.phase_of_decision,
+                  "grid": np.array([self.grid.lo, self.grid.h, self.grid.n], float),
+                  "metadata_json": np.frombuffer(json.dumps(meta, sort_keys=True,
+                                                            default=float).encode(), np.uint8)}
+
+        def _write(tmp: str) -> None:
+            with open(tmp, "wb") as fh:
+                np.savez(fh, **arrays)
+
+        return atomic_write(path, _write)
+
+    @classmethod
+    def load(cls, path: str | Path) -> NoiseOptimum:
+        with np.load(path) as d:
+            meta = json.loads(bytes(d["metadata_json"]).decode())
+            lo, h, n = d["grid"]
+            arrays = {k: d[k].copy() for k in ("values", "psi_nodes", "psi_transition",
+                                              "psi_laws", "phase_of_decision")}
+        physics = PhysicsParams.from_dict(meta.pop("physics"))
+        chain = PsiChain(arrays["psi_nodes"], arrays["psi_transition"], arrays["psi_laws"],
+                         float(meta["psi_mean_factor"]), float(meta["psi_stationary_std"]),
+                         float(meta["alpha"]), float(meta["pe_effective"]))
+        keys = ("omega", "omega_over_pi", "a_p", "pe", "alpha", "pe_effective", "settings",
+                "predictions")
+        info = {k: v for k, v in meta.items() if k not in keys}
+        return cls(arrays["values"], Grid(float(lo), float(h), int(n)), chain,
+                   arrays["phase_of_decision"], physics, float(meta["omega"]),
+                   float(meta["a_p"]), float(meta["pe"]),
+                   NoiseOptimumSettings.from_dict(meta["settings"]), meta["predictions"], info)
+
+
+def check_inputs(physics: PhysicsParams, a_p: float, settings: NoiseOptimumSettings) -> None:
+    """A grid too coarse for the target: without the segment test the spacing may not exceed
+    the target radius (a step could pass over the disc between two nodes' end points)."""
+    r_t = physics.target_radius(a_p)
+    if not settings.segment_hit_test and settings.spacing > r_t:
+        raise ValueError(f"noise_optimum.spacing = {settings.spacing:g} is above the target "
+                         f"radius {r_t:g} (a_p / 2) without the exact hit test "
+                         "(noise_optimum.segment_hit_test: true, or a spacing <= the radius)")
+
+
+def solve(physics: PhysicsParams, omega: float, pe: float, a_p: float = 1.0,
+          settings: NoiseOptimumSettings | None = None,
+          log: Any = None) -> NoiseOptimum:
+    """Backward induction of the noisy training MDP (omega in rad per time unit; ``pe`` the Pe
+    label under ``physics.noise_reading``). One core (numba, no threads)."""
+    settings = settings or NoiseOptimumSettings()
+    check_inputs(physics, a_p, settings)
+    t_start = _time.perf_counter()
+    chain = psi_chain(physics, pe, a_p, settings)
+    grid = make_grid(physics, settings.spacing)
+    phase_times, phase_of, exact = phase_schedule(physics, omega, settings)
+    coef = fit_transitions(physics, omega, a_p, grid, phase_times, settings)
+    t_fit = _time.perf_counter() - t_start
+    angles = physics.action_angles()
+    harm = harmonic_table(angles, chain.mean_factor * chain.nodes, settings.harmonics)
+    harm_t = np.ascontiguousarray(harm.reshape(-1, harm.shape[2]).T)
+    # no step is longer than v_max Delta t (A*'s bound, which every substep obeys), plus a
+    # margin for the Fourier model's error
+    reach = max_speed(physics, a_p) * physics.decision_dt * 1.05 + settings.spacing
+    n_dec = physics.max_decisions
+    n_store = min(n_dec, settings.stored_decisions or n_dec)
+    n_psi, n = chain.nodes.shape[0], grid.n
+    values = np.empty((n_store, n_psi, n, n), np.float32)
+    fields = [np.zeros((n_psi, n, n)) for _ in range(6)]  # v, s, m, vq, sq, mq of k + 1
+    new = [np.empty((n_psi, n, n)) for _ in range(6)]
+    p_mat = np.ascontiguousarray(chain.transition)
+    gx, gy = physics.goal
+    backups = 0
+    t_dp = _time.perf_counter()
+    for k in range(n_dec - 1, -1, -1):
+        # the next decision's fields averaged over psi's transition from each node
+        w = [np.tensordot(p_mat, f, axes=(1, 0)) for f in fields]
+        backups += _backward_step(
+            coef[phase_of[k]], harm_t, chain.laws[k], grid.lo, grid.h, n, gx, gy,
+            physics.target_radius(a_p) ** 2, physics.box_half_width, physics.substeps,
+            physics.decision_dt, k * physics.decision_dt, k == n_dec - 1, TRAIN_GAMMA,
+            REWARD_TARGET, PENALTY_PER_DISTANCE, HIT_TIE_BREAK, settings.segment_hit_test,
+            reach, *w, *new)
+        fields, new = new, fields
+        if k < n_store:
+            values[k] = fields[0]
+        if log is not None and k % 100 == 0:
+            log(f"decision {k}: {backups / (_time.perf_counter() - t_dp):.3g} backups/s")
+    t_dp = _time.perf_counter() - t_dp
+    j0 = n_psi // 2
+    sx, sy = physics.start
+    at_start = [float(_bilinear(f, j0, sx, sy, grid.lo, 1.0 / grid.h, n)) for f in fields]
+    predictions = {}
+    for name, (v, s, m) in (("observe_psi", at_start[:3]), ("qmdp", at_start[3:])):
+        predictions[f"{name}_value"] = v
+        predictions[f"{name}_success"] = s
+        predictions[f"{name}_time"] = m / s if s > 0 else math.inf
+    info = {"phase_nodes": int(phase_times.shape[0]), "phase_exact": bool(exact),
+            "grid_nodes": n, "grid_spacing": grid.h, "psi_mean_factor": chain.mean_factor,
+            "psi_stationary_std": chain.stationary_std, "psi_node_values": list(chain.nodes),
+            "backups": int(backups), "seconds_fit": t_fit, "seconds_dp": t_dp,
+            "backups_per_second": backups / t_dp if t_dp > 0 else math.inf,
+            "wall_seconds": _time.perf_counter() - t_start, "decisions": n_dec,
+            "stored_decisions": n_store}
+    return NoiseOptimum(values, grid, chain, phase_of, physics, float(omega), float(a_p),
+                        float(pe), settings, predictions, info)
+
+
+def fit_error(physics: PhysicsParams, omega: float, a_p: float,
+              settings: NoiseOptimumSettings, samples: int = 2000,
+              seed: int = 0) -> dict[str, float]:
+    """Distances between the Fourier model's end point and the integrator's over ``samples``
+    random (node, phase, heading) of the grid: median, 99th percentile and largest. (The
+    largest errors are the steps that cross the barrier's cutoff circle, where the drift
+    jumps: there the end point is not smooth in the heading.)"""
+    grid = make_grid(physics, settings.spacing)
+    phase_times, _, _ = phase_schedule(physics, omega, settings)
+    coef = fit_transitions(physics, omega, a_p, grid, phase_times, settings)
+    rng = np.random.default_rng(seed)
+    ix = rng.integers(0, grid.n, samples)
+    iy = rng.integers(0, grid.n, samples)
+    ip = rng.integers(0, phase_times.shape[0], samples)
+    phi = rng.uniform(0, 2 * np.pi, samples)
+    wide = dataclasses.replace(physics, box_half_width=1e9)
+    integ = Integrator(wide, omega, a_p, math.inf, stop_at_wall=False, stop_at_target=False)
+    errors = []
+    for p in np.unique(ip):
+        sel = ip == p
+        x0 = grid.coords[ix[sel]]
+        y0 = grid.coords[iy[sel]]
+        x, y = x0.copy(), y0.copy()
+        m = x.shape[0]
+        integ.advance(x, y, np.zeros(m), phi[sel], np.ones(m, bool), float(phase_times[p]),
+                      integ.draw_normals(None, m), np.zeros(m, np.int8), np.zeros(m),
+                      np.zeros(m), np.zeros(m, bool))
+        harm = harmonic_table(phi[sel], np.zeros(1), settings.harmonics)[0]  # (m, 2K + 1)
+        c = coef[p, ix[sel], iy[sel]]  # (m, 2, 2K + 1)
+        dx = np.sum(c[:, 0] * harm, axis=1)
+        dy = np.sum(c[:, 1] * harm, axis=1)
+        errors.append(np.hypot(x0 + dx - x, y0 + dy - y))
+    e = np.concatenate(errors)
+    return {"median": float(np.median(e)), "p99": float(np.quantile(e, 0.99)),
+            "max": float(e.max())}
+
+
+# ------------------------------------------------------------------------------------------
+# Policies for the simulation stage (sabp.rollout.simulate): ``features`` gives the exact
+# state (x, y, t, psi), ``act`` the action indices
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _lookahead_q(event, event_time, xe, ye, law_row, laws, t0, last, values, lo, h, n,
+                 goal_x, goal_y, decision_dt, gamma, reward_target, penalty, tie, out):
+    """Q of every simulated transition (row r): its reward and gamma E[V*(next)] over psi's
+    next law laws[law_row[r]]."""
+    inv_h = 1.0 / h
+    n_psi = laws.shape[1]
+    for r in range(event.shape[0]):
+        ev = event[r]
+        if ev == TARGET:
+            out[r] = -decision_dt + reward_target - tie * (event_time[r] - t0) / decision_dt
+        elif ev == OUTSIDE_BOX or (ev == RUNNING and last):
+            out[r] = -decision_dt - penalty * math.hypot(xe[r] - goal_x, ye[r] - goal_y)
+        else:
+            acc = 0.0
+            row = law_row[r]
+            for m in range(n_psi):
+                wgt = laws[row, m]
+                if wgt > 1e-12:
+                    acc += wgt * _bilinear(values, m, xe[r], ye[r], lo, inv_h, n)
+            out[r] = -decision_dt + gamma * acc
+
+
+class DPPolicy:
+    """A DP controller in the simulation stage: at every decision, for each particle, the
+    action of largest Q from its exact state, one step of the real integrator (psi held at
+    its conditional mean over the step, as in the DP) and the DP's V* of the next decision.
+
+    ``observe_psi`` reads each particle's psi; ``qmdp`` does not: its Q is averaged over psi's
+    nodes with the law of psi at that decision (from psi(0) = 0), the DP's QMDP."""
+
+    state_input = "exact"  # features(): (x, y, t, psi), not a network's input
+
+    def __init__(self, solution: NoiseOptimum, controller: str):
+        if controller not in CONTROLLERS:
+            raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+        self.solution = solution
+        self.controller = controller
+        p = solution.physics
+        self.physics = p
+        self.angles = p.action_angles()
+        self._integ = Integrator(p, solution.omega, solution.a_p, math.inf,
+                                 stop_at_wall=False, stop_at_target=True)
+
+    def features(self, x: np.ndarray, y: np.ndarray, t: float, psi: np.ndarray) -> np.ndarray:
+        return np.column_stack([x, y, np.full(x.shape[0], float(t)), psi])
+
+    def act(self, states: np.ndarray, uniforms: np.ndarray | None = None) -> np.ndarray:
+        """Action indices (deterministic: ``uniforms`` are ignored)."""
+        sol, p = self.solution, self.physics
+        n = states.shape[0]
+        if n == 0:
+            return np.zeros(0, np.int64)
+        t0 = float(states[0, 2])
+        k = int(round(t0 / p.decision_dt))
+        last = k + 1 >= p.max_decisions
+        values = sol.value_slice(min(k + 1, p.max_decisions - 1))
+        chain = sol.chain
+        n_act = self.angles.shape[0]
+        c = chain.mean_factor
+        if self.controller == "observe_psi":
+            offsets = c * states[:, 3]
+            laws = _node_weights(chain.nodes, states[:, 3]) @ chain.transition  # (n, n_psi)
+            law_row = np.repeat(np.arange(n), n_act)
+            x0 = np.repeat(states[:, 0], n_act)
+            y0 = np.repeat(states[:, 1], n_act)
+            theta = (offsets[:, None] + self.angles[None, :]).ravel()
+            weights = None
+        else:
+            law = chain.laws[min(k, chain.laws.shape[0] - 1)]
+            nodes = np.flatnonzero(law > 1e-9)
+            weights = law[nodes] / law[nodes].sum()
+            laws = chain.transition[nodes]  # (n_nodes, n_psi)
+            n_nodes = nodes.shape[0]
+            law_row = np.tile(np.repeat(np.arange(n_nodes), n_act), n)
+            x0 = np.repeat(states[:, 0], n_nodes * n_act)
+            y0 = np.repeat(states[:, 1], n_nodes * n_act)
+            theta = np.tile((c * chain.nodes[nodes][:, None] + self.angles[None, :]).ravel(), n)
+        m = x0.shape[0]
+        x, y = x0.copy(), y0.copy()
+        event = np.zeros(m, np.int8)
+        event_time = np.zeros(m)
+        self._integ.advance(x, y, np.zeros(m), theta, np.ones(m, bool), t0,
+                            self._integ.draw_normals(None, m), event, event_time,
+                            np.zeros(m), np.zeros(m, bool))
+        q = np.empty(m)
+        g = sol.grid
+        _lookahead_q(event, event_time, x, y, law_row, np.ascontiguousarray(laws), t0, last,
+                     values, g.lo, g.h, g.n, p.goal[0], p.goal[1], p.decision_dt,
+                     TRAIN_GAMMA, REWARD_TARGET, PENALTY_PER_DISTANCE, HIT_TIE_BREAK, q)
+        if weights is None:
+            return np.argmax(q.reshape(n, n_act), axis=1).astype(np.int64)
+        q = q.reshape(n, weights.shape[0], n_act)
+        return np.argmax(np.einsum("j,ija->ia", weights, q), axis=1).astype(np.int64)
+
+
+def _node_weights(nodes: np.ndarray, psi: np.ndarray) -> np.ndarray:
+    """(n, n_nodes): psi as linear weights on its two nearest nodes (clamped at the ends)."""
+    out = np.zeros((psi.shape[0], nodes.shape[0]))
+    if nodes.shape[0] == 1:
+        out[:, 0] = 1.0
+        return out
+    d = nodes[1] - nodes[0]
+    u = np.clip((psi - nodes[0]) / d, 0.0, nodes.shape[0] - 1.0)
+    i = np.minimum(np.floor(u).astype(np.int64), nodes.shape[0] - 2)
+    f = u - i
+    rows = np.arange(psi.shape[0])
+    out[rows, i] = 1.0 - f
+    out[rows, i + 1] += f
+    return out
+
+
+class HeadingSequencePolicy:
+    """A heading sequence replayed open loop (A*'s noise-free path under noise): heading k at
+    decision k; after the sequence, the heading nearest the direction to G."""
+
+    state_input = "exact"
+
+    def __init__(self, headings: np.ndarray, physics: PhysicsParams):
+        self.physics = physics
+        self.angles = physics.action_angles()
+        diff = np.angle(np.exp(1j * (np.asarray(headings, float)[:, None]
+                                     - self.angles[None, :])))
+        self.sequence = np.argmin(np.abs(diff), axis=1).astype(np.int64)
+
+    def features(self, x: np.ndarray, y: np.ndarray, t: float, psi: np.ndarray) -> np.ndarray:
+        return np.column_stack([x, y, np.full(x.shape[0], float(t)), psi])
+
+    def act(self, states: np.ndarray, uniforms: np.ndarray | None = None) -> np.ndarray:
+        n = states.shape[0]
+        if n == 0:
+            return np.zeros(0, np.int64)
+        k = int(round(float(states[0, 2]) / self.physics.decision_dt))
+        if k < self.sequence.shape[0]:
+            return np.full(n, self.sequence[k], np.int64)
+        gx, gy = self.physics.goal
+        want = np.arctan2(gy - states[:, 1], gx - states[:, 0])
+        diff = np.angle(np.exp(1j * (want[:, None] - self.angles[None, :])))
+        return np.argmin(np.abs(diff), axis=1).astype(np.int64)
+
+
+def simulate_training_mdp(policy: DPPolicy | HeadingSequencePolicy, physics: PhysicsParams,
+                          omega: float, a_p: float, pe: float, n: int,
+                          rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """(outcome, end time) of n trajectories of the training MDP (the target disc ends them,
+    the wall does not) under ``policy``, with the project's integrator at Pe label ``pe``:
+    what the DP optimises, as the simulation stage's Swarm runs it."""
+    from sabp.env import Swarm
+
+    swarm = Swarm(Integrator(physics, omega, a_p, pe, stop_at_wall=False, stop_at_target=True),
+                  n)
+    while not swarm.done:
+        a = policy.act(policy.features(swarm.x, swarm.y, swarm.t, swarm.psi), None)
+        swarm.step(policy.angles[a], rng)
+    return swarm.outcome.copy(), swarm.end_time.copy()
+
+
+def rollout_summary(parts: list[tuple[dict[str, Any], dict[str, float], Any]]):
+    """The table of results/tables/noise_optimum.csv: per case (its keys) and controller, the
+    simulation stage's <T_w>, std T_w, std Y_w, success rate (the target disc touched),
+    wall rate, and the DP's own prediction (value, success, E[target time | success]) for the
+    DP controllers. ``parts``: (keys, predictions, rollout table with a controller column)."""
+    import pandas as pd
+
+    rows = []
+    for keys, predictions, table in parts:
+        for controller, t in table.groupby("controller", sort=False):
+            row = {**keys, "controller": str(controller), "trajectories": len(t),
+                   "T_w_mean": t["T_w"].mean(), "T_w_std": t["T_w"].std(),
+                   "Y_w_std": t["Y_w"].std(), "success_rate": t["reached_target"].mean(),
+                   "wall_rate": t["reached_wall"].mean()}
+            for what in ("value", "success", "time"):
+                row[f"dp_{what}"] = predictions.get(f"{controller}_{what}", math.nan)
+            rows.append(row)
+    return pd.DataFrame(rows)

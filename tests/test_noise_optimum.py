@@ -1,0 +1,144 @@
+"""The noise-aware optimum (sabp/noise_optimum.py) on a small rotating case: seconds."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from sabp.astar import AStarResolution, astar_search
+from sabp.noise_optimum import (
+    DPPolicy,
+    HeadingSequencePolicy,
+    NoiseOptimum,
+    NoiseOptimumSettings,
+    fit_error,
+    psi_chain,
+    rouwenhorst,
+    simulate_training_mdp,
+    solve,
+)
+from sabp.params import PhysicsParams
+from sabp.physics import TARGET
+from sabp.rollout import simulate
+
+OMEGA = 2 * math.pi  # a period of 1 = 20 decisions: the phase grid is exact
+
+
+def small_rotating() -> PhysicsParams:
+    """A 12 x 12 box, a barrier of lambda = 0.6 (r_orbit 2, sigma 2) rotating between S and G;
+    a transit of about 16 decisions."""
+    return PhysicsParams(start=(-5.0, 0.0), goal=(5.0, 0.0), wall_x=5.0, box_half_width=6.0,
+                         r_orbit=2.0, sigma=2.0, cutoff_radius=4.0, U0=0.2, t_max=1.0)
+
+
+def target_time(sol: NoiseOptimum, controller: str, pe: float, n: int, seed: int = 0):
+    out, t_end = simulate_training_mdp(DPPolicy(sol, controller), sol.physics, sol.omega,
+                                       sol.a_p, pe, n, np.random.default_rng(seed))
+    return (out == TARGET).mean(), float(np.mean(t_end[out == TARGET]))
+
+
+def test_noise_free_limit_equals_astar_within_its_tolerance():
+    p = small_rotating()
+    a_half = astar_search(p, OMEGA, 1.0, AStarResolution(spacing=0.5)).time
+    a_ref = astar_search(p, OMEGA, 1.0, AStarResolution(spacing=0.25)).time
+    # A*'s own tolerance: what halving its spacing moves it, at least its documented 0.5 %
+    # (docs/physics.md, "A* baseline": <= 0.33 % per halving), plus one substep (the time
+    # quantum of the integrator's events)
+    tol = max(abs(a_half - a_ref), 0.005 * a_ref) + p.substep_dt
+    sol = solve(p, OMEGA, math.inf, 1.0, NoiseOptimumSettings(spacing=0.5))
+    success, t_sim = target_time(sol, "observe_psi", math.inf, 1)
+    assert success == 1.0
+    assert abs(t_sim - a_ref) <= tol, (t_sim, a_ref, tol)
+    # the DP's own prediction (the interpolated grid) is close too
+    assert sol.predictions["observe_psi_success"] == pytest.approx(1.0, abs=1e-9)
+    assert abs(sol.predictions["observe_psi_time"] - a_ref) <= tol + 0.01 * a_ref
+    # without noise the two controllers are one
+    assert sol.predictions["qmdp_time"] == sol.predictions["observe_psi_time"]
+
+
+def test_halving_the_spacing_moves_the_expected_time_little():
+    p = small_rotating()
+    times = {}
+    for h in (0.5, 0.25):
+        sol = solve(p, OMEGA, 100.0, 1.0, NoiseOptimumSettings(spacing=h))
+        times[h] = sol.predictions["observe_psi_time"]
+        assert sol.predictions["observe_psi_success"] > 0.99
+    assert abs(times[0.25] - times[0.5]) / times[0.25] < 0.01, times
+
+
+def test_noisy_controllers_in_the_simulation_stage():
+    p = small_rotating()
+    sol = solve(p, OMEGA, 100.0, 1.0, NoiseOptimumSettings(spacing=0.5))
+    for controller in ("observe_psi", "qmdp"):
+        table, paths = simulate(DPPolicy(sol, controller), p, OMEGA, 1.0, 100.0, 30,
+                                np.random.default_rng(0), n_paths=2)
+        assert table["reached_target"].mean() > 0.9
+        assert paths is not None and set(paths["traj"]) == {0, 1}
+    astar = astar_search(p, OMEGA, 1.0, AStarResolution(spacing=0.5))
+    table, _ = simulate(HeadingSequencePolicy(astar.headings, p), p, OMEGA, 1.0, math.inf, 1,
+                        np.random.default_rng(0))
+    assert bool(table["reached_target"].iloc[0])
+    # seeing psi cannot do worse than not seeing it (the DP's own values)
+    assert sol.predictions["observe_psi_value"] >= sol.predictions["qmdp_value"] - 1e-9
+
+
+def test_save_and_load(tmp_path):
+    p = small_rotating()
+    sol = solve(p, OMEGA, 100.0, 1.0, NoiseOptimumSettings(spacing=1.0, stored_decisions=8))
+    path = sol.save(tmp_path / "solution.npz", {"stage": "noise_optimum"})
+    back = NoiseOptimum.load(path)
+    assert np.array_equal(back.values, sol.values)
+    assert back.predictions == sol.predictions
+    assert back.physics == p and back.settings == sol.settings
+    # a decision beyond the stored ones: the stored one of the same phase
+    k = 27
+    expect = k - 20 * math.ceil((k - 8 + 1) / 20)
+    assert np.array_equal(back.value_slice(k), back.values[expect])
+
+
+def test_psi_chain_has_the_ou_moments():
+    p = PhysicsParams()
+    chain = psi_chain(p, 100.0, 1.0, NoiseOptimumSettings())
+    law = chain.laws[-1]  # 20 time units from psi = 0: stationary
+    var = law @ chain.nodes**2
+    assert var == pytest.approx(1.0 / 100.0, rel=1e-6)
+    rho = math.exp(-p.alpha * p.decision_dt)
+    # conditional mean is exactly rho psi (so every lag's autocorrelation is rho^k)
+    assert np.allclose(chain.transition @ chain.nodes, rho * chain.nodes)
+    # from psi(0) = 0 the variance grows as the OU's
+    k = 20
+    assert chain.laws[k] @ chain.nodes**2 == pytest.approx(
+        (1 - rho ** (2 * k)) / 100.0, rel=1e-9)
+    assert np.allclose(rouwenhorst(5, 0.3).sum(axis=1), 1.0)
+    # the noise reading changes the rates (decision 9): paper_rates, alpha v0, Pe / v0
+    fast = psi_chain(dataclasses.replace(p, noise_reading="paper_rates"), 100.0, 1.0,
+                     NoiseOptimumSettings())
+    assert fast.alpha == pytest.approx(p.alpha * p.v0)
+    assert fast.pe == pytest.approx(100.0 / p.v0)
+
+
+def test_fit_of_the_integrator_is_close():
+    p = small_rotating()
+    err = fit_error(p, OMEGA, 1.0, NoiseOptimumSettings(spacing=1.0), samples=400)
+    # a small fraction of a grid cell; the largest are steps across the cutoff circle
+    assert err["median"] < 0.005 and err["p99"] < 0.1 and err["max"] < 0.25, err
+
+
+def test_bad_input_is_rejected_naming_the_key():
+    p = small_rotating()
+    coarse = NoiseOptimumSettings(spacing=1.0, segment_hit_test=False)  # radius 0.5
+    with pytest.raises(ValueError, match=r"noise_optimum\.spacing"):
+        solve(p, OMEGA, math.inf, 1.0, coarse)
+    with pytest.raises(ValueError, match=r"noise_optimum\.pe"):
+        psi_chain(PhysicsParams(), 0.5, 1.0, NoiseOptimumSettings())
+    with pytest.raises(ValueError, match=r"noise_optimum\.pe"):  # the paper reading: Pe / 25
+        psi_chain(PhysicsParams(noise_reading="paper"), 10.0, 1.0, NoiseOptimumSettings())
+    with pytest.raises(ValueError, match=r"noise_optimum\.psi_nodes"):
+        NoiseOptimumSettings(psi_nodes=10)
+    with pytest.raises(ValueError, match=r"noise_optimum\.spacing"):
+        NoiseOptimumSettings(spacing=0)
+    with pytest.raises(ValueError, match=r"unknown key\(s\) in noise_optimum"):
+        NoiseOptimumSettings.from_dict({"spacing": 0.5, "pe": [100]})

@@ -1,0 +1,91 @@
+# The noise-aware optimum (sabp/noise_optimum.py, docs/noise_optimum.md): stochastic DP of the
+# noisy training MDP per (omega, physics axes, noise reading, Pe), cached like the A*
+# searches; its controllers and the noise-free A* path simulated by the simulation stage; the
+# table results/tables/noise_optimum.csv. Only with a `noise_optimum` section in the config
+# (and a noisy_training study): without it these rules make no jobs.
+# Bump NOISE_OPTIMUM_CODE_VERSION after a change of sabp/noise_optimum.py that changes results.
+NOISE_OPTIMUM_CODE_VERSION = 1
+NOISE_OPTIMUM = wg.canonical(config.get("noise_optimum") or {})
+NOISE_OPTIMA = wg.noise_optimum_keys(config)
+# the solver's settings (sabp.noise_optimum.NoiseOptimumSettings): the section without the
+# Pe list and the simulation's settings
+NOISE_OPTIMUM_SETTINGS = {k: v for k, v in NOISE_OPTIMUM.items()
+                          if k not in ("pe", "trajectories")}
+NOISE_OPTIMUM_WILDCARD = rf"omega=[0-9][0-9.e+-]*({AXIS_FOLDER})*/noise_reading=[A-Za-z0-9_]+/pe=(inf|[0-9][0-9.e+-]*)"
+
+
+def noise_optimum_physics(wc):
+    return wg.noise_optimum_from_wildcards(wc).physics(PHYSICS)
+
+
+def noise_optimum_astar(wc):
+    return wg.astar_file(wg.noise_optimum_from_wildcards(wc).astar)
+
+
+rule noise_optimum:
+    output:
+        "results/noise_optimum/{noise_optimum}/solution.npz",
+    wildcard_constraints:
+        noise_optimum=NOISE_OPTIMUM_WILDCARD,
+    params:
+        physics=noise_optimum_physics,
+        settings=NOISE_OPTIMUM_SETTINGS,
+        a_p=TRAIN_A_P,
+        code_version=NOISE_OPTIMUM_CODE_VERSION,
+    log:
+        "logs/noise_optimum/{noise_optimum}.log",
+    benchmark:
+        "logs/benchmarks/noise_optimum/{noise_optimum}.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=30,
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/noise_optimum.py"
+
+
+rule noise_optimum_rollouts:
+    input:
+        solution="results/noise_optimum/{noise_optimum}/solution.npz",
+        astar=noise_optimum_astar,
+    output:
+        "results/noise_optimum/{noise_optimum}/rollouts.parquet",
+    wildcard_constraints:
+        noise_optimum=NOISE_OPTIMUM_WILDCARD,
+    params:
+        rollout={"trajectories": NOISE_OPTIMUM.get("trajectories", 10000),
+                 "root_seed": ROLLOUT["root_seed"]},
+        code_version=(NOISE_OPTIMUM_CODE_VERSION, ROLLOUT_CODE_VERSION),
+    log:
+        "logs/noise_optimum/{noise_optimum}.rollouts.log",
+    benchmark:
+        "logs/benchmarks/noise_optimum/{noise_optimum}.rollouts.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=60,
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/noise_optimum_rollouts.py"
+
+
+rule noise_optimum_table:
+    input:
+        [f"{wg.noise_optimum_dir(k)}/rollouts.parquet" for k in NOISE_OPTIMA],
+    output:
+        report("results/tables/noise_optimum.csv", category="Tables"),
+    params:
+        code_version=NOISE_OPTIMUM_CODE_VERSION,
+    log:
+        "logs/tables/noise_optimum.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/noise_optimum_table.py"
