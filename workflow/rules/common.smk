@@ -76,6 +76,15 @@ def astar_physics(wc):
     return wg.astar_from_wildcards(wc).physics(PHYSICS)
 
 
+def noise_optimum_physics(wc):
+    # the noise-aware optimum's physics: its A* search's, with its noise reading
+    return wg.noise_optimum_from_wildcards(wc).physics(PHYSICS)
+
+
+def noise_optimum_astar(wc):
+    return wg.astar_file(wg.noise_optimum_from_wildcards(wc).astar)
+
+
 def rollout_physics(wc):
     group = wg.group_from_dir(wc.group)
     return {**group.run.physics(PHYSICS), "noise_scaling": group.noise_scaling}

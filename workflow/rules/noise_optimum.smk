@@ -13,13 +13,7 @@ NOISE_OPTIMUM_SETTINGS = {k: v for k, v in NOISE_OPTIMUM.items()
                           if k not in ("pe", "trajectories")}
 NOISE_OPTIMUM_WILDCARD = rf"omega=[0-9][0-9.e+-]*({AXIS_FOLDER})*/noise_reading=[A-Za-z0-9_]+/pe=(inf|[0-9][0-9.e+-]*)"
 
-
-def noise_optimum_physics(wc):
-    return wg.noise_optimum_from_wildcards(wc).physics(PHYSICS)
-
-
-def noise_optimum_astar(wc):
-    return wg.astar_file(wg.noise_optimum_from_wildcards(wc).astar)
+# its input functions: noise_optimum_physics, noise_optimum_astar (common.smk)
 
 
 rule noise_optimum:
