@@ -521,15 +521,18 @@ def phase_diagram_table(summary: pd.DataFrame, esm: pd.DataFrame, astar: pd.Data
 def final_success(logs: pd.DataFrame, last: int = 1000) -> pd.DataFrame:
     """Per training run of ``logs`` (train_log.parquet rows with their path keys, e.g.
     ``read_with_keys``): the mean success rate of its last ``last`` episodes
-    (``success_last``) and its number of episodes. The run keys are the columns before
-    ``episode``."""
+    (``success_last``) and its number of episodes (``n_episodes``). The run keys are the
+    columns that are not the log's own (``sabp.training.LOG_COLUMNS``): a key only some runs
+    have (a parameter axis) comes after the log's columns in a concatenation."""
+    from sabp.training import LOG_COLUMNS
+
     if logs.empty:
-        return pd.DataFrame(columns=["success_last", "episodes"])
-    keys = list(logs.columns[:list(logs.columns).index("episode")])
+        return pd.DataFrame(columns=["success_last", "n_episodes"])
+    keys = [c for c in logs.columns if c not in LOG_COLUMNS]
     rows = []
     for key, part in logs.groupby(keys, dropna=False, sort=True):
         tail = part.sort_values("episode").tail(last)
         rows.append({**dict(zip(keys, key if isinstance(key, tuple) else (key,), strict=True)),
                      "success_last": float(tail["success_rate"].mean()),
-                     "episodes": int(len(part))})
+                     "n_episodes": int(len(part))})
     return pd.DataFrame(rows)

@@ -356,8 +356,15 @@ def test_t_min_rules_and_early_arrivals():
 def test_final_success_is_the_mean_over_each_runs_last_episodes():
     from sabp.metrics import final_success
 
-    logs = pd.DataFrame({"omega": 1.0, "seed": [0] * 5 + [1] * 5, "episode": list(range(5)) * 2,
-                         "success_rate": [0, 0, 1, 1, 1, 0, 0, 0, 0, 1]})
-    got = final_success(logs, last=3).set_index("seed")
-    assert got.loc[0, "success_last"] == 1.0 and got.loc[1, "success_last"] == pytest.approx(1 / 3)
-    assert (got["episodes"] == 5).all()
+    # an axis only some runs have follows the log's columns, as in a concatenation
+    logs = pd.DataFrame({"omega": 1.0, "seed": [0] * 5 + [1] * 10,
+                         "episode": list(range(5)) * 3,
+                         "success_rate": [0, 0, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1],
+                         "noise_reading": [None] * 10 + ["paper"] * 5})
+    got = final_success(logs, last=3)
+    assert len(got) == 3  # seed 1 with and without the axis: two runs
+    got = got.set_index(["seed", got["noise_reading"].fillna("-")])
+    assert got.loc[(0, "-"), "success_last"] == 1.0
+    assert got.loc[(1, "-"), "success_last"] == pytest.approx(1 / 3)
+    assert got.loc[(1, "paper"), "success_last"] == 1.0
+    assert (got["n_episodes"] == 5).all()

@@ -495,7 +495,7 @@ def test_readings_cells_run_only_their_jobs_and_decide_the_claims_per_reading(ti
     # every training with its reading and last-1,000-episode success; noise-free: its ratio
     runs = pd.read_csv(tiny_copy / "results" / "tables" / "readings_training.csv")
     assert len(runs) == len(list((tiny_copy / "results" / "train").rglob("policy.npz")))
-    assert runs["success_last"].between(0, 1).all() and (runs["episodes"] == 20).all()
+    assert runs["success_last"].between(0, 1).all() and (runs["n_episodes"] == 20).all()
     free = runs[np.isinf(runs["pe_train"])]
     assert free["ratio"].notna().all() and runs.loc[~runs.index.isin(free.index),
                                                     "ratio"].isna().all()
