@@ -464,8 +464,7 @@ def _cells(frames: list[pd.DataFrame | None], axes: list[str]) -> list[tuple]:
             continue
         for row in df[present].drop_duplicates().itertuples(index=False):
             cells.add(tuple((a, v) for a, v in zip(present, row, strict=True)
-                            if not (isinstance(v, float) and math.isnan(v)) and v is not None
-                            and v is not pd.NA))
+                            if not pd.isna(v)))
     return sorted(cells, key=lambda c: [(n, str(v)) for n, v in c])
 
 
@@ -549,6 +548,7 @@ def reading_trainings(success: pd.DataFrame, optimality: pd.DataFrame | None, ph
     """A row per training run (``success``: ``sabp.metrics.final_success``'s rows) with its
     reading (``reading_of``), its ``success_last`` and, for noise-free runs, the optimality
     table's ``ratio``, ``bar`` and ``converged``."""
+    from sabp.params import DEFAULT_ALGORITHM
     from sabp.workflow_grid import AXES
 
     if success.empty:
@@ -559,7 +559,7 @@ def reading_trainings(success: pd.DataFrame, optimality: pd.DataFrame | None, ph
         keys = ["omega", "pe_train", "seed", *(a for a in axes if a in optimality.columns)]
         opt = optimality[[*keys, "ratio", "bar", "converged"]]
         if "algorithm" in out.columns and "algorithm" not in opt.columns:
-            out = out[out["algorithm"].fillna("a2c") == "a2c"]
+            out = out[out["algorithm"].fillna(DEFAULT_ALGORITHM) == DEFAULT_ALGORITHM]
         out = out.merge(opt, on=keys, how="left")
     labels = []
     for row in out[axes].itertuples(index=False):
