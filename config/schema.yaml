@@ -136,22 +136,65 @@ properties:
     default: {}
     additionalProperties: false
     properties:
-      v0: {$ref: "#/$defs/positive"}
-      U0: {$ref: "#/$defs/nonnegative"}
-      friction_ratio: {$ref: "#/$defs/positive"}
-      r_orbit: {$ref: "#/$defs/nonnegative"}
-      cutoff_radius: {$ref: "#/$defs/positive"}
-      sigma: {$ref: "#/$defs/positive"}
-      alpha: {$ref: "#/$defs/positive"}
-      start: {$ref: "#/$defs/pair"}
-      goal: {$ref: "#/$defs/pair"}
-      wall_x: {$ref: "#/$defs/finite"}
-      box_half_width: {$ref: "#/$defs/positive"}
-      t_max: {$ref: "#/$defs/positive"}
-      decision_dt: {$ref: "#/$defs/positive"}
-      substeps: {type: integer, minimum: 1}
-      target_radius_factor: {$ref: "#/$defs/positive"}
-      heading_noise: {type: string, enum: [persistent, reset]}
+      v0:
+        description: >-
+          self-propulsion speed (decision 1: 25, so that S to G takes 2 time units)
+        $ref: "#/$defs/positive"
+      U0:
+        description: barrier height, the energy unit (0 switches the barrier off)
+        $ref: "#/$defs/nonnegative"
+      friction_ratio:
+        description: >-
+          6 pi eta d^2 v0 / U0; the translational friction is friction_ratio a_p; sets
+          lambda with U0 (decision 2)
+        $ref: "#/$defs/positive"
+      r_orbit:
+        description: distance of the barrier's peak from the origin, |x_c|
+        $ref: "#/$defs/nonnegative"
+      cutoff_radius:
+        description: >-
+          R_c: the barrier is zero beyond this distance from its peak
+        $ref: "#/$defs/positive"
+      sigma:
+        description: width of the Gaussian barrier (R_c / 2 in the paper)
+        $ref: "#/$defs/positive"
+      alpha:
+        description: >-
+          realignment rate of the heading fluctuation psi (per our time unit under
+          noise_reading rescaled)
+        $ref: "#/$defs/positive"
+      start:
+        description: S, the start position (x, y)
+        $ref: "#/$defs/pair"
+      goal:
+        description: G, the centre of the target disc (x, y)
+        $ref: "#/$defs/pair"
+      wall_x:
+        description: x of the absorbing wall whose arrival time and height are T_w and Y_w
+        $ref: "#/$defs/finite"
+      box_half_width:
+        description: >-
+          L: an episode ends when |x| or |y| exceeds it (decision 3)
+        $ref: "#/$defs/positive"
+      t_max:
+        description: time limit of an episode and of a rollout
+        $ref: "#/$defs/positive"
+      decision_dt:
+        description: Delta t, time between two decisions of the policy
+        $ref: "#/$defs/positive"
+      substeps:
+        description: Euler substeps per decision (delta t = Delta t / substeps)
+        type: integer
+        minimum: 1
+      target_radius_factor:
+        description: target disc radius as a fraction of a_p
+        $ref: "#/$defs/positive"
+      heading_noise:
+        description: >-
+          persistent (psi carries over between decisions) or reset (psi = 0 at each
+          decision, the paper's literal reading; decision 8)
+        type: string
+        enum: [persistent, reset]
       noise_reading:
         description: >-
           the unit of Pe and alpha (docs/physics.md, decision 9): rescaled (D_R = 1 / Pe per
@@ -159,33 +202,72 @@ properties:
           alpha as given) or paper_rates (alpha converted too: alpha v0)
         type: string
         enum: [rescaled, paper, paper_rates]
-      n_actions: {type: integer, minimum: 2}
-      action_set: {type: string, enum: [full_circle, half_circle]}
+      n_actions:
+        description: number of discrete headings l
+        type: integer
+        minimum: 2
+      action_set:
+        description: >-
+          full_circle (l headings over 2 pi) or half_circle (the paper's literal m pi / l, m
+          = 0..l; decision 4)
+        type: string
+        enum: [full_circle, half_circle]
   training:
     description: overrides of sabp.params.TrainingParams
     type: object
     default: {}
     additionalProperties: false
     properties:
-      episodes: {type: integer, minimum: 1}
-      trajectories_per_episode: {type: integer, minimum: 1}
-      gamma: {$ref: "#/$defs/positive", maximum: 1}
-      learning_rate: {$ref: "#/$defs/positive"}
-      policy_loss_weight: {$ref: "#/$defs/positive"}
-      value_loss_weight: {$ref: "#/$defs/nonnegative"}
+      episodes:
+        description: >-
+          training episodes (the paper: 20,000)
+        type: integer
+        minimum: 1
+      trajectories_per_episode:
+        description: trajectories N per episode, one update each episode
+        type: integer
+        minimum: 1
+      gamma:
+        description: discount factor, in (0, 1]
+        $ref: "#/$defs/positive"
+        maximum: 1
+      learning_rate:
+        description: Adam's learning rate at episode 0 (linearly to learning_rate_final)
+        $ref: "#/$defs/positive"
+      policy_loss_weight:
+        description: weight of the policy loss
+        $ref: "#/$defs/positive"
+      value_loss_weight:
+        description: weight of the critic's loss
+        $ref: "#/$defs/nonnegative"
       entropy_weight:
         description: entropy weight at episode 0 (xi of Appendix A, decision 5)
         $ref: "#/$defs/nonnegative"
-      reward_scale: {$ref: "#/$defs/positive"}
+      reward_scale:
+        description: rewards are multiplied by this before learning
+        $ref: "#/$defs/positive"
       hidden:
+        description: sizes of the two hidden tanh layers
         type: array
         minItems: 2
         maxItems: 2
         items: {type: integer, minimum: 1}
-      a_p: {$ref: "#/$defs/positive"}
-      checkpoint_every: {type: integer, minimum: 1}
-      keep_checkpoints: {type: integer, minimum: 1}
-      grad_clip: {$ref: "#/$defs/nonnegative"}
+      a_p:
+        description: radius of the training particle
+        $ref: "#/$defs/positive"
+      checkpoint_every:
+        description: >-
+          episodes between two checkpoints (a killed training resumes from the last)
+        type: integer
+        minimum: 1
+      keep_checkpoints:
+        description: checkpoints kept on disk
+        type: integer
+        minimum: 1
+      grad_clip:
+        description: >-
+          global gradient norm clipped to this (0: no clipping)
+        $ref: "#/$defs/nonnegative"
       state_input:
         description: >-
           network input (decision 6): xyt (Appendix A), xy (Sec. Methods), xyt_phase and
@@ -249,17 +331,36 @@ properties:
           total_timesteps:
             description: decision steps per run (null = those of our A2C's run, same keys)
             anyOf: [{type: integer, minimum: 1}, {type: "null"}]
-          n_envs: {type: integer, minimum: 1}
+          n_envs:
+            description: parallel sub-environments
+            type: integer
+            minimum: 1
           n_steps:
             description: steps per sub-environment and update (null = SB3's, A2C 5, PPO 2048)
             anyOf: [{type: integer, minimum: 1}, {type: "null"}]
-          learning_rate: {$ref: "#/$defs/optional_positive"}
-          ent_coef: {$ref: "#/$defs/optional_nonnegative"}
-          vf_coef: {$ref: "#/$defs/optional_nonnegative"}
-          max_grad_norm: {$ref: "#/$defs/optional_nonnegative"}
+          learning_rate:
+            description: >-
+              null: training.learning_rate
+            $ref: "#/$defs/optional_positive"
+          ent_coef:
+            description: >-
+              entropy coefficient (null: training.entropy_weight, constant)
+            $ref: "#/$defs/optional_nonnegative"
+          vf_coef:
+            description: >-
+              value-loss coefficient (null: training.value_loss_weight)
+            $ref: "#/$defs/optional_nonnegative"
+          max_grad_norm:
+            description: >-
+              gradient clipping (null: training.grad_clip; 0: none)
+            $ref: "#/$defs/optional_nonnegative"
           gae_lambda:
+            description: GAE lambda (null = training.gae_lambda)
             anyOf: [{$ref: "#/$defs/nonnegative", maximum: 1}, {type: "null"}]
-          normalize_advantage: {type: [boolean, "null"]}
+          normalize_advantage:
+            description: >-
+              null: SB3's default (A2C false, PPO true)
+            type: [boolean, "null"]
           use_rms_prop: {type: boolean, description: "A2C: RMSprop (SB3's default) instead of Adam"}
           batch_size: {type: integer, minimum: 1, description: PPO's minibatch}
           n_epochs: {type: integer, minimum: 1, description: PPO's epochs per update}

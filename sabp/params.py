@@ -56,16 +56,17 @@ class PhysicsParams:
     def __post_init__(self) -> None:
         check_finite(self, "physics")
         for name in ("v0", "friction_ratio", "sigma", "cutoff_radius", "t_max", "decision_dt",
-                     "box_half_width"):
+                     "box_half_width", "target_radius_factor"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"physics.{name} must be > 0, got {getattr(self, name)!r}")
-        if self.U0 < 0:
-            raise ValueError(f"physics.U0 must be >= 0, got {self.U0!r}")
+        for name in ("U0", "r_orbit"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"physics.{name} must be >= 0, got {getattr(self, name)!r}")
         if self.alpha <= 0:
             raise ValueError(f"physics.alpha must be > 0, got {self.alpha!r}")
-        if int(self.substeps) != self.substeps or self.substeps < 1:
+        if self.substeps < 1:
             raise ValueError(f"physics.substeps must be a positive integer, got {self.substeps!r}")
-        if int(self.n_actions) != self.n_actions or self.n_actions < 2:
+        if self.n_actions < 2:
             raise ValueError(f"physics.n_actions must be an integer >= 2, got {self.n_actions!r}")
         if self.heading_noise not in HEADING_NOISE_MODES:
             raise ValueError(f"physics.heading_noise must be one of {HEADING_NOISE_MODES}, "
@@ -198,7 +199,7 @@ class TrainingParams:
         for name in ("episodes", "trajectories_per_episode", "checkpoint_every",
                      "keep_checkpoints"):
             v = getattr(self, name)
-            if int(v) != v or v < 1:
+            if v < 1:
                 raise ValueError(f"training.{name} must be a positive integer, got {v!r}")
             object.__setattr__(self, name, int(v))
         if not 0 < self.gamma <= 1:
@@ -249,7 +250,7 @@ class TrainingParams:
             v = getattr(self, name)
             if v is None:
                 continue
-            if not 1 <= v <= self.episodes or int(v) != v:
+            if not 1 <= v <= self.episodes:
                 raise ValueError(f"training.{name} must be an integer in [1, "
                                  f"training.episodes = {self.episodes}], got {v!r}")
             object.__setattr__(self, name, int(v))
@@ -309,7 +310,7 @@ class SB3Params:
             v = getattr(self, name)
             if v is None:
                 continue
-            if isinstance(v, bool) or int(v) != v or v < 1:
+            if v < 1:
                 raise ValueError(f"training.sb3.{name} must be a positive integer, got {v!r}")
             object.__setattr__(self, name, int(v))
         for name in ("learning_rate", "clip_range"):
@@ -323,10 +324,6 @@ class SB3Params:
         if self.gae_lambda is not None and not 0 <= self.gae_lambda <= 1:
             raise ValueError(f"training.sb3.gae_lambda must be in [0, 1], got "
                              f"{self.gae_lambda!r}")
-        for name in ("normalize_advantage", "use_rms_prop"):
-            v = getattr(self, name)
-            if v is not None and not isinstance(v, bool):
-                raise ValueError(f"training.sb3.{name} must be true or false, got {v!r}")
 
     @classmethod
     def from_dict(cls, d: dict[str, Any] | None) -> SB3Params:
@@ -351,24 +348,45 @@ def split_training(d: dict[str, Any] | None) -> tuple[str, dict[str, Any], dict[
 
 
 def check_finite(params: Any, section: str) -> None:
-    """Every numeric field of a params dataclass (default a number or a tuple of numbers)
-    must hold finite numbers: NaN passes every ``<= 0`` test, so it is stopped here, once.
-    (No field of these dataclasses gives infinity a meaning; Pe is not one of them.)"""
+    """The type of every field of a params dataclass, from its annotation, checked once for
+    all of them (bounds and choices are each ``__post_init__``'s): a number (``float``,
+    ``int``) is a finite int or float and not a bool (NaN passes every ``<= 0`` test, so it
+    is stopped here; no field gives infinity a meaning, Pe is not one of them), an ``int``
+    is whole, a pair (``tuple[float, float]``) has two such numbers, a ``bool`` is true or
+    false, a ``str`` a string; ``X | None`` also takes None (a setting that is off)."""
     for f in dataclasses.fields(params):
-        value, default = getattr(params, f.name), f.default
-        if isinstance(default, tuple):
-            items = value if isinstance(value, (tuple, list)) else [value]
-        elif isinstance(default, (int, float)) and not isinstance(default, bool):
-            items = [value]
-        else:
+        value = getattr(params, f.name)
+        kind = str(f.type)
+        optional = kind.endswith(" | None")
+        kind = kind.removesuffix(" | None")
+        if value is None and optional:
             continue
-        for v in items:
-            if v is None and "None" in str(f.type):
-                continue  # optional settings (a schedule's final value): None means "off"
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-                raise ValueError(f"{section}.{f.name} must be a number, got {value!r}")
-            if not math.isfinite(v):
-                raise ValueError(f"{section}.{f.name} must be a finite number, got {value!r}")
+        name = f"{section}.{f.name}"
+        if kind.startswith("tuple["):
+            items = kind[len("tuple["):-1].split(", ")
+            if (not isinstance(value, (tuple, list)) or len(value) != len(items)
+                    or not all(_is_number(v, item) for v, item in zip(value, items, strict=True))):
+                raise ValueError(f"{name} must be {len(items)} finite "
+                                 f"{'integers' if items[0] == 'int' else 'numbers'}, "
+                                 f"got {value!r}")
+        elif kind in ("float", "int"):
+            if not _is_number(value, "float"):
+                raise ValueError(f"{name} must be a finite number, got {value!r}")
+            if not _is_number(value, kind):
+                raise ValueError(f"{name} must be a whole number, got {value!r}")
+        elif kind == "bool":
+            if not isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{name} must be true or false, got {value!r}")
+        elif kind == "str" and not isinstance(value, str):
+            raise ValueError(f"{name} must be a string, got {value!r}")
+
+
+def _is_number(value: Any, kind: str) -> bool:
+    """``value`` is a finite number (not a bool), and whole when ``kind`` is "int"."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+            value, (int, float, np.integer, np.floating)):
+        return False
+    return math.isfinite(value) and (kind != "int" or int(value) == value)
 
 
 def _from_dict(cls, d: dict[str, Any] | None, section: str):

@@ -57,7 +57,7 @@ def test_nan_and_infinity_are_rejected_and_named(bad):
         with pytest.raises(ValueError, match=f"physics.{key} must be a finite number"):
             PhysicsParams.from_dict({key: bad})
     for key in ("start", "goal"):
-        with pytest.raises(ValueError, match=f"physics.{key} must be a finite number"):
+        with pytest.raises(ValueError, match=f"physics.{key} must be 2 finite numbers"):
             PhysicsParams.from_dict({key: [0.0, bad]})
     for key in TRAINING_NUMBERS:
         with pytest.raises(ValueError, match=f"training.{key} must be a finite number"):
@@ -65,10 +65,14 @@ def test_nan_and_infinity_are_rejected_and_named(bad):
 
 
 def test_non_numbers_are_named():
-    with pytest.raises(ValueError, match="physics.v0 must be a number, got 'abc'"):
+    with pytest.raises(ValueError, match="physics.v0 must be a finite number, got 'abc'"):
         PhysicsParams.from_dict({"v0": "abc"})
-    with pytest.raises(ValueError, match="training.hidden must be a number"):
+    with pytest.raises(ValueError, match="training.hidden must be 2 finite integers"):
         TrainingParams.from_dict({"hidden": [64, "x"]})
+    with pytest.raises(ValueError, match="training.episodes must be a whole number"):
+        TrainingParams.from_dict({"episodes": 2.5})
+    with pytest.raises(ValueError, match="training.normalize_advantage must be true or false"):
+        TrainingParams.from_dict({"normalize_advantage": "yes"})
 
 
 @pytest.mark.parametrize("value", [math.nan, "nan", "abc", "-inf", -1, None])
