@@ -54,7 +54,7 @@ class PhysicsParams:
     action_set: str = "full_circle"  # decision 4
 
     def __post_init__(self) -> None:
-        check_finite(self, "physics")
+        check_field_types(self, "physics")
         for name in ("v0", "friction_ratio", "sigma", "cutoff_radius", "t_max", "decision_dt",
                      "box_half_width", "target_radius_factor"):
             if not getattr(self, name) > 0:
@@ -195,7 +195,7 @@ class TrainingParams:
     entropy_adapt_rate: float = 0.01  # d ln(weight) per episode and nat of entropy error
 
     def __post_init__(self) -> None:
-        check_finite(self, "training")
+        check_field_types(self, "training")
         for name in ("episodes", "trajectories_per_episode", "checkpoint_every",
                      "keep_checkpoints"):
             v = getattr(self, name)
@@ -305,7 +305,7 @@ class SB3Params:
     clip_range: float = 0.2  # PPO
 
     def __post_init__(self) -> None:
-        check_finite(self, "training.sb3")
+        check_field_types(self, "training.sb3")
         for name in ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs"):
             v = getattr(self, name)
             if v is None:
@@ -347,7 +347,7 @@ def split_training(d: dict[str, Any] | None) -> tuple[str, dict[str, Any], dict[
     return algorithm, d, sb3
 
 
-def check_finite(params: Any, section: str) -> None:
+def check_field_types(params: Any, section: str) -> None:
     """The type of every field of a params dataclass, from its annotation, checked once for
     all of them (bounds and choices are each ``__post_init__``'s): a number (``float``,
     ``int``) is a finite int or float and not a bool (NaN passes every ``<= 0`` test, so it
