@@ -153,13 +153,11 @@ def fig3_trajectories(inp, params, settings, out_stem, outputs):
     astar_times = pd.DataFrame([{"omega": key_columns(p)["omega"],
                                  "T_astar": float(read_provenance(p)["T_astar"])}
                                 for p in inp.astar])
-    learned = read_with_keys(inp.paths)
-    # T_DRL beside T_A*: the greedy path's time to the target disc (as in optimality.csv)
-    t_target = {tuple(key_columns(p).values()): read_provenance(p)["greedy"]["T_target"]
-                for p in inp.paths}
-    key_names = list(key_columns(inp.paths[0])) if inp.paths else []
-    learned["T_target"] = [t_target[tuple(row)] for row in learned[key_names].itertuples(
-        index=False)] if inp.paths else []
+    # T_DRL beside T_A*: the greedy path's time to the target disc (as in optimality.csv),
+    # file by file (runs of different cells have different keys)
+    learned = pd.concat([read_with_keys([p]).assign(
+        T_target=read_provenance(p)["greedy"]["T_target"]) for p in inp.paths],
+        ignore_index=True) if inp.paths else read_with_keys([])
     plots.plot_trajectories(learned, astar_paths, astar_times, _physics(params), out_stem,
                             settings)
 

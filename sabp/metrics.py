@@ -522,13 +522,18 @@ def final_success(logs: pd.DataFrame, last: int = 1000) -> pd.DataFrame:
     """Per training run of ``logs`` (train_log.parquet rows with their path keys, e.g.
     ``read_with_keys``): the mean success rate of its last ``last`` episodes
     (``success_last``) and its number of episodes (``n_episodes``). The run keys are the
-    columns that are not the log's own (``sabp.training.LOG_COLUMNS``): a key only some runs
-    have (a parameter axis) comes after the log's columns in a concatenation."""
+    columns that are not the log's own (``sabp.training.LOG_COLUMNS``, also under
+    ``read_with_keys``' SHADOWED_PREFIX): a key only some runs have (a parameter axis) comes
+    after the log's columns in a concatenation."""
     from sabp.training import LOG_COLUMNS
+    from sabp.workflow_grid import SHADOWED_PREFIX
 
     if logs.empty:
         return pd.DataFrame(columns=["success_last", "n_episodes"])
-    keys = [c for c in logs.columns if c not in LOG_COLUMNS]
+    # a log column renamed by read_with_keys left its name to a key
+    shadowed = {SHADOWED_PREFIX + c for c in LOG_COLUMNS} & set(logs.columns)
+    own = {c for c in LOG_COLUMNS if SHADOWED_PREFIX + c not in shadowed} | shadowed
+    keys = [c for c in logs.columns if c not in own]
     rows = []
     for key, part in logs.groupby(keys, dropna=False, sort=True):
         tail = part.sort_values("episode").tail(last)

@@ -830,17 +830,29 @@ def key_columns(path: str) -> dict[str, Any]:
 
 
 
+# A file's column named like a path key (the training log's ``entropy_weight``, the schedule's
+# value at each episode, beside runs whose entropy_weight is a parameter axis) is read as
+# SHADOWED_PREFIX + name: the key keeps its name, as in the path.
+SHADOWED_PREFIX = "logged_"
+
+
 def read_with_keys(paths: Iterable[str]):
     """Concatenate Parquet result files, the keys of their paths (key_columns) as the
-    leading columns; an empty DataFrame for no paths."""
+    leading columns; an empty DataFrame for no paths. A file column with the name of a key
+    of any of the paths is renamed SHADOWED_PREFIX + name (in every file, so that a column
+    means one thing in the concatenation)."""
     import pandas as pd  # here, not at module level: the Snakefile imports this module
 
     from sabp.io import read_parquet
 
+    keys_of = {p: key_columns(p) for p in paths}
+    # a name that is a key of any file is a key in the concatenation: renamed in every file
+    key_names = {k for keys in keys_of.values() for k in keys}
     parts = []
-    for p in paths:
+    for p, keys in keys_of.items():
         df = read_parquet(p)
-        for i, (k, v) in enumerate(key_columns(p).items()):
+        df = df.rename(columns={c: SHADOWED_PREFIX + c for c in df.columns if c in key_names})
+        for i, (k, v) in enumerate(keys.items()):
             df.insert(i, k, v)
         parts.append(df)
     if not parts:

@@ -317,3 +317,33 @@ def test_plot_readings_says_no_data_for_an_empty_table(tmp_path, monkeypatch):
     figures = _drawn(monkeypatch)
     plots.plot_readings(pd.DataFrame(), tmp_path / "readings")
     assert "no readings" in " ".join(t.get_text() for t in figures[0].axes[0].texts)
+
+
+def test_fig3_gives_each_learned_path_its_own_runs_time(tmp_path, monkeypatch):
+    """Runs of two cells (one with a training axis) in the trajectories study: each learned
+    path gets the T_target of its own file (the keys differ from file to file)."""
+    from types import SimpleNamespace
+
+    from sabp import figures
+    from sabp.io import write_parquet
+    from sabp.workflow_grid import AStarKey, RunKey, astar_file, paths_file
+
+    astar = tmp_path / astar_file(AStarKey(1.0))
+    write_parquet(pd.DataFrame({"t": [0.0, 1.7], "x": [-25.0, 25.0], "y": [0.0, 0.0]}), astar,
+                  {"T_astar": 1.741})
+    paths = []
+    for axes, t_target in (((), 1.75), ((("entropy_weight", 0.01),), 1.742)):
+        f = tmp_path / paths_file(RunKey(1.0, math.inf, 0, axes=axes))
+        write_parquet(pd.DataFrame({"traj": [0, 0], "t": [0.0, t_target], "x": [-25.0, 25.0],
+                                    "y": [0.0, 0.0], "theta": [0.0, 0.0],
+                                    "kind": ["greedy", "greedy"]}), f,
+                      {"greedy": {"T_target": t_target}})
+        paths.append(str(f))
+    drawn = {}
+    monkeypatch.setattr(plots, "plot_trajectories",
+                        lambda learned, *args, **kw: drawn.setdefault("learned", learned))
+    figures.fig3_trajectories(SimpleNamespace(astar=[str(astar)], paths=paths),
+                              SimpleNamespace(physics={}), {}, tmp_path / "fig3", [])
+    learned = drawn["learned"]
+    by_cell = learned.groupby(learned["entropy_weight"].fillna(0))["T_target"].unique()
+    assert by_cell[0].tolist() == [1.75] and by_cell[0.01].tolist() == [1.742]

@@ -124,6 +124,34 @@ def test_read_with_keys_adds_path_keys_as_leading_columns(tmp_path):
     assert wg.read_with_keys([]).empty
 
 
+def test_a_file_column_named_like_a_path_key_keeps_the_key(tmp_path):
+    """A training log has an entropy_weight column (the schedule's value per episode); in a
+    run whose entropy_weight is an axis the path's value is the key, the log's column is
+    renamed, and final_success still finds one run per path."""
+    import pandas as pd
+
+    from sabp.metrics import final_success
+    from sabp.training import LOG_COLUMNS
+
+    files = []
+    for cell in ((), (("entropy_weight", 0.01),)):
+        key = wg.RunKey(1.0, math.inf, 0, axes=cell)
+        f = tmp_path / wg.train_dir(key) / "train_log.parquet"
+        f.parent.mkdir(parents=True)
+        log = pd.DataFrame({c: [0.0, 0.0] for c in LOG_COLUMNS})
+        log["episode"] = [0, 1]
+        log["success_rate"] = [0.0, 1.0]
+        log["entropy_weight"] = [0.02, 0.01]
+        log.to_parquet(f)
+        files.append(str(f))
+    df = wg.read_with_keys(files)
+    assert df["logged_entropy_weight"].tolist() == [0.02, 0.01, 0.02, 0.01]
+    assert df["entropy_weight"].iloc[2:].tolist() == [0.01, 0.01]
+    assert df["entropy_weight"].iloc[:2].isna().all()  # the default cell has no such key
+    runs = final_success(df, last=1)
+    assert len(runs) == 2 and (runs["success_last"] == 1.0).all()
+
+
 # --------------------------------------------------------------------------------------------
 # check_config: NaN by key, the schema, and the rules across keys
 # --------------------------------------------------------------------------------------------
