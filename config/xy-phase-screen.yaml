@@ -1,0 +1,27 @@
+# The learner without the goal direction (state_input: xy_phase, the paper's MDP) at w = pi:
+# which settings reach A*'s time (docs/physics.md, "Without the goal direction at w = pi").
+# One change to the default learner per cell, 3 seeds, 18 trainings: about 35 min on 2 cores.
+# Run: snakemake --cores 2 --configfile config/xy-phase-screen.yaml  (results/tables/optimality.csv)
+physics: {}
+training: {state_input: xy_phase}
+rollout: {trajectories: 200, n_paths: 2, root_seed: 0}
+metrics: {bins: 201, t_min: auto, t_max: 20.0}
+astar:
+  resolution: {spacing: 0.25, steps_per_edge: 1}
+  goal: target
+plots:
+  settings: {dpi: 100, hist_radii: [1.0]}
+studies:
+  trajectories:
+    omega: [1]
+    pe_train: [inf]
+    pe_sim: [inf]
+    a_p: [1.0]
+    seeds: [0, 1, 2]
+    cells:
+      - {entropy_weight: 1.0e-2}
+      - {policy_head: softmax, entropy_weight: 1.0e-2, concentration_gain_final: 1.0}
+      - {learning_rate: 1.0e-3}
+      - {trajectories_per_episode: 20}
+      - {entropy_weight: 1.0e-2, concentration_gain_final: 100.0}
+      - {gae_lambda: 0.95}
