@@ -5,8 +5,9 @@
 #     It acts only through the noise, so it is varied where there is noise: the sorting
 #     study's Pe_sim = 100 and 10 (claims 5a-b) and the noisy trainings (claims 6-7).
 #   state_input (decision 6): the default xy_phase_goal, and xy_phase (no direction to G,
-#     the paper's MDP) with the concentration gain that makes it converge at w = pi (the
-#     screen of docs/physics.md, "The learner"). It is the hypothesis of claims 6-7 (a
+#     the paper's MDP) with the entropy weight 1e-2 -> 0 that makes it converge at w = pi
+#     (docs/physics.md, "Without the goal direction at w = pi"; seeds 0-2, the cells' own
+#     `seeds`: the default's 5 were not run for time). It is the hypothesis of claims 6-7 (a
 #     policy without feedback correction), so it is varied under the rescaled and the
 #     paper noise readings.
 #   barrier_strength (lambda, decision 2): 0.607 (the default), 0.0607 (the paper's literal
@@ -16,6 +17,7 @@
 #     and learner.
 # Claims 1-4 and 8 do not depend on the noise reading (no noise), and claims 2 and 8 depend
 # on the learner only through whether it reaches A*'s path (optimality.csv says so).
+# 5 seeds (verdicts of 1 or 2 of 3 in session 9's 3 seeds sat within the seeds' spread).
 # 2,000 trajectories per radius (the default has 10,000; the baseline cell {} measures what
 # that changes). Run: snakemake --cores 2 --configfile config/readings.yaml
 physics: {}
@@ -33,13 +35,13 @@ studies:
     pe_train: [inf]
     pe_sim: [inf, 100, 10]
     a_p: &radii [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0, 2.1, 2.2, 2.3, 2.4, 2.5, 2.6, 2.7, 2.8, 2.9, 3.0, 3.1, 3.2, 3.3, 3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5, 4.6, 4.7, 4.8, 4.9, 5.0]
-    seeds: [0, 1, 2]
+    seeds: [0, 1, 2, 3, 4]
     cells: &noise_cells
       - {}
       - {noise_reading: paper}
       - {noise_reading: paper_rates}
-      - {state_input: xy_phase}
-      - {state_input: xy_phase, noise_reading: paper}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, seeds: [0, 1, 2]}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, noise_reading: paper, seeds: [0, 1, 2]}
       - {barrier_strength: 0.0607}
       - {barrier_strength: 0.006}
   noisy_training:         # claims 6-7 (Fig. 5b-d)
@@ -47,7 +49,7 @@ studies:
     pe_train: [inf, 1.0e+4, 1.0e+3, 100]
     pe_sim: [100]
     a_p: *radii
-    seeds: [0, 1, 2]
+    seeds: [0, 1, 2, 3, 4]
     dense:                # Fig. 5d at a_p = 1: 500 beside the ladder (below and above 500)
       pe_train: [500]
       a_p: [1.0]
@@ -55,14 +57,14 @@ studies:
       - {}
       - {noise_reading: paper}
       - {noise_reading: paper_rates}
-      - {state_input: xy_phase}
-      - {state_input: xy_phase, noise_reading: paper}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, seeds: [0, 1, 2]}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, noise_reading: paper, seeds: [0, 1, 2]}
   static:                 # claim 8 (Fig. 6)
     omega: [0, 1]
     pe_train: [inf]
     pe_sim: [inf]
     a_p: *radii
-    seeds: [0, 1, 2]
+    seeds: [0, 1, 2, 3, 4]
     cells:
       - {}
       - {barrier_strength: 0.0607}
