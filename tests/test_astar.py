@@ -9,17 +9,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sabp.astar import (
-    AStarResolution,
-    astar_search,
-    dijkstra_search,
-    max_speed,
-    replay_headings,
-    run_astar,
-)
+from sabp.astar import AStarResolution, astar_search, max_speed, run_astar
 from sabp.io import read_provenance
 from sabp.params import PhysicsParams
 from sabp.physics import TARGET, WALL
+from tests.astar_reference import dijkstra_search, replay_headings
 
 COARSE = AStarResolution(spacing=1.0, n_headings=16)
 
