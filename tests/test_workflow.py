@@ -110,12 +110,9 @@ def metric_jobs(omega, pe_train, pe_sim, seed=0, root="metrics"):
             f"pe_sim={pe_sim}]"}
 
 
-CLAIM_STUDIES = {"sorting", "noisy_training", "static"}  # read by the claims rule
-
-
 def aggregate(*studies):
     jobs = {f"aggregate[study={s}]" for s in studies}
-    return jobs | ({"claims[]"} if CLAIM_STUDIES & set(studies) else set())
+    return jobs | ({"claims[]"} if set(wg.CLAIM_STUDIES) & set(studies) else set())
 
 
 def plots(*names):
