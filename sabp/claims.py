@@ -565,4 +565,7 @@ def reading_trainings(success: pd.DataFrame, optimality: pd.DataFrame | None, ph
     for row in out[axes].itertuples(index=False):
         cell = tuple((a, v) for a, v in zip(axes, row, strict=True) if not pd.isna(v))
         labels.append(reading_of(cell, physics, training))
-    return pd.concat([pd.DataFrame(labels, index=out.index), out], axis=1)
+    labels = pd.DataFrame(labels, index=out.index)
+    # the reading's resolved values replace the axes of the same name (set only in cells)
+    out = out.drop(columns=[c for c in labels.columns if c in out.columns])
+    return pd.concat([labels, out], axis=1)

@@ -225,3 +225,17 @@ def test_a_claim_that_holds_in_some_seeds_says_how_many():
     table = reading_rows({"sorting": StudyTables(summary=cell)}, None, None, {}, {})
     assert table.set_index("id").loc["2a", "verdict"] == "2 of 3"
     assert table.set_index("id").loc["2b", "verdict"] == "reported"
+
+
+def test_reading_trainings_has_one_column_per_quantity():
+    """An axis that is also a reading's quantity (noise_reading in a cell) appears once, with
+    the resolved value (the default's where the cell does not set it)."""
+    from sabp.claims import reading_trainings
+
+    success = pd.DataFrame({"omega": 1.0, "pe_train": [math.inf, 100.0], "seed": 0,
+                            "noise_reading": [None, "paper"], "entropy_weight": [None, 0.01],
+                            "success_last": [1.0, 0.9], "n_episodes": 20})
+    runs = reading_trainings(success, None, {}, {})
+    assert runs.columns.is_unique
+    assert runs["noise_reading"].tolist() == ["rescaled", "paper"]
+    assert runs["reading"].tolist()[1] == "paper, xy_phase_goal, lambda=0.607, entropy_weight=0.01"

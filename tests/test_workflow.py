@@ -496,7 +496,7 @@ def test_readings_cells_run_only_their_jobs_and_decide_the_claims_per_reading(ti
     free = runs[np.isinf(runs["pe_train"])]
     assert free["ratio"].notna().all() and runs.loc[~runs.index.isin(free.index),
                                                     "ratio"].isna().all()
-    assert set(runs["noise_reading"]) == {"rescaled", "paper"}
+    assert set(runs["noise_reading"]) == {"rescaled", "paper"} and runs.columns.is_unique
     # a provenance records the reading
     policy = NumpyPolicy.load(tiny_copy / "results" / "train" / "omega=1" / "pe_train=100"
                               / "seed=0" / "noise_reading=paper" / "policy.npz")
