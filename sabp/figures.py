@@ -20,7 +20,7 @@ from typing import Any
 
 INPUT_KINDS = {  # kind -> number of arguments (None: one or more)
     "paths": 1, "astar": 1, "tables": None, "rollouts": 2, "train_logs": 0,
-    "train_benchmarks": 1, "optimality": 0,
+    "train_benchmarks": 1, "optimality": 0, "noise_optimum": 0, "noise_optimum_paths": 0,
 }
 PARAM_KINDS = ("physics", "training", "metrics", "learner_runs")
 
@@ -43,6 +43,7 @@ class Figure:
     table_caption: str | None = None
     needs_noise_free_runs: bool = False
     needs_cells: bool = False  # drawn only where the claim studies hold several axis cells
+    needs_noise_optimum: bool = False  # drawn only with noise optima (the noise_optimum key)
     mem_mb: int = 2000
 
     def draw_function(self) -> Callable[..., Any]:
@@ -51,7 +52,8 @@ class Figure:
 
 
 _KEYS = {"rule", "title", "caption", "studies", "inputs", "draw", "params", "tables",
-         "table_caption", "needs_noise_free_runs", "needs_cells", "mem_mb"}
+         "table_caption", "needs_noise_free_runs", "needs_cells", "needs_noise_optimum",
+         "mem_mb"}
 
 
 def load_registry(path: str | Path) -> dict[str, Figure]:
@@ -100,6 +102,7 @@ def load_registry(path: str | Path) -> dict[str, Figure]:
             tables=dict(entry.get("tables") or {}), table_caption=entry.get("table_caption"),
             needs_noise_free_runs=bool(entry.get("needs_noise_free_runs", False)),
             needs_cells=bool(entry.get("needs_cells", False)),
+            needs_noise_optimum=bool(entry.get("needs_noise_optimum", False)),
             mem_mb=int(entry.get("mem_mb", 2000)))
     return figures
 
@@ -292,3 +295,18 @@ def readings(inp, params, settings, out_stem, outputs):
     runs = reading_trainings(final_success(read_with_keys(inp.logs)), optimality,
                              params.physics, params.training)
     atomic_write_text(outputs.training, runs.to_csv(index=False))
+
+
+def noise_optimum(inp, params, settings, out_stem, outputs):
+    """The DP controllers' paths and their <T_w>, std Y_w against Pe beside the learners'
+    (results/tables/noise_optimum.csv and the DP rollouts' paths files)."""
+    import pandas as pd
+
+    from sabp import plots
+    from sabp.io import read_parquet, read_provenance
+
+    # each paths file's case from its provenance (its keys: omega, axes, noise_reading, pe)
+    frames = [read_parquet(p).assign(**read_provenance(p)["keys"]) for p in inp.paths]
+    paths = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    plots.plot_noise_optimum(pd.read_csv(inp.table), paths, _physics(params), out_stem,
+                             settings)

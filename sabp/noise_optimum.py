@@ -788,21 +788,52 @@ def simulate_training_mdp(policy: DPPolicy | HeadingSequencePolicy, physics: Phy
     return swarm.outcome.copy(), swarm.end_time.copy()
 
 
-def rollout_summary(parts: list[tuple[dict[str, Any], dict[str, float], Any]]):
-    """The table of results/tables/noise_optimum.csv: per case (its keys) and controller, the
-    simulation stage's <T_w>, std T_w, std Y_w, success rate (the target disc touched),
-    wall rate, and the DP's own prediction (value, success, E[target time | success]) for the
-    DP controllers. ``parts``: (keys, predictions, rollout table with a controller column)."""
+# the columns of results/tables/noise_optimum.csv after a case's keys (docs/noise_optimum.md)
+TABLE_COLUMNS = ("controller", "algorithm", "pe_train", "seed", "trajectories", "n_wall",
+                 "T_w_mean", "T_w_std", "T_w_sem", "Y_w_mean", "Y_w_std", "success_rate",
+                 "wall_rate", "dp_value", "dp_success", "dp_time")
+LEARNER = "learner"  # the controller of the learners' rows
+_SUMMARY_NAMES = {"n": "trajectories", "frac_target": "success_rate", "frac_wall": "wall_rate"}
+
+
+def rollout_summary(optima: list[tuple[dict[str, Any], dict[str, float], Any]],
+                    learners: list[tuple[dict[str, Any], dict[str, Any], Any]] = ()):
+    """The table of results/tables/noise_optimum.csv: per case (its keys: omega, the physics
+    axes, noise_reading, pe) and controller the simulation stage's statistics
+    (``sabp.metrics.summary_table``: <T_w>, std T_w, std Y_w over the wall arrivals,
+    ``success_rate`` = the target disc touched, ``wall_rate``), and the DP's own prediction
+    (value, success, E[target time | success]) for the DP controllers.
+
+    ``optima``: (case keys, predictions, rollout table with a ``controller`` column) of each
+    case. ``learners``: (case keys, learner keys, rollout table) of each learned policy
+    simulated at the case's Pe: its rows have controller ``learner`` and the learner's keys
+    (``pe_train``, ``seed``, ``algorithm``, and its parameter axes other than the case's)."""
     import pandas as pd
 
+    from sabp.metrics import summary_table
+
     rows = []
-    for keys, predictions, table in parts:
-        for controller, t in table.groupby("controller", sort=False):
-            row = {**keys, "controller": str(controller), "trajectories": len(t),
-                   "T_w_mean": t["T_w"].mean(), "T_w_std": t["T_w"].std(),
-                   "Y_w_std": t["Y_w"].std(), "success_rate": t["reached_target"].mean(),
-                   "wall_rate": t["reached_wall"].mean()}
-            for what in ("value", "success", "time"):
-                row[f"dp_{what}"] = predictions.get(f"{controller}_{what}", math.nan)
-            rows.append(row)
-    return pd.DataFrame(rows)
+    for keys, predictions, table in optima:
+        summary = summary_table(table, "controller")
+        for row in summary.to_dict("records"):
+            c = str(row["controller"])
+            rows.append({**keys, **row, **{f"dp_{what}": predictions.get(f"{c}_{what}", math.nan)
+                                           for what in ("value", "success", "time")}})
+    for keys, learner, table in learners:
+        (row,) = summary_table(table.assign(controller=LEARNER), "controller").to_dict("records")
+        rows.append({**keys, **row, **learner})
+    out = pd.DataFrame(rows).rename(columns=_SUMMARY_NAMES)
+    case = list(dict.fromkeys(k for keys, _, _ in [*optima, *learners] for k in keys))
+    extra = sorted({k for _, learner, _ in learners for k in learner} - set(TABLE_COLUMNS))
+    for c in (*TABLE_COLUMNS, *extra):
+        if c not in out:
+            out[c] = math.nan
+    # the DP controllers first (in CONTROLLERS' order, then the A* path), then the learners by
+    # pe_train (inf first, as the paper's ladder) and seed
+    order = {c: i for i, c in enumerate((*CONTROLLERS, "astar_replay"))}
+    out["_c"] = out["controller"].map(lambda c: order.get(c, len(order)))
+    out["_p"] = -out["pe_train"].astype(float)
+    out = out.sort_values([*case, "_c", *extra, "_p", "seed"], kind="stable",
+                          na_position="first")
+    columns = [*TABLE_COLUMNS[:4], *extra, *TABLE_COLUMNS[4:]]
+    return out[[*case, *columns]].reset_index(drop=True)

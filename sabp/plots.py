@@ -1296,3 +1296,116 @@ def plot_readings(table: pd.DataFrame, out_stem: str | os.PathLike,
         fig.colorbar(image, ax=ax, label="share of seeds in which the claim holds")
         ax.set_title("The paper's claims under each reading")
         return _save(fig, out_stem, s)
+
+
+# --------------------------------------------------------------------------------------------
+# The noise-aware optimum (docs/noise_optimum.md)
+# --------------------------------------------------------------------------------------------
+# the DP controllers and the replayed A* path: label, colour, line style
+NOISE_OPTIMUM_CONTROLLERS = {
+    "observe_psi": ("DP, ψ observed (bound)", "black", "-"),
+    "qmdp": ("DP, QMDP (ψ not seen)", "tab:red", "-"),
+    "astar_replay": ("A* path replayed", "0.5", "--"),
+}
+_CASE_CORE = ("omega", "noise_reading", "pe")
+
+
+def _noise_optimum_cases(table: pd.DataFrame, s: dict[str, Any]) -> pd.DataFrame:
+    """The rows of the figure's cases: omega = settings['omega'], the config's own physics
+    (no A* axis: the case columns before ``controller`` other than omega, reading and Pe
+    are empty)."""
+    if _empty(table) or "controller" not in table:
+        return pd.DataFrame()
+    case = list(table.columns[: list(table.columns).index("controller")])
+    rows = _select(table, omega=s["omega"])
+    for c in case:
+        if c not in _CASE_CORE:
+            rows = rows[rows[c].isna()]
+    return rows
+
+
+def plot_noise_optimum(table: pd.DataFrame, paths: pd.DataFrame | None, physics: PhysicsParams,
+                       out_stem: str | os.PathLike,
+                       settings: dict[str, Any] | None = None) -> list[Path]:
+    """The noise-aware optimum beside the learners, one column per noise reading: (top) the
+    first sampled trajectories of the DP controllers and of the replayed A* path at Pe =
+    settings['pe_sim_noisy'] over the barrier; (middle) <T_w> and (bottom) std Y_w against
+    the Pe of the simulation for the DP controllers and, for each Pe_train, the learners
+    (mean over seeds, a band of +-1 std across seeds).
+
+    ``table``: results/tables/noise_optimum.csv (``sabp.noise_optimum.rollout_summary``).
+    ``paths``: the DP's trajectories (``controller``, ``traj``, ``t``, ``x``, ``y``) with
+    their case's ``omega``, ``noise_reading`` and ``pe``."""
+    from sabp.noise_optimum import LEARNER
+    from sabp.params import NOISE_READINGS
+
+    s = _settings(settings)
+    rows = _noise_optimum_cases(table, s)
+    width = s["fig_width"]
+    with plt.rc_context(_rc(s)):
+        if _empty(rows):
+            fig, ax = plt.subplots(figsize=(width * 0.5, width * 0.3))
+            _no_data(ax, "no noise optimum")
+            return _save(fig, out_stem, s)
+        present = list(dict.fromkeys(rows["noise_reading"]))
+        readings = [r for r in NOISE_READINGS if r in present] + sorted(
+            r for r in present if r not in NOISE_READINGS)
+        n = len(readings)
+        fig, axes = plt.subplots(3, n, figsize=(width * min(1.0, 0.36 * n + 0.1), width * 1.05),
+                                 squeeze=False, layout="constrained")
+        pe_paths = float(s["pe_sim_noisy"])
+        learners = rows[rows["controller"] == LEARNER]
+        pe_trains = sorted(learners["pe_train"].unique(), key=lambda v: -float(v))
+        # ordered by Pe_train (noise-free first): a sequential palette
+        learner_colors = dict(zip(pe_trains, sns.color_palette("viridis", max(len(pe_trains), 1)),
+                                  strict=False))
+        cs = None
+        for j, reading in enumerate(readings):
+            ax = axes[0, j]
+            cs = _draw_barrier(ax, physics, s["omega"], snapshot_time(s["omega"]), s) or cs
+            ax.set_title(f"{reading}: Pe = {fmt_value(pe_paths)}")
+            p = (_select(paths, omega=s["omega"], noise_reading=reading, pe=pe_paths)
+                 if not _empty(paths) else pd.DataFrame())
+            for name, (label, color, ls) in NOISE_OPTIMUM_CONTROLLERS.items():
+                mine = p[p["controller"] == name] if not _empty(p) else pd.DataFrame()
+                for k, (_, traj) in enumerate(mine.groupby("traj", sort=True)
+                                              if not _empty(mine) else []):
+                    traj = traj.sort_values("t")
+                    ax.plot(traj["x"], traj["y"], color=color, ls=ls, lw=0.9, alpha=0.8,
+                            zorder=3, label=label if k == 0 else None)
+            if _empty(p):
+                _no_data(ax, "no paths")
+            else:
+                ax.legend(loc="lower left", fontsize="xx-small")
+            here = rows[rows["noise_reading"] == reading]
+            for i, (column, ylabel) in enumerate(
+                    (("T_w_mean", r"$\langle\mathcal{T}_w\rangle$"),
+                     ("Y_w_std", r"std $Y_w$")), start=1):
+                ax = axes[i, j]
+                for name, (label, color, ls) in NOISE_OPTIMUM_CONTROLLERS.items():
+                    dp = here[here["controller"] == name].sort_values("pe")
+                    if len(dp):
+                        ax.plot(dp["pe"], dp[column], color=color, ls=ls, marker="o", ms=3.5,
+                                lw=1.4, label=label)
+                mine = here[here["controller"] == LEARNER]
+                for pt in pe_trains:
+                    agg = _over_seeds(mine[mine["pe_train"] == pt], [column], ["pe"])
+                    if len(agg):
+                        _line(ax, agg, "pe", column, color=learner_colors[pt],
+                              marker="s", ls=":", label=f"learner, Pe$_{{train}}$ = "
+                              f"{fmt_value(pt)}")
+                ax.set_xscale("log")
+                ax.set_xlabel("Pe of the simulation")
+                ax.set_ylabel(ylabel)
+                if i == 1:
+                    ax.set_title(reading, fontsize="small")
+        handles, labels = axes[1, 0].get_legend_handles_labels()
+        if handles:
+            fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 4),
+                       fontsize="x-small")
+        if cs is not None:
+            fig.colorbar(cs, ax=list(axes[0]), shrink=0.6, label="$U/U_0$",
+                         ticks=np.linspace(0, 1, 6))
+        fig.suptitle(f"The noise-aware optimum (ω = {fmt_omega(s['omega'])}) beside the "
+                     "learners", fontsize="small")
+        return _save(fig, out_stem, s)

@@ -419,6 +419,26 @@ def noise_optimum_keys(config: Mapping[str, Any]) -> list[NoiseOptimumKey]:
     return sorted(out)
 
 
+def noise_optimum_learners(config: Mapping[str, Any]) -> dict[NoiseOptimumKey, list[RolloutKey]]:
+    """The learners beside each noise optimum (its table's learner rows): every run of the
+    ``noisy_training`` study with the optimum's A* search and noise reading, simulated at
+    the optimum's Pe (fixed noise scaling, the DP's) at the training radius
+    (``training.a_p``). Where the study simulates a run at that Pe it is the study's own
+    rollout; ``rollout_keys`` adds the others (one radius each)."""
+    keys = noise_optimum_keys(config)
+    if not keys:
+        return {}
+    from sabp.params import DEFAULT_NOISE_READING, TrainingParams
+
+    default_reading = (config.get("physics") or {}).get("noise_reading", DEFAULT_NOISE_READING)
+    a_p = _canon(TrainingParams.from_dict(split_training(config.get("training"))[1]).a_p)
+    runs = run_keys(config, NOISE_OPTIMUM_STUDY)
+    return {key: [RolloutKey(GroupKey(run, key.pe, FIXED), a_p) for run in runs
+                  if run.astar == key.astar
+                  and dict(run.axes).get("noise_reading", default_reading) == key.noise_reading]
+            for key in keys}
+
+
 def noise_optimum_dir(key: NoiseOptimumKey) -> str:
     return f"results/noise_optimum/{key.path}"
 
@@ -610,11 +630,15 @@ def _studies(config: Mapping[str, Any], study: str | None) -> dict[str, Mapping[
 
 
 def rollout_keys(config: Mapping[str, Any], study: str | None = None) -> list[RolloutKey]:
-    """Every rollout job (deduplicated over studies), or those of one study."""
+    """Every rollout job (deduplicated over studies, with the learners beside the noise
+    optima: ``noise_optimum_learners``), or those of one study."""
     keys = set()
     algorithm = split_training(config.get("training"))[0]
     for name, spec in _studies(config, study).items():
         keys.update(study_rollouts(name, spec, algorithm))
+    if study is None:
+        for learners in noise_optimum_learners(config).values():
+            keys.update(learners)
     return sorted(keys)
 
 

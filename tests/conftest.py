@@ -40,3 +40,47 @@ def copy_workflow(dst: Path) -> Path:
         else:
             shutil.copy2(src, dst / name)
     return dst
+
+
+def _rollouts(rng, n, t_mean, y_std, target, wall=1.0):
+    """A rollout table of the simulation stage's columns (sabp.rollout.ROLLOUT_COLUMNS)."""
+    import pandas as pd
+
+    reached = rng.random(n) < wall
+    return pd.DataFrame({
+        "traj": np.arange(n), "T_w": np.where(reached, rng.normal(t_mean, 0.05, n), np.nan),
+        "Y_w": np.where(reached, rng.normal(0.0, y_std, n), np.nan), "reached_wall": reached,
+        "reached_target": rng.random(n) < target,
+        "outcome": pd.Series(np.where(reached, "wall", "time"), dtype="string"),
+        "T_end": rng.normal(t_mean, 0.05, n)})
+
+
+def noise_optimum_table(readings=("rescaled", "paper"), pes=(1e4, 1e3, 100.0),
+                        pe_trains=(math.inf, 100.0), seeds=(0, 1), n=200):
+    """results/tables/noise_optimum.csv as its rule makes it: rollout_summary of synthetic
+    rollouts; with the (case keys, predictions, table) and (case keys, learner keys, table)
+    it was made from."""
+    import pandas as pd
+
+    from sabp.noise_optimum import rollout_summary
+
+    rng = np.random.default_rng(1)
+    optima, learners = [], []
+    for reading in readings:
+        for pe in pes:
+            keys = {"omega": 1.0, "noise_reading": reading, "pe": pe}
+            spread = 10.0 / math.sqrt(pe)
+            table = pd.concat([_rollouts(rng, n, 1.76, spread / 5, 1.0).assign(controller=c)
+                               for c in ("observe_psi", "qmdp")]
+                              + [_rollouts(rng, n, 1.78, spread * 2, 0.3, wall=0.9)
+                                 .assign(controller="astar_replay")], ignore_index=True)
+            predictions = {"observe_psi_value": 90.0, "observe_psi_success": 1.0,
+                           "observe_psi_time": 1.74, "qmdp_value": 89.0,
+                           "qmdp_success": 0.99, "qmdp_time": 1.75}
+            optima.append((keys, predictions, table))
+            for pt in pe_trains:
+                for seed in seeds:
+                    learners.append((keys, {"algorithm": "a2c", "pe_train": pt, "seed": seed},
+                                     _rollouts(rng, n, 1.9 + seed * 0.01, spread, 0.8)))
+    return rollout_summary(optima, learners), optima, learners
+

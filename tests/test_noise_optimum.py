@@ -10,6 +10,7 @@ import pytest
 
 from sabp.astar import AStarResolution, astar_search
 from sabp.noise_optimum import (
+    LEARNER,
     DPPolicy,
     HeadingSequencePolicy,
     NoiseOptimum,
@@ -23,6 +24,7 @@ from sabp.noise_optimum import (
 from sabp.params import PhysicsParams
 from sabp.physics import TARGET
 from sabp.rollout import simulate
+from tests.conftest import noise_optimum_table
 
 OMEGA = 2 * math.pi  # a period of 1 = 20 decisions: the phase grid is exact
 
@@ -142,3 +144,25 @@ def test_bad_input_is_rejected_naming_the_key():
         NoiseOptimumSettings(spacing=0)
     with pytest.raises(ValueError, match=r"unknown key\(s\) in noise_optimum"):
         NoiseOptimumSettings.from_dict({"spacing": 0.5, "pe": [100]})
+
+
+def test_the_table_has_the_dp_and_the_learners_rows():
+    table, optima, learners = noise_optimum_table(readings=("paper",), pes=(100.0,))
+    assert list(table.columns[:3]) == ["omega", "noise_reading", "pe"]
+    assert list(table["controller"]) == ["observe_psi", "qmdp", "astar_replay"] + [LEARNER] * 4
+    assert list(table["pe_train"].iloc[3:]) == [math.inf, math.inf, 100.0, 100.0]
+    assert list(table["seed"].iloc[3:]) == [0, 1, 0, 1]
+    assert table["pe_train"].iloc[:3].isna().all() and table["dp_value"].iloc[3:].isna().all()
+    # the statistics are sabp.metrics.summary_table's over the wall arrivals
+    replay = optima[0][2][optima[0][2]["controller"] == "astar_replay"]
+    row = table[table["controller"] == "astar_replay"].iloc[0]
+    wall = replay[replay["reached_wall"]]
+    assert row["T_w_mean"] == pytest.approx(wall["T_w"].mean())
+    assert row["Y_w_std"] == pytest.approx(wall["Y_w"].std())
+    assert row["success_rate"] == pytest.approx(replay["reached_target"].mean())
+    assert row["wall_rate"] == pytest.approx(replay["reached_wall"].mean()) and row[
+        "wall_rate"] < 1
+    assert row["trajectories"] == len(replay) and np.isnan(row["dp_time"])
+    learner = learners[3][2]  # pe_train 100, seed 1: the last row
+    assert table.iloc[-1]["T_w_mean"] == pytest.approx(learner["T_w"].mean())
+    assert table.iloc[0]["dp_time"] == 1.74 and table.iloc[1]["dp_success"] == 0.99

@@ -317,3 +317,51 @@ def test_plot_readings_says_no_data_for_an_empty_table(tmp_path, monkeypatch):
     figures = _drawn(monkeypatch)
     plots.plot_readings(pd.DataFrame(), tmp_path / "readings")
     assert "no readings" in " ".join(t.get_text() for t in figures[0].axes[0].texts)
+
+
+def test_plot_noise_optimum_draws_the_dp_beside_the_learners(tmp_path, monkeypatch):
+    from tests.conftest import noise_optimum_table
+
+    table, _, _ = noise_optimum_table(readings=("paper", "rescaled"))
+    rows = []  # two sampled trajectories per controller at Pe = 100, under each reading
+    for reading in ("rescaled", "paper"):
+        for c in ("observe_psi", "qmdp", "astar_replay"):
+            for traj in (0, 1):
+                t = np.linspace(0, 1.8, 10)
+                rows.append(pd.DataFrame({"controller": c, "traj": traj, "t": t, "x": -6 + 7 * t,
+                                          "y": traj + 0 * t, "omega": 1.0,
+                                          "noise_reading": reading, "pe": 100.0}))
+    paths = pd.concat(rows, ignore_index=True)
+    figures = _drawn(monkeypatch)
+    plots.plot_noise_optimum(table, paths, PhysicsParams(), tmp_path / "noise_optimum", FAST)
+    axes = np.array(figures[0].axes[:6]).reshape(3, 2)  # (the colour bar is the 7th)
+    # one column per reading, in NOISE_READINGS' order
+    assert [ax.get_title() for ax in axes[0]] == ["rescaled: Pe = 100", "paper: Pe = 100"]
+    for j, reading in enumerate(("rescaled", "paper")):
+        # 3 controllers x 2 trajectories (besides the orbit and the wall of the barrier panel)
+        assert len([ln for ln in axes[0, j].lines if len(ln.get_xdata()) == 10]) == 6
+        assert [t.get_text() for t in axes[0, j].get_legend().get_texts()] == [
+            v[0] for v in plots.NOISE_OPTIMUM_CONTROLLERS.values()]
+        here = table[table["noise_reading"] == reading]
+        for i, column in ((1, "T_w_mean"), (2, "Y_w_std")):
+            lines = axes[i, j].lines
+            labels = [ln.get_label() for ln in lines]
+            # three DP curves, then one learner curve per Pe_train
+            assert labels == ["DP, ψ observed (bound)", "DP, QMDP (ψ not seen)",
+                              "A* path replayed", "learner, Pe$_{train}$ = ∞",
+                              "learner, Pe$_{train}$ = 100"]
+            for ln in lines:
+                assert list(ln.get_xdata()) == [100.0, 1000.0, 10000.0]
+            dp = here[here["controller"] == "qmdp"].sort_values("pe")
+            assert np.allclose(lines[1].get_ydata(), dp[column])
+            learned = here[(here["controller"] == "learner") & (here["pe_train"] == 100.0)]
+            mean = learned.groupby("pe")[column].mean().sort_index()
+            assert np.allclose(lines[4].get_ydata(), mean)  # the mean over the two seeds
+            assert axes[i, j].get_xscale() == "log"
+    assert (tmp_path / "noise_optimum.png").stat().st_size > 1000
+
+
+def test_plot_noise_optimum_says_no_data_without_a_table(tmp_path, monkeypatch):
+    figures = _drawn(monkeypatch)
+    plots.plot_noise_optimum(pd.DataFrame(), None, PhysicsParams(), tmp_path / "n", FAST)
+    assert "no noise optimum" in " ".join(t.get_text() for t in figures[0].axes[0].texts)

@@ -406,3 +406,33 @@ def test_a_cell_may_have_its_own_seeds_and_a_top_level_list_replaces_them():
     bad = {**spec, "cells": [{"noise_reading": "paper", "seeds": [-1]}]}
     with pytest.raises(wg.ConfigError, match=re.escape("studies.sorting.cells[0].seeds")):
         wg.study_rollouts("sorting", bad)
+
+
+def test_the_learners_beside_each_noise_optimum():
+    """Every noisy_training run of a case's A* search and reading, at the case's Pe, at the
+    training radius; rollout_keys adds those the study does not simulate, and nothing
+    without the noise_optimum key."""
+    spec = {"omega": [1], "pe_train": ["inf", 100], "pe_sim": [100], "a_p": [1, 2],
+            "seeds": [0, 1], "cells": [{}, {"noise_reading": "paper"},
+                                       {"barrier_strength": 0.06}]}
+    plain = {"studies": {"noisy_training": spec}}
+    cfg = {**plain, "noise_optimum": {"pe": [1000, 100]}}
+    learners = wg.noise_optimum_learners(cfg)
+    assert sorted(k.path for k in learners) == [
+        "omega=1/barrier_strength=0.06/noise_reading=rescaled/pe=100",
+        "omega=1/barrier_strength=0.06/noise_reading=rescaled/pe=1000",
+        "omega=1/noise_reading=paper/pe=100", "omega=1/noise_reading=paper/pe=1000",
+        "omega=1/noise_reading=rescaled/pe=100", "omega=1/noise_reading=rescaled/pe=1000"]
+    for case, rollouts in learners.items():
+        assert len(rollouts) == 4  # two pe_train, two seeds
+        for r in rollouts:
+            assert (r.group.pe_sim, r.a_p, r.group.run.astar) == (case.pe, 1.0, case.astar)
+            assert dict(r.group.run.axes).get("noise_reading", "rescaled") == case.noise_reading
+    paper = learners[wg.NoiseOptimumKey(wg.AStarKey(1.0), "paper", 1000.0)]
+    assert wg.rollout_file(paper[0]) == ("results/rollouts/omega=1/pe_train=100/seed=0/"
+                                         "noise_reading=paper/pe_sim=1000/a_p=1/rollout.parquet")
+    # the study's own rollouts and, at Pe = 1000, one radius per run
+    added = set(wg.rollout_keys(cfg)) - set(wg.rollout_keys(plain))
+    assert len(added) == 3 * 4 and {(k.group.pe_sim, k.a_p) for k in added} == {(1000.0, 1.0)}
+    assert wg.rollout_keys(cfg, "noisy_training") == wg.rollout_keys(plain, "noisy_training")
+    assert wg.noise_optimum_learners(plain) == {}

@@ -11,6 +11,8 @@
 #   [train_logs]                every training's train_log.parquet
 #   [train_benchmarks, STUDY]   the Snakemake benchmarks of the study's training jobs
 #   [optimality]                results/tables/optimality.csv
+#   [noise_optimum]             results/tables/noise_optimum.csv
+#   [noise_optimum_paths]       the DP controllers' sampled paths of every noise optimum
 # params: physics (the config's), metrics (bins, t_min, t_max), learner_runs (the learners
 # study's runs); every rule also gets plots.settings and PLOTS_CODE_VERSION.
 # caption: a file under workflow/report/ (the report shows it with the figure); tables:
@@ -128,3 +130,14 @@ readings:
   tables: {table: readings.csv, training: readings_training.csv}
   table_caption: readings.rst
   draw: sabp.figures:readings
+noise_optimum:
+  rule: plot_noise_optimum
+  title: "Beyond the paper: the noise-aware optimum beside the learners"
+  caption: noise_optimum_figure.rst
+  studies: [noisy_training]
+  needs_noise_optimum: true
+  inputs:
+    table: [noise_optimum]
+    paths: [noise_optimum_paths]
+  params: [physics]
+  draw: sabp.figures:noise_optimum

@@ -50,6 +50,7 @@ groups:
   plot_noise_scaling: finish
   plot_learners: finish
   plot_phase_diagram: finish
+  plot_noise_optimum: finish
 group-components:
   rollouts: 4
   paths: 1000

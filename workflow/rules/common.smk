@@ -194,6 +194,10 @@ def figure_inputs(figure):
             return [wg.train_benchmark_file(r) for r in study_runs(args[0])]
         if kind == "optimality":
             return "results/tables/optimality.csv"
+        if kind == "noise_optimum":
+            return "results/tables/noise_optimum.csv"
+        if kind == "noise_optimum_paths":
+            return [f"{wg.noise_optimum_dir(k)}/paths.parquet" for k in NOISE_OPTIMA]
         raise ValueError(f"figure {figure.name}: unknown input kind {kind!r}")
 
     return {name: files(*spec) for name, spec in figure.inputs.items()}

@@ -7,6 +7,12 @@
 NOISE_OPTIMUM_CODE_VERSION = 1
 NOISE_OPTIMUM = wg.canonical(config.get("noise_optimum") or {})
 NOISE_OPTIMA = wg.noise_optimum_keys(config)
+# the learners beside each optimum: the noisy_training runs of its A* search and reading, at
+# its Pe, at the training radius (sabp.workflow_grid.noise_optimum_learners; the rollout
+# rules make the files, as they are among ROLLOUTS)
+NOISE_OPTIMUM_LEARNERS = wg.unique(wg.rollout_file(r) for rollouts in
+                                   wg.noise_optimum_learners(config).values()
+                                   for r in rollouts)
 # the solver's settings (sabp.noise_optimum.NoiseOptimumSettings): the section without the
 # Pe list and the simulation's settings
 NOISE_OPTIMUM_SETTINGS = {k: v for k, v in NOISE_OPTIMUM.items()
@@ -45,12 +51,14 @@ rule noise_optimum_rollouts:
         solution="results/noise_optimum/{noise_optimum}/solution.npz",
         astar=noise_optimum_astar,
     output:
-        "results/noise_optimum/{noise_optimum}/rollouts.parquet",
+        rollouts="results/noise_optimum/{noise_optimum}/rollouts.parquet",
+        # the first n_paths trajectories of each controller (the noise_optimum figure)
+        paths="results/noise_optimum/{noise_optimum}/paths.parquet",
     wildcard_constraints:
         noise_optimum=NOISE_OPTIMUM_WILDCARD,
     params:
         rollout={"trajectories": NOISE_OPTIMUM.get("trajectories", 10000),
-                 "root_seed": ROLLOUT["root_seed"]},
+                 "root_seed": ROLLOUT["root_seed"], "n_paths": ROLLOUT["n_paths"]},
         code_version=(NOISE_OPTIMUM_CODE_VERSION, ROLLOUT_CODE_VERSION),
     log:
         "logs/noise_optimum/{noise_optimum}.rollouts.log",
@@ -68,7 +76,8 @@ rule noise_optimum_rollouts:
 
 rule noise_optimum_table:
     input:
-        [f"{wg.noise_optimum_dir(k)}/rollouts.parquet" for k in NOISE_OPTIMA],
+        optima=[f"{wg.noise_optimum_dir(k)}/rollouts.parquet" for k in NOISE_OPTIMA],
+        learners=NOISE_OPTIMUM_LEARNERS,
     output:
         report("results/tables/noise_optimum.csv", category="Tables"),
     params:

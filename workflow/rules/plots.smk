@@ -15,6 +15,7 @@ DRAWN = [
     if all(s in STUDY_NAMES for s in f.studies)
     and (not f.needs_noise_free_runs or NOISE_FREE_RUNS)
     and (not f.needs_cells or CLAIM_CELLS)
+    and (not f.needs_noise_optimum or NOISE_OPTIMA)
 ]
 FIGURES = [f.name for f in DRAWN]
 
