@@ -324,7 +324,8 @@ properties:
     description: >-
       the noise-aware optimum (docs/noise_optimum.md): a stochastic DP of the noisy
       training MDP per (omega, physics axes, noise reading) of the noisy_training study's
-      runs and Pe of `pe`, its controllers simulated by the simulation stage;
+      runs and Pe of `pe`, its controllers simulated by the simulation stage beside the
+      study's learned policies at each Pe (at the training radius);
       results/tables/noise_optimum.csv. Absent: no such jobs
     type: object
     additionalProperties: false

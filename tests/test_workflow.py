@@ -684,3 +684,38 @@ def test_learners_end_to_end(tmp_path):
         assert (work / "results" / "figures" / f"learners.{ext}").stat().st_size > 0
     snakemake(work, "--configfile", "config/tiny-learners.yaml", "--report", "report.html")
     assert (work / "report.html").stat().st_size > 10000
+
+
+def test_a_noise_optimum_runs_the_dp_the_learners_at_its_pe_and_the_table(tiny_copy):
+    """The noise_optimum key on a finished run plans the DP of each Pe, its rollouts, the
+    noisy_training learners' rollouts at a Pe the study does not simulate (the training
+    radius only), the table and the figure; nothing trains. Run, the table holds the DP's
+    controllers and every learner beside them, each learner's row its rollout file's."""
+    cfg = tiny_with(lambda c: c.update(noise_optimum={
+        "pe": [1000, 100], "trajectories": 20, "spacing": 2.0, "psi_nodes": 3}))
+    config = write_config(tiny_copy, cfg)
+    cases = [f"omega=1/noise_reading=rescaled/pe={pe}" for pe in (1000, 100)]
+    runs = ("inf", 1000, 100)  # the noisy_training runs (the dense sub-grid's 1e3 too)
+    assert planned(tiny_copy, config) == (
+        {f"{r}[noise_optimum={c}]" for c in cases
+         for r in ("noise_optimum", "noise_optimum_rollouts")}
+        | {rollout(1, pt, 1000, (1,)) for pt in runs}
+        | {"noise_optimum_table[]", "plot_noise_optimum[]"})
+    snakemake(tiny_copy, "--cores", "2", "--configfile", config)
+    table = pd.read_csv(tiny_copy / "results" / "tables" / "noise_optimum.csv")
+    assert list(table.columns[:3]) == ["omega", "noise_reading", "pe"]
+    for pe in (1000.0, 100.0):
+        rows = table[table["pe"] == pe]
+        assert list(rows["controller"]) == ["observe_psi", "qmdp", "astar_replay",
+                                            "learner", "learner", "learner"]
+        assert list(rows["pe_train"].iloc[3:]) == [math.inf, 1000.0, 100.0]
+        assert (rows["trajectories"] == 20).all()
+        learner = rows.iloc[4]  # pe_train 1000 at this Pe: its rollout file's statistics
+        own = pd.read_parquet(tiny_copy / "results" / "rollouts" / "omega=1" / "pe_train=1000"
+                              / "seed=0" / f"pe_sim={pe:g}" / "a_p=1" / "rollout.parquet")
+        assert learner["T_w_mean"] == pytest.approx(own["T_w"].mean())
+        assert learner["success_rate"] == pytest.approx(own["reached_target"].mean())
+        assert np.isfinite(rows["dp_value"].iloc[:2]).all()
+        assert rows["dp_value"].iloc[2:].isna().all()  # the A* path and the learners
+    assert (tiny_copy / "results" / "figures" / "noise_optimum.png").stat().st_size > 1000
+    assert planned(tiny_copy, config) == set()
