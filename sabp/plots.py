@@ -1330,8 +1330,8 @@ def plot_noise_optimum(table: pd.DataFrame, paths: pd.DataFrame | None, physics:
     """The noise-aware optimum beside the learners, one column per noise reading: (top) the
     first sampled trajectories of the DP controllers and of the replayed A* path at Pe =
     settings['pe_sim_noisy'] over the barrier; (middle) <T_w> and (bottom) std Y_w against
-    the Pe of the simulation for the DP controllers and, for each Pe_train, the learners
-    (mean over seeds, a band of +-1 std across seeds).
+    the Pe of the simulation (both axes of std Y_w logarithmic) for the DP controllers and,
+    for each Pe_train, the learners (mean over seeds, a band of +-1 std across seeds).
 
     ``table``: results/tables/noise_optimum.csv (``sabp.noise_optimum.rollout_summary``).
     ``paths``: the DP's trajectories (``controller``, ``traj``, ``t``, ``x``, ``y``) with
@@ -1395,6 +1395,8 @@ def plot_noise_optimum(table: pd.DataFrame, paths: pd.DataFrame | None, physics:
                               marker="s", ls=":", label=f"learner, Pe$_{{train}}$ = "
                               f"{fmt_value(pt)}")
                 ax.set_xscale("log")
+                if column == "Y_w_std":  # from the DP's 0.05 to the open-loop path's several
+                    ax.set_yscale("log")
                 ax.set_xlabel("Pe of the simulation")
                 ax.set_ylabel(ylabel)
                 if i == 1:

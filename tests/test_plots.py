@@ -358,6 +358,7 @@ def test_plot_noise_optimum_draws_the_dp_beside_the_learners(tmp_path, monkeypat
             mean = learned.groupby("pe")[column].mean().sort_index()
             assert np.allclose(lines[4].get_ydata(), mean)  # the mean over the two seeds
             assert axes[i, j].get_xscale() == "log"
+        assert axes[2, j].get_yscale() == "log" and axes[1, j].get_yscale() == "linear"
     assert (tmp_path / "noise_optimum.png").stat().st_size > 1000
 
 
