@@ -772,19 +772,22 @@ class HeadingSequencePolicy:
         return np.argmin(np.abs(diff), axis=1).astype(np.int64)
 
 
-def simulate_training_mdp(policy: DPPolicy | HeadingSequencePolicy, physics: PhysicsParams,
-                          omega: float, a_p: float, pe: float, n: int,
+def simulate_training_mdp(policy: Any, physics: PhysicsParams, omega: float, a_p: float,
+                          pe: float, n: int,
                           rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """(outcome, end time) of n trajectories of the training MDP (the target disc ends them,
     the wall does not) under ``policy``, with the project's integrator at Pe label ``pe``:
-    what the DP optimises, as the simulation stage's Swarm runs it."""
+    what the DP optimises, as the simulation stage's Swarm runs it. ``policy``: a DP
+    controller, a heading sequence (deterministic) or a learned ``NumpyPolicy`` (its actions
+    sampled, as in training and in the simulation stage: ``sabp.rollout.decide``)."""
     from sabp.env import Swarm
+    from sabp.rollout import decide
 
+    greedy = hasattr(policy, "features")  # the exact-state policies ignore uniforms
     swarm = Swarm(Integrator(physics, omega, a_p, pe, stop_at_wall=False, stop_at_target=True),
                   n)
     while not swarm.done:
-        a = policy.act(policy.features(swarm.x, swarm.y, swarm.t, swarm.psi), None)
-        swarm.step(policy.angles[a], rng)
+        swarm.step(policy.angles[decide(policy, swarm, physics, omega, rng, greedy)], rng)
     return swarm.outcome.copy(), swarm.end_time.copy()
 
 

@@ -45,13 +45,7 @@ def simulate(policy: NumpyPolicy, physics: PhysicsParams, omega: float, a_p: flo
     n_paths = min(int(n_paths), n)
     path_rows: list[np.ndarray] = []
     while not swarm.done:
-        if hasattr(policy, "features"):  # a policy of the exact state (sabp.noise_optimum)
-            feats = policy.features(swarm.x, swarm.y, swarm.t, swarm.psi)
-        else:
-            feats = state_features(swarm.x, swarm.y, swarm.t, physics, policy.state_input,
-                                   omega, dtype=policy.w[0].dtype)
-        a = policy.act(feats, None if greedy else rng.random(swarm.n_running))
-        theta = policy.angles[a]
+        theta = policy.angles[decide(policy, swarm, physics, omega, rng, greedy)]
         if n_paths:
             tracked = swarm.ids < n_paths  # ids are sorted: the tracked ones come first
             k = int(tracked.sum())
@@ -79,6 +73,19 @@ def simulate(policy: NumpyPolicy, physics: PhysicsParams, omega: float, a_p: flo
         arr = arr[np.lexsort((arr[:, 1], arr[:, 0]))]
         paths = pd.DataFrame(arr, columns=list(PATH_COLUMNS)).astype({"traj": "int64"})
     return table, paths
+
+
+def decide(policy: Any, swarm: Swarm, physics: PhysicsParams, omega: float,
+           rng: np.random.Generator, greedy: bool = False) -> np.ndarray:
+    """The action indices of the swarm's running particles: a policy of the exact state (one
+    with ``features``, sabp.noise_optimum) gets (x, y, t, psi), a network policy its state
+    features; actions are sampled with uniforms drawn from ``rng`` unless ``greedy``."""
+    if hasattr(policy, "features"):
+        feats = policy.features(swarm.x, swarm.y, swarm.t, swarm.psi)
+    else:
+        feats = state_features(swarm.x, swarm.y, swarm.t, physics, policy.state_input,
+                               omega, dtype=policy.w[0].dtype)
+    return policy.act(feats, None if greedy else rng.random(swarm.n_running))
 
 
 def rollout_metadata(keys: Mapping[str, Any], settings: Mapping[str, Any],
