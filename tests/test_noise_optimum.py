@@ -166,3 +166,19 @@ def test_the_table_has_the_dp_and_the_learners_rows():
     learner = learners[3][2]  # pe_train 100, seed 1: the last row
     assert table.iloc[-1]["T_w_mean"] == pytest.approx(learner["T_w"].mean())
     assert table.iloc[0]["dp_time"] == 1.74 and table.iloc[1]["dp_success"] == 0.99
+
+
+def test_a_learned_policy_runs_in_the_training_mdp():
+    """simulate_training_mdp takes a network policy too (its actions sampled, as in the
+    simulation stage: sabp.rollout.decide): a policy heading for G without a barrier
+    reaches the disc at (distance - radius) / v0, within a decision."""
+    from tests.conftest import constant_policy
+
+    p = dataclasses.replace(small_rotating(), U0=0.0, t_max=2.0)
+    policy = constant_policy(p, action=0)  # heading 0: from S straight to G
+    assert policy.angles[0] == 0.0
+    outcome, end = simulate_training_mdp(policy, p, OMEGA, 1.0, math.inf, 8,
+                                         np.random.default_rng(0))
+    assert (outcome == TARGET).all()
+    arrival = (p.goal[0] - p.start[0] - p.target_radius(1.0)) / p.v0
+    assert np.all(np.abs(end - arrival) <= p.decision_dt)
