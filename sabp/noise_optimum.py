@@ -826,7 +826,12 @@ def rollout_summary(optima: list[tuple[dict[str, Any], dict[str, float], Any]],
         (row,) = summary_table(table.assign(controller=LEARNER), "controller").to_dict("records")
         rows.append({**keys, **row, **learner})
     out = pd.DataFrame(rows).rename(columns=_SUMMARY_NAMES)
-    case = list(dict.fromkeys(k for keys, _, _ in [*optima, *learners] for k in keys))
+    # the case's keys in NoiseOptimumKey.keys' order (omega, the A* search's axes, the
+    # reading, Pe) whatever order they come in (a file's provenance has them sorted)
+    given = {k for keys, _, _ in [*optima, *learners] for k in keys}
+    ends = ("omega", "noise_reading", "pe")
+    case = ([k for k in ends[:1] if k in given] + sorted(given - set(ends))
+            + [k for k in ends[1:] if k in given])
     extra = sorted({k for _, learner, _ in learners for k in learner} - set(TABLE_COLUMNS))
     for c in (*TABLE_COLUMNS, *extra):
         if c not in out:

@@ -68,7 +68,7 @@ def noise_optimum_table(readings=("rescaled", "paper"), pes=(1e4, 1e3, 100.0),
     optima, learners = [], []
     for reading in readings:
         for pe in pes:
-            keys = {"omega": 1.0, "noise_reading": reading, "pe": pe}
+            keys = {"noise_reading": reading, "omega": 1.0, "pe": pe}  # sorted, as read back
             spread = 10.0 / math.sqrt(pe)
             table = pd.concat([_rollouts(rng, n, 1.76, spread / 5, 1.0).assign(controller=c)
                                for c in ("observe_psi", "qmdp")]
