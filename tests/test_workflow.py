@@ -713,7 +713,9 @@ def test_a_noise_optimum_runs_the_dp_the_learners_at_its_pe_and_the_table(tiny_c
         learner = rows.iloc[4]  # pe_train 1000 at this Pe: its rollout file's statistics
         own = pd.read_parquet(tiny_copy / "results" / "rollouts" / "omega=1" / "pe_train=1000"
                               / "seed=0" / f"pe_sim={pe:g}" / "a_p=1" / "rollout.parquet")
-        assert learner["T_w_mean"] == pytest.approx(own["T_w"].mean())
+        # (a tiny training may never reach the wall: T_w is then NaN in both)
+        assert learner["T_w_mean"] == pytest.approx(own["T_w"].mean(), nan_ok=True)
+        assert learner["wall_rate"] == pytest.approx(own["reached_wall"].mean())
         assert learner["success_rate"] == pytest.approx(own["reached_target"].mean())
         assert np.isfinite(rows["dp_value"].iloc[:2]).all()
         assert rows["dp_value"].iloc[2:].isna().all()  # the A* path and the learners
