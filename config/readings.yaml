@@ -5,11 +5,11 @@
 #     It acts only through the noise, so it is varied where there is noise: the sorting
 #     study's Pe_sim = 100 and 10 (claims 5a-b) and the noisy trainings (claims 6-7).
 #   state_input (decision 6): the default xy_phase_goal, and xy_phase (no direction to G,
-#     the paper's MDP) with the entropy weight 1e-2 -> 0 that makes it converge at w = pi
-#     (docs/physics.md, "Without the goal direction at w = pi"; seeds 0-2, the cells' own
-#     `seeds`: the default's 5 were not run for time). It is the hypothesis of claims 6-7 (a
-#     policy without feedback correction), so it is varied under the rescaled and the
-#     paper noise readings.
+#     the paper's MDP) with the entropy weight 1e-2 -> 0 over the first 20,000 of 40,000
+#     episodes, the setting that reached A*'s time in 8 of 8 screen seeds at w = pi
+#     (docs/physics.md, "Without the goal direction at w = pi"). It is the hypothesis of
+#     claims 6-7 (a policy without feedback correction), so it is varied under the rescaled
+#     and the paper noise readings.
 #   barrier_strength (lambda, decision 2): 0.607 (the default), 0.0607 (the paper's literal
 #     6 pi eta d^2 v0 / U0 = 1) and 0.006 (the paper's own example in real units). It
 #     changes every claim; the noise-free claims 1-4 and 8 and the simulation-noise claims
@@ -40,8 +40,8 @@ studies:
       - {}
       - {noise_reading: paper}
       - {noise_reading: paper_rates}
-      - {state_input: xy_phase, entropy_weight: 1.0e-2, seeds: [0, 1, 2]}
-      - {state_input: xy_phase, entropy_weight: 1.0e-2, noise_reading: paper, seeds: [0, 1, 2]}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000, noise_reading: paper}
       - {barrier_strength: 0.0607}
       - {barrier_strength: 0.006}
   noisy_training:         # claims 6-7 (Fig. 5b-d)
@@ -57,8 +57,8 @@ studies:
       - {}
       - {noise_reading: paper}
       - {noise_reading: paper_rates}
-      - {state_input: xy_phase, entropy_weight: 1.0e-2, seeds: [0, 1, 2]}
-      - {state_input: xy_phase, entropy_weight: 1.0e-2, noise_reading: paper, seeds: [0, 1, 2]}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000, noise_reading: paper}
   static:                 # claim 8 (Fig. 6)
     omega: [0, 1]
     pe_train: [inf]

@@ -1,6 +1,7 @@
 # The learner without the goal direction (state_input: xy_phase, the paper's MDP) at w = pi:
 # which settings reach A*'s time (docs/physics.md, "Without the goal direction at w = pi").
-# One change to the default learner per cell, 3 seeds, 18 trainings: about 35 min on 2 cores.
+# One change to the default learner per cell, 3 seeds (8 for the entropy schedules of session
+# 11), 43 trainings: about 50 min on 2 cores.
 # Run: snakemake --cores 2 --configfile config/xy-phase-screen.yaml  (results/tables/optimality.csv)
 physics: {}
 training: {state_input: xy_phase}
@@ -19,9 +20,14 @@ studies:
     a_p: [1.0]
     seeds: [0, 1, 2]
     cells:
-      - {entropy_weight: 1.0e-2}
+      - {entropy_weight: 1.0e-2, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
       - {policy_head: softmax, entropy_weight: 1.0e-2, concentration_gain_final: 1.0}
       - {learning_rate: 1.0e-3}
       - {trajectories_per_episode: 20}
       - {entropy_weight: 1.0e-2, concentration_gain_final: 100.0}
       - {gae_lambda: 0.95}
+      # Session 11: the entropy bonus ends earlier, so that the policy sharpens while the
+      # learning rate is still high (8 seeds: a screen needs more seeds than a verdict).
+      - {entropy_weight: 1.0e-2, entropy_anneal_episodes: 10000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
+      - {entropy_weight: 1.0e-2, entropy_anneal_episodes: 5000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
+      - {entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
