@@ -129,6 +129,16 @@ def t_min_from_summary(summary: pd.DataFrame, default: float = 0.0) -> float:
     return float(values.min()) if values.size else float(default)
 
 
+def below_t_max(t_min: float, t_max: float) -> float:
+    """``t_min``, or just below ``t_max`` where it is not below it (bins need t_min < t_max)."""
+    return min(float(t_min), float(t_max) - 1e-9 * max(1.0, abs(float(t_max))))
+
+
+def auto_t_min(summary: pd.DataFrame, t_max: float, default: float = 0.0) -> float:
+    """The ``"auto"`` rule of T_min: :func:`t_min_from_summary`, kept below ``t_max``."""
+    return below_t_max(t_min_from_summary(summary, default), t_max)
+
+
 # --------------------------------------------------------------------------------------------
 # Histograms, RSM, ESM
 # --------------------------------------------------------------------------------------------
@@ -318,10 +328,9 @@ def metrics_by_group(
             if t_min is None or isinstance(t_min, str):
                 if t_min == "earliest":
                     arrived = part["T_w"].to_numpy(dtype=float)[_wall_mask(part)]
-                    t_lo = float(arrived.min()) if arrived.size else 0.0
+                    t_lo = below_t_max(float(arrived.min()) if arrived.size else 0.0, t_max)
                 else:
-                    t_lo = t_min_from_summary(summary_table(part, by="a_p"))
-                t_lo = min(t_lo, float(t_max) - 1e-9 * max(1.0, abs(float(t_max))))
+                    t_lo = auto_t_min(summary_table(part, by="a_p"), t_max)
             else:
                 t_lo = float(t_min)
             radii, hist = wall_time_histograms(part, t_lo, t_max, bins, "a_p", overflow,
