@@ -278,14 +278,16 @@ def test_a_registry_entry_the_workflow_cannot_build_is_named(tmp_path, entry, me
 
 def _drawn(monkeypatch):
     """Capture the figure a plot function saves (to check what it draws)."""
+    from sabp.plots import arrival, barrier, output, studies, training
+
     figures = []
-    save = plots._save
 
-    def capture(fig, out_stem, s):
+    def capture(fig, out_stem, s=None):
         figures.append(fig)
-        return save(fig, out_stem, s)
+        return output.save(fig, out_stem, s)
 
-    monkeypatch.setattr(plots, "_save", capture)
+    for module in (arrival, barrier, studies, training):
+        monkeypatch.setattr(module, "save", capture)
     return figures
 
 
