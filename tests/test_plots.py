@@ -1,4 +1,5 @@
-"""Every plot function writes a non-empty PNG and PDF, from full and from partial tables."""
+"""What each figure draws (its panels, curves and their x and y values, labels, "no data"
+markers), from full and from partial tables, and how plot_* writes it."""
 
 from __future__ import annotations
 
@@ -130,6 +131,15 @@ def tables():
     return ro, g
 
 
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """draw_* leave their figures open (plot_* close them): close them after each test."""
+    import matplotlib.pyplot as plt
+
+    yield
+    plt.close("all")
+
+
 def check(paths: list[Path], stem: Path) -> None:
     assert [p.suffix for p in paths] == [".png", ".pdf"]
     for p in paths:
@@ -156,80 +166,373 @@ def test_stem_keeps_dots(tmp_path):
     assert [p.name for p in out] == ["fig_omega0.5.png", "fig_omega0.5.pdf"]
 
 
-def test_plot_trajectories(tmp_path):
-    physics = PhysicsParams()
-    ap, at = synthetic_astar()
-    stem = tmp_path / "fig3"
+def test_plot_writes_the_drawn_figure_as_png_and_pdf(tmp_path, tables, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    from sabp.plots import arrival
+
+    _, g = tables
+    drawn = []
+    draw = arrival.draw_fig5
+    monkeypatch.setattr(arrival, "draw_fig5", lambda *a: drawn.append(draw(*a)) or drawn[-1])
+    stem = tmp_path / "fig5"
+    check(plots.plot_fig5(g.esm, g.summary, stem, FAST), stem)
+    assert len(drawn) == 1 and not plt.fignum_exists(drawn[0].number)  # saved, then closed
+
+
+# --- what each figure draws ---------------------------------------------------------------
+def panels(fig) -> list:
+    """The figure's visible grid panels (not colour bars or insets), in reading order."""
+    return [ax for ax in fig.axes if ax.get_subplotspec() is not None and ax.get_visible()]
+
+
+def curves(ax) -> list:
+    """The lines drawn in data coordinates (not error-bar caps, axvline/axhline or markers)."""
+    return [ln for ln in ax.lines if ln.get_transform() is ax.transData
+            and ln.get_marker() not in ("_", "|") and len(ln.get_xdata()) > 1]
+
+
+def labels(ax) -> list[str]:
+    """The curves' labels (an error bar's is its container's)."""
+    from matplotlib.container import ErrorbarContainer
+
+    of_bars = {id(c.lines[0]): c.get_label() for c in ax.containers
+               if isinstance(c, ErrorbarContainer)}
+    return [of_bars.get(id(ln), ln.get_label()) for ln in curves(ax)]
+
+
+def legend(ax) -> list[str]:
+    return [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def no_data(fig) -> list[int]:
+    """The grid panels marked "no data" (their indices in :func:`panels`)."""
+    return [i for i, ax in enumerate(panels(fig)) if plots.has_no_data(ax)]
+
+
+def texts(ax) -> str:
+    return " ".join(t.get_text() for t in ax.texts)
+
+
+def panel_letter(ax) -> str:
+    (letter,) = [t.get_text() for t in ax.texts if re.fullmatch(r"\([a-z]\)", t.get_text())]
+    return letter
+
+
+def seed_mean(df: pd.DataFrame, x: str, y: str) -> pd.Series:
+    """The mean over seeds of ``y`` per ``x`` (from the table, not the plots' queries)."""
+    return df.groupby(x)[y].mean().sort_index()
+
+
+def test_no_data_marks_a_panel_by_its_gid():
+    import matplotlib.pyplot as plt
+
+    from sabp.plots.style import no_data as mark
+
+    fig, (a, b) = plt.subplots(1, 2)
+    mark(a, "nothing here")
+    b.text(0.5, 0.5, "no data, but a caption")  # a text is not the marker
+    assert plots.has_no_data(a) and not plots.has_no_data(b)
+    assert [t.get_gid() for t in a.texts] == [plots.NO_DATA]
+
+
+def test_trajectories_draw_a_panel_per_omega_with_every_path():
+    ap, at = synthetic_astar()  # A* at omega = pi/2, pi only
     greedy = synthetic_paths().assign(kind="greedy")
     sample = synthetic_paths().assign(kind="sample", traj=1)
     sample["y"] += 2.0
-    paths = pd.concat([greedy, sample], ignore_index=True)
-    check(plots.plot_trajectories(paths, ap, at, physics, stem, FAST), stem)
-    # nothing at all
-    stem = tmp_path / "fig3_empty"
-    check(plots.plot_trajectories(None, pd.DataFrame(), None, physics, stem, FAST), stem)
+    fig = plots.draw_trajectories(pd.concat([greedy, sample], ignore_index=True), ap, at,
+                                  PhysicsParams(), FAST)
+    axes = panels(fig)
+    assert [ax.get_title() for ax in axes] == [
+        "$\\omega$ = π/2, $t$ = 0.5", "$\\omega$ = π, $t$ = 0.25", "$\\omega$ = 2π, $t$ = 0.125",
+        "$\\omega$ = 4π, $t$ = 0.0625"]
+    assert no_data(fig) == []
+    for om, ax in zip((0.5, 1.0, 2.0, 4.0), axes, strict=True):
+        with_astar = om in (0.5, 1.0)
+        assert legend(ax) == ["sampled", "DRL (A2C)"] + (["$A^*$"] * with_astar)
+        drawn = [ln for ln in curves(ax) if len(ln.get_xdata()) == 41]  # the paths' points
+        assert len(drawn) == 4  # two sampled paths, two greedy ones (a seed each)
+        for ln, (kind, seed) in zip(drawn, [("sample", 0), ("sample", 1), ("greedy", 0),
+                                            ("greedy", 1)], strict=True):
+            src = sample if kind == "sample" else greedy
+            src = src[(src.omega == om) & (src.seed == seed)]
+            assert np.allclose(ln.get_xdata(), src["x"]) and np.allclose(ln.get_ydata(), src["y"])
+        astar = [ln for ln in curves(ax) if ln.get_label() == "$A^*$"]
+        assert len(astar) == with_astar
+        if with_astar:
+            assert np.allclose(astar[0].get_xdata(), ap[ap.omega == om]["x"])
+        assert "2.005" in texts(ax) and ("1.950" in texts(ax)) == with_astar  # T_DRL, T_A*
+        assert (ax.get_xlabel(), ax.get_ylabel()) == ("$x$", "$y$")
 
 
-def test_plot_fig4(tmp_path, tables):
+def test_trajectories_without_paths_say_no_data():
+    fig = plots.draw_trajectories(None, pd.DataFrame(), None, PhysicsParams(), FAST)
+    assert len(panels(fig)) == 1 and no_data(fig) == [0]
+    assert panels(fig)[0].get_title() == "$\\omega$ = π, $t$ = 0.25"  # settings' omega
+
+
+def test_fig4_draws_arrival_times_histograms_and_rsm(tables):
     ro, g = tables
-    stem = tmp_path / "fig4"
-    check(plots.plot_fig4(g.summary, g.rsm, ro, stem, FAST), stem)
+    fig = plots.draw_fig4(g.summary, g.rsm, ro, FAST)
+    axes = panels(fig)
+    assert len(axes) == 6 and no_data(fig) == []
+    ref = (g.summary.omega == 1) & (g.summary.pe_train == INF)
+    for row, pe_sim in enumerate((INF, 100.0)):
+        a, b, c = axes[3 * row: 3 * row + 3]
+        assert all(f"Pe$^{{\\rm sim}}$={plots.fmt_value(pe_sim)}" in ax.get_title()
+                   for ax in (a, b, c))
+        # (a) <T_w> vs a_p, the mean over seeds; a*_p; the inset <Y_w>
+        summary = g.summary[ref & (g.summary.pe_sim == pe_sim)]
+        (curve,) = curves(a)
+        mean = seed_mean(summary, "a_p", "T_w_mean")
+        assert list(curve.get_xdata()) == [0.5, 1.0, 2.0, 3.0]
+        assert np.allclose(curve.get_ydata(), mean)
+        assert legend(a) == [f"$a_p^*$ = {mean.idxmin():g}"]
+        (inset,) = a.child_axes
+        assert np.allclose(curves(inset)[0].get_ydata(), seed_mean(summary, "a_p", "Y_w_mean"))
+        assert (a.get_xlabel(), a.get_ylabel()) == ("$a_p$", r"$\langle\mathcal{T}_w\rangle$")
+        # (b) histograms of the two radii on the RSM's bins, each the share of arrivals
+        assert legend(b) == ["$a_p$ = 2", "$a_p$ = 3"]
+        filled = [p for p in b.patches if p.get_fill()]
+        assert len(filled) == 2
+        rsm = g.rsm[(g.rsm.omega == 1) & (g.rsm.pe_train == INF) & (g.rsm.pe_sim == pe_sim)]
+        for patch, radius in zip(filled, (2.0, 3.0), strict=True):
+            values, edges = patch.get_data()[:2]
+            assert edges[0] == pytest.approx(rsm["t_min"].min()) and edges[-1] == 20.0
+            runs = ro[(ro.omega == 1) & (ro.pe_train == INF) & (ro.pe_sim == pe_sim)
+                      & (ro.a_p == radius)]
+            assert values.sum() == pytest.approx(runs.groupby("seed")["reached_wall"].mean()
+                                                 .mean())
+        # (c) the RSM map: the mean over seeds of every pair of radii
+        (mesh,) = c.collections
+        expected = rsm.groupby(["a_p_other", "a_p"])["rsm"].mean().unstack()
+        assert np.allclose(np.asarray(mesh.get_array()).reshape(4, 4), expected.to_numpy())
+        assert (c.get_xlabel(), c.get_ylabel()) == ("$a_p$", "$a'_p$")
+    assert [panel_letter(ax) for ax in axes] == ["(a)", "(b)", "(c)", "(d)", "(e)", "(f)"]
+
+
+def test_fig4_says_no_data_where_a_subset_is_missing(tables):
+    ro, _ = tables
     # only the noise-free row, one seed, the requested radii missing, no RSM at all
     sub = ro[(ro.pe_sim == INF) & (ro.seed == 0) & (ro.a_p < 2)]
-    g2 = metrics.metrics_by_group(sub)
-    stem = tmp_path / "fig4_partial"
-    check(plots.plot_fig4(g2.summary, g2.rsm.iloc[:0], sub, stem, {**FAST, "t_min": 1.98}), stem)
+    g = metrics.metrics_by_group(sub)
+    fig = plots.draw_fig4(g.summary, g.rsm.iloc[:0], sub, {**FAST, "t_min": 1.98})
+    assert no_data(fig) == [1, 2, 3, 4, 5]
+    assert list(curves(panels(fig)[0])[0].get_xdata()) == [0.5, 1.0]
 
 
-def test_plot_fig5(tmp_path, tables):
+def test_fig5_draws_a_curve_per_pe(tables):
     _, g = tables
-    stem = tmp_path / "fig5"
-    check(plots.plot_fig5(g.esm, g.summary, stem, FAST), stem)
-    stem = tmp_path / "fig5_partial"
-    esm = g.esm[g.esm.pe_train == INF]
-    summ = g.summary[g.summary.pe_sim == INF]
-    check(plots.plot_fig5(esm, summ, stem, FAST), stem)
+    fig = plots.draw_fig5(g.esm, g.summary, FAST)
+    a, b, c, d = axes = panels(fig)
+    assert no_data(fig) == []
+    esm = g.esm[g.esm.omega == 1]
+    summary = g.summary[g.summary.omega == 1]
+    # (a) ESM at Pe_train = inf, a curve per Pe_sim
+    assert labels(a) == ["Pe$^{\\rm sim}$ = ∞", "Pe$^{\\rm sim}$ = 100", "Pe$^{\\rm sim}$ = 10"]
+    for ln, pe in zip(curves(a), (INF, 100.0, 10.0), strict=True):
+        part = esm[(esm.pe_train == INF) & (esm.pe_sim == pe)]
+        assert list(ln.get_xdata()) == [0.5, 1.0, 2.0, 3.0]
+        assert np.allclose(ln.get_ydata(), seed_mean(part, "a_p", "esm"))
+    # (b), (c) ESM and std Y_w at Pe_sim = 100, a curve per Pe_train present (10^3 is not)
+    for ax, table, y in ((b, esm, "esm"), (c, summary, "Y_w_std")):
+        assert labels(ax) == ["Pe$^{\\rm train}$ = ∞", "Pe$^{\\rm train}$ = $10^{4}$",
+                              "Pe$^{\\rm train}$ = 100"]
+        for ln, pt in zip(curves(ax), (INF, 1e4, 100.0), strict=True):
+            part = table[(table.pe_train == pt) & (table.pe_sim == 100.0)]
+            assert np.allclose(ln.get_ydata(), seed_mean(part, "a_p", y))
+    # (d) std Y_w at a_p = 1 against 1/Pe_train
+    (ln,) = curves(d)
+    part = summary[(summary.pe_sim == 100.0) & (summary.a_p == 1.0)]
+    assert list(ln.get_xdata()) == [0.0, 1e-4, 1e-2]
+    assert np.allclose(ln.get_ydata(), seed_mean(part, "pe_train", "Y_w_std")[::-1])
+    assert d.get_xlabel() == r"$1/\mathrm{Pe}^{\rm train}$" and len(d.child_axes) == 1
+    assert [ax.get_ylabel() for ax in axes] == ["ESM", "ESM", r"$\sigma_{\mathcal{Y}_w}$",
+                                                r"$\sigma_{\mathcal{Y}_w}$ ($a_p$ = 1)"]
 
 
-def test_plot_fig6(tmp_path, tables):
+def test_fig5_says_no_data_without_noisy_rows(tables):
     _, g = tables
-    physics = PhysicsParams()
-    stem = tmp_path / "fig6"
+    fig = plots.draw_fig5(g.esm[g.esm.pe_train == INF], g.summary[g.summary.pe_sim == INF], FAST)
+    assert no_data(fig) == [2, 3]  # (b): Pe_train = inf at Pe_sim = 100 is still there
+    assert labels(panels(fig)[1]) == ["Pe$^{\\rm train}$ = ∞"]
+
+
+def test_fig6_draws_the_static_path_and_both_omegas(tables):
+    _, g = tables
     paths = synthetic_paths(omegas=(0.0, 1.0))
-    check(plots.plot_fig6(paths, g.summary, g.esm, physics, stem, FAST), stem)
-    stem = tmp_path / "fig6_partial"
-    summ = g.summary[g.summary.omega == 1.0]
-    check(plots.plot_fig6(None, summ, g.esm.iloc[:0], physics, stem, FAST), stem)
+    fig = plots.draw_fig6(paths, g.summary, g.esm, PhysicsParams(), FAST)
+    a, b, c = panels(fig)
+    assert no_data(fig) == []
+    assert a.get_title() == "$\\omega$ = 0, $t$ = 0" and legend(a) == ["DRL (A2C)"]
+    drawn = [ln for ln in curves(a) if len(ln.get_xdata()) == 41]
+    assert len(drawn) == 2
+    for ln, seed in zip(drawn, (0, 1), strict=True):
+        assert np.allclose(ln.get_ydata(), paths[(paths.omega == 0) & (paths.seed == seed)]["y"])
+    ref = (g.summary.pe_train == INF) & (g.summary.pe_sim == INF)
+    assert labels(b) == ["$\\omega$ = 0", "$\\omega$ = π"]
+    for ln, om in zip(curves(b), (0.0, 1.0), strict=True):
+        assert list(ln.get_xdata()) == [0.5, 1.0, 2.0, 3.0]
+        assert np.allclose(ln.get_ydata(),
+                           seed_mean(g.summary[ref & (g.summary.omega == om)], "a_p", "T_w_mean"))
+    assert labels(c) == ["$\\omega$ = 0", "$\\omega$ = π"]
+    esm = g.esm[(g.esm.pe_train == INF) & (g.esm.pe_sim == INF)]
+    for ln, om in zip(curves(c), (0.0, 1.0), strict=True):
+        assert np.allclose(ln.get_ydata(), seed_mean(esm[esm.omega == om], "a_p", "esm"))
 
 
-def test_plot_training_curves(tmp_path):
-    stem = tmp_path / "train"
+def test_fig6_says_no_data_without_paths_or_esm(tables):
+    _, g = tables
+    fig = plots.draw_fig6(None, g.summary[g.summary.omega == 1.0], g.esm.iloc[:0],
+                          PhysicsParams(), FAST)
+    assert no_data(fig) == [0, 2]
+    assert labels(panels(fig)[1]) == ["$\\omega$ = π"]  # the rotating barrier's curve only
+
+
+def test_training_curves_draw_a_line_per_run():
     logs = synthetic_train_logs().drop(columns=["value_loss"])
-    check(plots.plot_training_curves(logs, stem, FAST), stem)
-    stem = tmp_path / "train_empty"
-    check(plots.plot_training_curves(pd.DataFrame(), stem, FAST), stem)
+    fig = plots.draw_training_curves(logs, FAST)
+    axes = panels(fig)
+    assert [ax.get_ylabel() for ax in axes] == [c.replace("_", " ")
+                                                for c in plots.TRAINING_METRICS]
+    assert no_data(fig) == [5]  # value_loss: not in the logs
+    for ax, col in zip(axes[:5], plots.TRAINING_METRICS, strict=False):
+        assert ax.get_xlabel() == "episode"
+        assert len(curves(ax)) == 4  # two omegas x two seeds
+        for ln, (om, seed) in zip(curves(ax), [(1, 0), (1, 1), (2, 0), (2, 1)], strict=True):
+            run = logs[(logs.omega == om) & (logs.seed == seed)]
+            assert list(ln.get_xdata()) == list(range(60))
+            y = run[col].rolling(12, min_periods=1).mean()  # window: 60 episodes / 5
+            assert np.allclose(ln.get_ydata(), y, equal_nan=True)
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["ω=π, Pe=∞", "ω=2π, Pe=∞"]
 
 
-def test_plot_esm_vs_omega(tmp_path):
+def test_training_curves_say_no_data_without_logs():
+    assert no_data(plots.draw_training_curves(pd.DataFrame(), FAST)) == [0, 1, 2, 3, 4, 5]
+
+
+def test_esm_vs_omega_draws_a_curve_per_pe_sim():
     ro = synthetic_rollouts(
         omegas=(0.5, 1.0, 2.0), pe_sims=(INF, 100.0), radii=(1.0, 2.0, 3.0), n=20
     )
-    g = metrics.metrics_by_group(ro)
-    stem = tmp_path / "esm_omega"
-    check(plots.plot_esm_vs_omega(g.esm, stem, FAST), stem)
+    esm = metrics.metrics_by_group(ro).esm
+    (ax,) = panels(fig := plots.draw_esm_vs_omega(esm, FAST))
+    assert no_data(fig) == []
+    assert labels(ax) == ["Pe$^{\\rm sim}$ = ∞", "Pe$^{\\rm sim}$ = 100"]
+    for ln, pe in zip(curves(ax), (INF, 100.0), strict=True):
+        per_seed = esm[esm.pe_sim == pe].groupby(["omega", "seed"])["esm"].mean().reset_index()
+        assert list(ln.get_xdata()) == [0.5, 1.0, 2.0]
+        assert np.allclose(ln.get_ydata(), seed_mean(per_seed, "omega", "esm"))
+    assert (ax.get_xlabel(), ax.get_title()) == (r"$\omega/\pi$", "Pe$^{\\rm train}$ = ∞")
+    assert no_data(plots.draw_esm_vs_omega(pd.DataFrame(), FAST)) == [0]
 
 
-def test_plot_noise_scaling(tmp_path):
+def test_noise_scaling_draws_a_curve_per_scaling():
     ro = synthetic_rollouts(
         pe_sims=(100.0,), radii=(1.0, 2.0), n=20, noise_scalings=("fixed", "stokes")
     )
     g = metrics.metrics_by_group(ro)
-    stem = tmp_path / "ns_esm"
-    check(plots.plot_noise_scaling(g.esm, stem, FAST), stem)
-    stem = tmp_path / "ns_summary"
-    check(plots.plot_noise_scaling(g.summary, stem, FAST), stem)
-    stem = tmp_path / "ns_missing"
-    check(plots.plot_noise_scaling(g.esm.drop(columns=["noise_scaling"]), stem, FAST), stem)
+    (ax,) = panels(fig := plots.draw_noise_scaling(g.esm, FAST))
+    assert no_data(fig) == [] and ax.get_ylabel() == "ESM"
+    assert labels(ax) == ["fixed, Pe$^{\\rm sim}$ = 100", "stokes, Pe$^{\\rm sim}$ = 100"]
+    assert [ln.get_linestyle() for ln in curves(ax)] == ["-", "--"]
+    for ln, scaling in zip(curves(ax), ("fixed", "stokes"), strict=True):
+        assert list(ln.get_xdata()) == [1.0, 2.0]
+        assert np.allclose(ln.get_ydata(),
+                           seed_mean(g.esm[g.esm.noise_scaling == scaling], "a_p", "esm"))
+    fig = plots.draw_noise_scaling(g.summary, FAST)  # <T_w> and sigma_Y
+    assert [ax.get_ylabel() for ax in panels(fig)] == [r"$\langle\mathcal{T}_w\rangle$",
+                                                       r"$\sigma_{\mathcal{Y}_w}$"]
+    assert [len(curves(ax)) for ax in panels(fig)] == [2, 2] and no_data(fig) == []
+    fig = plots.draw_noise_scaling(g.esm.drop(columns=["noise_scaling"]), FAST)
+    assert no_data(fig) == [0] and "noise_scaling column" in texts(panels(fig)[0])
+
+
+def optimality_table() -> pd.DataFrame:
+    table = pd.DataFrame({"omega": [0.0, 0.0, 1.0, 1.0], "pe_train": INF, "seed": [0, 1, 0, 1],
+                          "ratio": [1.01, 1.2, 1.005, INF], "bar": [1.05, 1.05, 1.02, 1.02]})
+    return table.assign(converged=table["ratio"] <= table["bar"])
+
+
+def test_optimality_draws_a_point_per_run():
+    table = optimality_table()
+    (ax,) = panels(fig := plots.draw_optimality(table, FAST))
+    assert no_data(fig) == []
+    converged, missed = ax.collections[:2]
+    assert np.allclose(converged.get_offsets()[:, 1], [1.01, 1.005])
+    assert np.allclose(missed.get_offsets()[:, 1], [1.2, 1.2])  # inf: at the top
+    assert np.round(converged.get_offsets()[:, 0]).tolist() == [0, 1]  # jittered about omega
+    assert legend(ax) == ["converged", "missed the bar (2)"]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["0", "π"]
+    bars = [seg[0][1] for c in ax.collections[2:] for seg in c.get_segments()]
+    assert bars == [1.05, 1.02]
+    assert texts(ax) == "seed 1 seed 1"
+    assert ax.get_title().startswith("optimality of every noise-free training: 2 of 4")
+    assert no_data(plots.draw_optimality(pd.DataFrame(), FAST)) == [0]
+
+
+def test_learners_draw_ratio_and_wall_time_per_learner():
+    runs = pd.DataFrame({"algorithm": ["a2c", "a2c", "sb3_ppo", "sb3_ppo"],
+                         "omega": [1.0, 0.0, 1.0, 0.0], "seed": 0,
+                         "ratio": [1.01, 1.03, INF, 1.1],
+                         "wall_time_s": [100.0, 90.0, 300.0, 250.0],
+                         "bar": [1.02, 1.05, 1.02, 1.05]})
+    fig = plots.draw_learners(runs, FAST)
+    ratio, wall = panels(fig)
+    assert no_data(fig) == []
+    for ax in (ratio, wall):
+        assert [t.get_text() for t in ax.get_xticklabels()] == ["a2c", "sb3_ppo"]
+    assert legend(ratio) == ["ω=0", "ω=π", "ω=π: target missed", "optimality bar"]
+    static, rotating, missed = (c.get_offsets() for c in ratio.collections)
+    assert np.round(static[:, 0]).tolist() == [0, 1] and static[:, 1].tolist() == [1.03, 1.1]
+    assert rotating.tolist()[0][1] == 1.01 and missed[:, 1].tolist() == [1.1]  # inf: the top
+    assert [c.get_offsets()[:, 1].tolist() for c in wall.collections] == [[90, 250], [100, 300]]
+    assert wall.get_yscale() == "log" and wall.get_ylabel() == "training wall time (s)"
+    assert fig.get_suptitle() == "learners at equal environment steps (1 seed)"
+    assert no_data(plots.draw_learners(pd.DataFrame(), FAST)) == [0, 1]
+
+
+def phase_table() -> pd.DataFrame:
+    return pd.DataFrame([
+        {"barrier_strength": lam, "omega": om, "seed": seed, "pe_sim": INF,
+         "T_astar": 1.7 + lam + om, "closest_approach": 0.3 if om else 2.0,
+         "route": "through" if om else "round", "a_star_p": 0.6 + seed,
+         "T_w_at_a_star": 1.8 + lam + 0.01 * seed, "depth": 0.1 * lam + 0.01 * seed,
+         "esm_mean": 0.2 + 0.1 * seed + om}
+        for lam in (0.5, 0.8) for om in (0.0, 1.0) for seed in (0, 1)])
+
+
+def test_phase_diagram_draws_a_curve_per_omega_in_each_panel():
+    table = phase_table()
+    fig = plots.draw_phase_diagram(table, "barrier_strength", FAST, reference=0.6)
+    axes = panels(fig)
+    assert len(axes) == 5 and no_data(fig) == []
+    assert [ax.get_ylabel() for ax in axes] == [
+        r"$\mathcal{T}_{A^*}$", r"$a_p^*$", r"$\langle T_w\rangle(a_p^*)$",
+        "depth of the minimum", r"ESM averaged over $a_p$"]
+    assert legend(axes[0]) == ["ω=0", "ω=π"]
+    for ax, col in zip(axes, ["T_astar", "a_star_p", "T_w_at_a_star", "depth", "esm_mean"],
+                       strict=True):
+        assert ax.get_xlabel() == r"$\lambda$"
+        assert len(curves(ax)) == 2  # one per omega
+        for ln, om in zip(curves(ax), (0.0, 1.0), strict=True):
+            part = table[table.omega == om]
+            average = part.groupby("barrier_strength")[col]
+            expected = average.median() if col == "a_star_p" else average.mean()
+            assert list(ln.get_xdata()) == [0.5, 0.8]
+            assert np.allclose(ln.get_ydata(), expected)
+        # the config's own value of the axis
+        assert [ln.get_xdata()[0] for ln in ax.lines if ln.get_transform() is not ax.transData
+                and ln.get_xdata()[0] == ln.get_xdata()[1]] == [0.6]
+    # (a): filled markers where A*'s path goes through the barrier (omega = pi), open round
+    # (omega = 0): per omega a scatter of the through and one of the round searches
+    scatters = axes[0].collections
+    assert [len(c.get_offsets()) for c in scatters] == [0, 2, 2, 0]
+    assert scatters[2].get_offsets()[:, 1].tolist() == [3.2, 3.5]
+    assert len(scatters[1].get_facecolors()) == 0 and len(scatters[2].get_facecolors()) == 1
+    assert no_data(plots.draw_phase_diagram(pd.DataFrame(), "barrier_strength", FAST)) == [
+        0, 1, 2, 3, 4]
 
 
 def test_no_display_needed():
@@ -276,22 +579,7 @@ def test_a_registry_entry_the_workflow_cannot_build_is_named(tmp_path, entry, me
         load_registry(_registry(tmp_path, entry))
 
 
-def _drawn(monkeypatch):
-    """Capture the figure a plot function saves (to check what it draws)."""
-    from sabp.plots import arrival, barrier, output, studies, training
-
-    figures = []
-
-    def capture(fig, out_stem, s=None):
-        figures.append(fig)
-        return output.save(fig, out_stem, s)
-
-    for module in (arrival, barrier, studies, training):
-        monkeypatch.setattr(module, "save", capture)
-    return figures
-
-
-def test_plot_readings_draws_a_cell_per_claim_and_reading(tmp_path, monkeypatch):
+def test_readings_draw_a_cell_per_claim_and_reading():
     from sabp.claims import READINGS_COLUMNS
 
     rows = [("rescaled, xy_phase_goal, lambda=0.607", "2a", 3, 3, "reproduced", 0.6),
@@ -301,9 +589,7 @@ def test_plot_readings_draws_a_cell_per_claim_and_reading(tmp_path, monkeypatch)
     table = pd.DataFrame([{c: None for c in READINGS_COLUMNS} | {
         "reading": r, "id": i, "n_seeds": n, "seeds_holding": k, "verdict": v, "value": x}
         for r, i, n, k, v, x in rows])
-    figures = _drawn(monkeypatch)
-    plots.plot_readings(table, tmp_path / "readings")
-    ax = figures[0].axes[0]
+    ax = plots.draw_readings(table).axes[0]
     share = ax.images[0].get_array()
     assert share.shape == (3, 2)  # claims 2a, 2b, 6 x two readings
     assert share[0, 0] == 1.0 and share[2, 0] == 0.0 and share[2, 1] == pytest.approx(2 / 3)
@@ -312,13 +598,12 @@ def test_plot_readings_draws_a_cell_per_claim_and_reading(tmp_path, monkeypatch)
     assert texts == sorted(["3/3", "1.75", "0/3", "2/3"])
     assert [t.get_text() for t in ax.get_yticklabels()] == ["claim 2a", "claim 2b", "claim 6"]
     assert [t.get_text().split("\n")[0] for t in ax.get_xticklabels()] == ["rescaled", "paper"]
-    assert (tmp_path / "readings.png").stat().st_size > 1000
+    assert not plots.has_no_data(ax)
 
 
-def test_plot_readings_says_no_data_for_an_empty_table(tmp_path, monkeypatch):
-    figures = _drawn(monkeypatch)
-    plots.plot_readings(pd.DataFrame(), tmp_path / "readings")
-    assert "no readings" in " ".join(t.get_text() for t in figures[0].axes[0].texts)
+def test_readings_say_no_data_for_an_empty_table():
+    (ax,) = plots.draw_readings(pd.DataFrame()).axes
+    assert plots.has_no_data(ax) and "no readings" in texts(ax)
 
 
 def test_fig3_gives_each_learned_path_its_own_runs_time(tmp_path, monkeypatch):
@@ -351,7 +636,7 @@ def test_fig3_gives_each_learned_path_its_own_runs_time(tmp_path, monkeypatch):
     assert by_cell[0].tolist() == [1.75] and by_cell[0.01].tolist() == [1.742]
 
 
-def test_plot_noise_optimum_draws_the_dp_beside_the_learners(tmp_path, monkeypatch):
+def test_noise_optimum_draws_the_dp_beside_the_learners():
     from tests.conftest import noise_optimum_table
 
     table, _, _ = noise_optimum_table(readings=("paper", "rescaled"))
@@ -364,9 +649,9 @@ def test_plot_noise_optimum_draws_the_dp_beside_the_learners(tmp_path, monkeypat
                                           "y": traj + 0 * t, "omega": 1.0,
                                           "noise_reading": reading, "pe": 100.0}))
     paths = pd.concat(rows, ignore_index=True)
-    figures = _drawn(monkeypatch)
-    plots.plot_noise_optimum(table, paths, PhysicsParams(), tmp_path / "noise_optimum", FAST)
-    axes = np.array(figures[0].axes[:6]).reshape(3, 2)  # (the colour bar is the 7th)
+    fig = plots.draw_noise_optimum(table, paths, PhysicsParams(), FAST)
+    assert no_data(fig) == []
+    axes = np.array(panels(fig)).reshape(3, 2)  # (and a colour bar)
     # one column per reading, in NOISE_READINGS' order
     assert [ax.get_title() for ax in axes[0]] == ["rescaled: Pe = 100", "paper: Pe = 100"]
     for j, reading in enumerate(("rescaled", "paper")):
@@ -391,10 +676,8 @@ def test_plot_noise_optimum_draws_the_dp_beside_the_learners(tmp_path, monkeypat
             assert np.allclose(lines[4].get_ydata(), mean)  # the mean over the two seeds
             assert axes[i, j].get_xscale() == "log"
         assert axes[2, j].get_yscale() == "log" and axes[1, j].get_yscale() == "linear"
-    assert (tmp_path / "noise_optimum.png").stat().st_size > 1000
 
 
-def test_plot_noise_optimum_says_no_data_without_a_table(tmp_path, monkeypatch):
-    figures = _drawn(monkeypatch)
-    plots.plot_noise_optimum(pd.DataFrame(), None, PhysicsParams(), tmp_path / "n", FAST)
-    assert "no noise optimum" in " ".join(t.get_text() for t in figures[0].axes[0].texts)
+def test_noise_optimum_says_no_data_without_a_table():
+    fig = plots.draw_noise_optimum(pd.DataFrame(), None, PhysicsParams(), FAST)
+    assert no_data(fig) == [0] and "no noise optimum" in texts(panels(fig)[0])
