@@ -48,7 +48,8 @@ def _arrival_panel(
     has_main = not is_empty(summary) and summary["T_w_mean"].notna().any()
     drawn = []
     if has_main:
-        agg = over_seeds(summary, ["T_w_mean", "T_w_std", "Y_w_mean", "Y_w_std"], ["a_p"])
+        agg = over_seeds(summary, ["T_w_mean", "T_w_std", "Y_w_mean", "Y_w_std", "frac_wall"],
+                         ["a_p"])
         label = title if extra_curves else None
         line(ax, agg, "a_p", "T_w_mean", yerr="T_w_std", color="tab:blue", label=label)
         drawn.append(agg)
@@ -63,8 +64,9 @@ def _arrival_panel(
     seed_note(ax, drawn[0])
     a_star = None
     if has_main and mark_min:
-        valid = agg[np.isfinite(agg["T_w_mean"].to_numpy(dtype=float))]
-        a_star = float(valid.loc[valid["T_w_mean"].idxmin(), "a_p"])
+        # the metrics' a*_p of the seed means (a radius arrived in some seed: a finite mean)
+        arrived = agg if "frac_wall" in agg else agg.assign(frac_wall=agg["T_w_mean"].notna())
+        a_star = metrics.radius_minimum(arrived)[0]
         ax.axvline(a_star, color="red", ls="--", lw=1.0, label=f"$a_p^*$ = {a_star:g}")
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper left", fontsize="x-small")
