@@ -17,6 +17,10 @@ and the layouts: ``barrier`` (Fig. 3 and the barrier panels), ``arrival`` (Figs.
 scaling, phase diagram, readings, noise-aware optimum).
 """
 
+import matplotlib
+
+matplotlib.use("Agg")  # before any pyplot: every module of the package is imported after this
+
 from sabp.plots.arrival import draw_fig4, draw_fig5, draw_fig6, plot_fig4, plot_fig5, plot_fig6
 from sabp.plots.barrier import draw_trajectories, plot_trajectories, snapshot_time
 from sabp.plots.output import save

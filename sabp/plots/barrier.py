@@ -11,6 +11,7 @@ from typing import Any
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.contour import QuadContourSet
 
 from sabp.params import PhysicsParams
 from sabp.physics import potential
@@ -44,7 +45,9 @@ def first_paths(paths: pd.DataFrame) -> list[tuple[Any, pd.DataFrame]]:
 
 def draw_barrier(
     ax: plt.Axes, physics: PhysicsParams, omega_pi: float, t: float, s: dict[str, Any]
-):
+) -> QuadContourSet | None:
+    """The barrier U/U0 at time ``t`` (filled contours, returned for a colour bar), the
+    orbit, the wall, S and G."""
     half = physics.box_half_width
     g = np.linspace(-half, half, int(s["grid_points"]))
     xx, yy = np.meshgrid(g, g)
@@ -97,9 +100,11 @@ def trajectory_panel(
     astar_path: pd.DataFrame | None,
     t_astar: float | None,
     s: dict[str, Any],
-    color_drl="tab:blue",
-    color_astar="tab:orange",
-):
+    color_drl: Any = "tab:blue",
+    color_astar: Any = "tab:orange",
+) -> QuadContourSet | None:
+    """A barrier panel with the learned paths (greedy, and sampled faint), the A* path and
+    their times; "no data" without any path."""
     cs = draw_barrier(ax, physics, omega_pi, snapshot_time(omega_pi), s)
     lines = []
     drl = first_paths(paths)

@@ -8,15 +8,12 @@ from fractions import Fraction
 from typing import Any
 
 import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import seaborn as sns
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-import seaborn as sns  # noqa: E402
-
-from sabp import metrics  # noqa: E402
+from sabp import metrics
 
 INF = math.inf
 
@@ -137,7 +134,7 @@ def line(
     y: str,
     *,
     label: str | None = None,
-    color=None,
+    color: Any = None,
     marker: str = "o",
     yerr: str | None = None,
     ls: str = "-",
