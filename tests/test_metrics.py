@@ -100,6 +100,13 @@ def test_t_min_from_summary():
     assert metrics.t_min_from_summary(s.iloc[2:], default=0.5) == 0.5
 
 
+def test_auto_t_min_keeps_below_t_max():
+    s = pd.DataFrame({"a_p": [0.5, 0.6, 1.0], "T_w_mean": [2.1, 1.98, np.nan]})
+    assert metrics.auto_t_min(s, 20.0) == pytest.approx(1.98)
+    assert metrics.auto_t_min(s.iloc[2:], 20.0) == 0.0  # nothing arrived: the default
+    assert 1.9 < metrics.auto_t_min(s, 1.98) < 1.98  # bins need t_min < t_max
+
+
 # --- histograms --------------------------------------------------------------------------------
 def test_histogram_bins_clip_and_overflow():
     # t_min=0, t_max=10, 10 bins of width 1
