@@ -156,8 +156,15 @@ properties:
           R_c: the barrier is zero beyond this distance from its peak
         $ref: "#/$defs/positive"
       sigma:
-        description: width of the Gaussian barrier (R_c / 2 in the paper)
+        description: width of the barrier (R_c / 2 in the paper)
         $ref: "#/$defs/positive"
+      barrier_shape:
+        description: >-
+          the barrier's profile U / U0 at z = r^2 / (2 sigma^2) (sabp.barrier; docs/physics.md,
+          "Barrier shapes"): gaussian, exp(-z) (the paper's, the default) or lorentzian,
+          1 / (1 + z) (ours, not the paper's; the same curvature at the peak)
+        type: string
+        enum: [gaussian, lorentzian]
       alpha:
         description: >-
           realignment rate of the heading fluctuation psi (per our time unit under

@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from sabp.params import PhysicsParams
-from sabp.physics import RUNNING, TARGET, WALL, Integrator, force_factor
+from sabp.physics import RUNNING, TARGET, WALL, Integrator
 
 GOALS = ("target", "wall")
 
@@ -120,13 +120,9 @@ class AStarResult:
 
 
 def max_drift(physics: PhysicsParams, a_p: float = 1.0) -> float:
-    """Largest barrier drift speed on a particle of radius a_p (inside the cutoff)."""
-    s, rc = physics.sigma, physics.cutoff_radius
-    r = s if rc >= s else rc  # r exp(-r^2 / 2 s^2) peaks at r = s
-    if physics.U0 == 0:
-        return 0.0
-    # the kernel's Gaussian (physics.drift_factor): |drift| = kappa / a_p * r * force / U0
-    return physics.drift_coefficient / a_p / physics.U0 * r * float(force_factor(physics, r * r))
+    """Largest barrier drift speed on a particle of radius a_p (inside the cutoff): the
+    barrier's own bound (``sabp.barrier.Barrier.max_drift``, lambda v0 at a_p = 1)."""
+    return physics.barrier.max_drift(physics.drift_coefficient, a_p)
 
 
 def max_speed(physics: PhysicsParams, a_p: float = 1.0) -> float:

@@ -263,8 +263,7 @@ def phase_diagram(inp, params, settings, out_stem, outputs):
         searched = PhysicsParams.from_dict(prov["physics"])
         searches.append({**key_columns(p), "T_astar": float(prov["T_astar"]),
                          "closest_approach": closest_approach(
-                             read_parquet(p), searched.r_orbit, searched.sigma,
-                             astar_from_path(p).omega_rad)})
+                             read_parquet(p), searched, astar_from_path(p).omega_rad)})
     table = phase_diagram_table(summary, esm, pd.DataFrame(searches), axes[0])
     reference = getattr(_physics(params), axes[0], None)  # the config's own value of the axis
     plots.plot_phase_diagram(table, axes[0], out_stem, settings,

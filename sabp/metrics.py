@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from sabp.params import DEFAULT_ALGORITHM
+from sabp.params import DEFAULT_ALGORITHM, PhysicsParams
 
 # Key columns of the tidy tables, in the order in which outputs are sorted.
 KEY_COLUMNS: tuple[str, ...] = (
@@ -461,14 +461,16 @@ def optimality_table(greedy: Sequence[dict], goal: str, tolerance_rotating: floa
 THROUGH_BARRIER = 0.5  # closest approach to the peak below this many sigma: "through"
 
 
-def closest_approach(path: pd.DataFrame, r_orbit: float, sigma: float,
-                     omega_rad: float) -> float:
+def closest_approach(path: pd.DataFrame, physics: PhysicsParams, omega_rad: float) -> float:
     """The smallest distance between a path (columns ``t``, ``x``, ``y``) and the barrier's
-    peak at the same time (``sabp.physics.barrier_center``), in units of sigma."""
+    peak at the same time (``sabp.physics.barrier_center``), in units of the barrier's width
+    sigma (``physics.barrier.sigma``, whatever its shape)."""
+    from sabp.physics import barrier_center
+
     t = path["t"].to_numpy(dtype=float)
-    cx, cy = r_orbit * np.cos(omega_rad * t), r_orbit * np.sin(omega_rad * t)
+    cx, cy = barrier_center(physics, omega_rad, t)
     d = np.hypot(path["x"].to_numpy(dtype=float) - cx, path["y"].to_numpy(dtype=float) - cy)
-    return float(d.min() / sigma) if d.size else math.nan
+    return float(d.min() / physics.barrier.sigma) if d.size else math.nan
 
 
 def radius_minimum(summary: pd.DataFrame) -> tuple[float, float, float]:

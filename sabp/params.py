@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from sabp.barrier import BARRIER_SHAPES, DEFAULT_BARRIER_SHAPE, Barrier
+
 HEADING_NOISE_MODES = ("persistent", "reset")
 NOISE_SCALINGS = ("fixed", "stokes")
 # How a Pe and alpha of the paper become rates in our time unit (docs/physics.md, decision 9):
@@ -25,6 +27,9 @@ ACTION_SETS = ("full_circle", "half_circle")
 # network inputs (physics.md, decision 6); xy_phase_goal adds the direction to G
 STATE_INPUTS = ("xyt", "xy", "xyt_phase", "xy_phase", "xy_phase_goal")
 POLICY_HEADS = ("softmax", "von_mises")  # our A2C's policy head (physics.md, "The learner")
+# PhysicsParams fields that to_dict() leaves out at these values: added after results were
+# written, they must not change those results' provenance or checkpoint fingerprints
+SILENT_DEFAULTS = {"barrier_shape": DEFAULT_BARRIER_SHAPE}
 
 
 
@@ -38,6 +43,9 @@ class PhysicsParams:
     r_orbit: float = 10.0  # |x_c|
     cutoff_radius: float = 20.0  # R_c
     sigma: float = 10.0  # R_c / 2 in the paper
+    # the barrier's profile (sabp.barrier; docs/physics.md, "Barrier shapes"): the paper's
+    # Gaussian or our Lorentzian. Left out of to_dict() at its default (see there).
+    barrier_shape: str = DEFAULT_BARRIER_SHAPE
     alpha: float = 1.0  # realignment rate of psi
     start: tuple[float, float] = (-25.0, 0.0)
     goal: tuple[float, float] = (25.0, 0.0)
@@ -77,6 +85,9 @@ class PhysicsParams:
         if self.noise_reading not in NOISE_READINGS:
             raise ValueError(f"physics.noise_reading must be one of {NOISE_READINGS}, "
                              f"got {self.noise_reading!r}")
+        if self.barrier_shape not in BARRIER_SHAPES:
+            raise ValueError(f"physics.barrier_shape must be one of {BARRIER_SHAPES}, "
+                             f"got {self.barrier_shape!r}")
         if self.action_set not in ACTION_SETS:
             raise ValueError(f"physics.action_set must be one of {ACTION_SETS}, "
                              f"got {self.action_set!r}")
@@ -96,21 +107,23 @@ class PhysicsParams:
 
     @property
     def drift_coefficient(self) -> float:
-        """kappa in  drift = (kappa / a_p) (x - x_c) / sigma^2 exp(-|x - x_c|^2 / 2 sigma^2).
+        """kappa in  drift = (kappa / a_p) (x - x_c) / sigma^2 h(|x - x_c|^2 / 2 sigma^2), h the
+        barrier's shape (exp(-z) for the Gaussian; ``sabp.barrier``).
 
         From dx/dt = v0 [e - grad(U/U0) / (friction_ratio a_p)] (the paper's Eq. with our v0).
         """
         return self.v0 * self.U0 / self.friction_ratio
 
     @property
-    def barrier_strength(self) -> float:
-        """lambda: the largest barrier drift on a unit particle, as a fraction of v0."""
-        from sabp.physics import force_factor  # the kernel's Gaussian (physics imports params)
+    def barrier(self) -> Barrier:
+        """The barrier of these physics (shape, U0, sigma, R_c): ``sabp.barrier.Barrier``."""
+        return Barrier(self.barrier_shape, self.U0, self.sigma, self.cutoff_radius)
 
-        # |drift| = kappa r g(r) / sigma^2 (g the Gaussian) peaks at r = sigma
-        r = self.sigma
-        return (self.drift_coefficient / self.U0 * r * float(force_factor(self, r * r))
-                / self.v0) if self.U0 > 0 else 0.0
+    @property
+    def barrier_strength(self) -> float:
+        """lambda: the largest barrier drift on a unit particle (within the cutoff disc), as a
+        fraction of v0 (``Barrier.max_drift``, the bound of A*'s heuristic too)."""
+        return self.barrier.max_drift(self.drift_coefficient, 1.0) / self.v0
 
     def target_radius(self, a_p: float) -> float:
         return self.target_radius_factor * a_p
@@ -147,9 +160,17 @@ class PhysicsParams:
         return _from_dict(cls, d, "physics")
 
     def to_dict(self) -> dict[str, Any]:
+        """The fields as a plain dict (the ``physics`` of provenance records and of the
+        training checkpoints' fingerprint). Fields added after results existed are left out
+        at their default (``SILENT_DEFAULTS``), so that those records, and the rollout files
+        and checkpoints checked against them, stay as they were; ``from_dict`` restores
+        them."""
         out = dataclasses.asdict(self)
         out["start"] = list(self.start)
         out["goal"] = list(self.goal)
+        for name, default in SILENT_DEFAULTS.items():
+            if out[name] == default:
+                del out[name]
         return out
 
 

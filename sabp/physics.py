@@ -1,9 +1,11 @@
-"""The rotating Gaussian barrier and the integrator of one decision step.
+"""The rotating barrier and the integrator of one decision step.
 
 One integrator serves training, the simulation stage and A*: ``advance`` moves every active
 particle through one decision step of ``substeps`` Euler substeps (exact Ornstein-Uhlenbeck
 update for the heading fluctuation psi), and stops a particle at the first event inside the
-step (wall crossing, target disc, leaving the box). Conventions: docs/physics.md.
+step (wall crossing, target disc, leaving the box). The barrier's shape (force, potential,
+largest drift) is ``sabp.barrier``'s; this module moves it round its orbit. Conventions:
+docs/physics.md.
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ import math
 import numba as nb
 import numpy as np
 
-from sabp.fastmath import EXP_NEG_ZMAX, exp_neg, sincos
+from sabp.barrier import drift_factors
+from sabp.fastmath import EXP_NEG_ZMAX, sincos
 from sabp.params import PhysicsParams
 
 # Event codes written by the integrator (per particle, per decision step).
@@ -33,10 +36,11 @@ def barrier_center(params: PhysicsParams, omega: float, t: float | np.ndarray):
 
 
 def potential(params: PhysicsParams, omega: float, x, y, t):
-    """U(x, t) = U0 exp(-|x - x_c|^2 / 2 sigma^2) inside the cutoff, 0 outside."""
+    """U(x, t) = U0 u(|x - x_c|^2 / 2 sigma^2) inside the cutoff, 0 outside (u the barrier's
+    profile: ``sabp.barrier``)."""
     cx, cy = barrier_center(params, omega, t)
     r2 = (np.asarray(x) - cx) ** 2 + (np.asarray(y) - cy) ** 2
-    return params.sigma**2 * force_factor(params, r2)
+    return params.barrier.potential(r2)
 
 
 def force(params: PhysicsParams, omega: float, x, y, t):
@@ -44,58 +48,16 @@ def force(params: PhysicsParams, omega: float, x, y, t):
     cx, cy = barrier_center(params, omega, t)
     dx = np.asarray(x, dtype=float) - cx
     dy = np.asarray(y, dtype=float) - cy
-    mag = force_factor(params, dx * dx + dy * dy)
+    mag = params.barrier.force_factor(dx * dx + dy * dy)
     return mag * dx, mag * dy
 
 
 _CHUNK = 256  # particles advanced together (their state stays in L1 cache)
 
 
-@nb.njit(inline="always")
-def drift_factor(r2, scale, inv_two_sigma2, cutoff2, fast_exp):
-    """The Gaussian barrier, written once: scale exp(-r2 / 2 sigma^2) inside the cutoff, else 0.
-
-    With scale = kappa / (a_p sigma^2) the drift is factor * (x - x_c) (the kernel, A*'s
-    bound); with scale = U0 / sigma^2 the force (``force``, ``potential``,
-    ``barrier_strength``). ``fast_exp`` (the whole cutoff disc within exp_neg's range) picks
-    the polynomial exp, which lets the kernel's loop vectorise; otherwise libm's exp.
-    """
-    if fast_exp:
-        g = exp_neg(min(r2 * inv_two_sigma2, EXP_NEG_ZMAX))
-    else:
-        g = math.exp(-r2 * inv_two_sigma2)
-    return scale * g if r2 <= cutoff2 else 0.0
-
-
-@nb.njit(cache=True)
-def _drift_factor_array(r2, scale, inv_two_sigma2, cutoff2, fast_exp):
-    out = np.empty(r2.shape)
-    flat_in = r2.ravel()
-    flat_out = out.ravel()
-    for i in range(flat_in.shape[0]):
-        flat_out[i] = drift_factor(flat_in[i], scale, inv_two_sigma2, cutoff2, fast_exp)
-    return out
-
-
-def barrier_constants(params: PhysicsParams) -> tuple[float, float, bool]:
-    """(1 / 2 sigma^2, R_c^2, fast_exp) of ``drift_factor`` for these physics."""
-    inv_two_sigma2 = 1.0 / (2.0 * params.sigma**2)
-    cutoff2 = params.cutoff_radius**2
-    return inv_two_sigma2, cutoff2, cutoff2 * inv_two_sigma2 <= EXP_NEG_ZMAX
-
-
-def force_factor(params: PhysicsParams, r2) -> np.ndarray:
-    """|F| / r at squared distance r2 from the peak: U0 / sigma^2 exp(-r2 / 2 sigma^2)."""
-    inv_two_sigma2, cutoff2, fast = barrier_constants(params)
-    r2 = np.asarray(r2, dtype=float)
-    flat = np.ascontiguousarray(r2.reshape(-1))
-    return _drift_factor_array(flat, params.U0 / params.sigma**2, inv_two_sigma2, cutoff2,
-                               fast).reshape(r2.shape)
-
-
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={'contract','nsz'})
 def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, kappa_over_a,
-             inv_two_sigma2, inv_sigma2, cutoff2, alpha, noise_std_exact, normals,
+             inv_two_sigma2, inv_sigma2, cutoff2, shape, alpha, noise_std_exact, normals,
              wall_x, goal_x, goal_y, target_r2, box_l, stop_at_wall, stop_at_target,
              event, event_time, event_y, touched_target):
     """Advance active particles by one decision step in place.
@@ -123,6 +85,7 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
     sths = np.empty(_CHUNK)
     exs = np.empty(_CHUNK)
     eys = np.empty(_CHUNK)
+    fs = np.empty(_CHUNK)
     alive = np.empty(_CHUNK, np.bool_)
     i = 0
     while i < n:
@@ -148,11 +111,12 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
             cys = centers_y[s]
             # pass 1: Euler step for the whole chunk (finished particles are moved too and
             # ignored; branch-free so that it vectorises)
+            drift_factors(xs, ys, cxs, cys, m, f_scale, inv_two_sigma2, cutoff2, fast_exp, shape,
+                          fs)
             for j in range(m):
                 ddx = xs[j] - cxs
                 ddy = ys[j] - cys
-                f = drift_factor(ddx * ddx + ddy * ddy, f_scale, inv_two_sigma2, cutoff2,
-                                 fast_exp)
+                f = fs[j]
                 xn[j] = xs[j] + dt * (exs[j] + f * ddx)
                 yn[j] = ys[j] + dt * (eys[j] + f * ddy)
             # pass 2: heading noise for the next substep (branch-free, polynomial sin/cos so
@@ -250,9 +214,10 @@ class Integrator:
         # _advance's arguments that do not change from step to step, in its order: those
         # before ``normals`` and those after it (the compiled training episode uses them too)
         p = params
+        inv_two_sigma2, cutoff2, _, shape = p.barrier.kernel_constants()
         self.constants_before_normals = (
-            self.dt, p.v0, p.drift_coefficient / self.a_p, 1.0 / (2.0 * p.sigma**2),
-            1.0 / p.sigma**2, p.cutoff_radius**2, self.alpha, self.noise_std_exact)
+            self.dt, p.v0, p.drift_coefficient / self.a_p, inv_two_sigma2,
+            1.0 / p.sigma**2, cutoff2, shape, self.alpha, self.noise_std_exact)
         self.constants_after_normals = (
             p.wall_x, p.goal[0], p.goal[1], p.target_radius(self.a_p) ** 2, p.box_half_width,
             self.stop_at_wall, self.stop_at_target)

@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from sabp import metrics
+from sabp.params import PhysicsParams
 
 
 def make_rollouts(a_p: float, t_w, y_w=None, **keys) -> pd.DataFrame:
@@ -299,9 +300,12 @@ def test_closest_approach_follows_the_rotating_peak():
     # a path that sits on the peak of a barrier rotating at omega = pi/2, then one 5 off it
     on_peak = pd.DataFrame({"t": t, "x": 10 * np.cos(np.pi / 2 * t),
                             "y": 10 * np.sin(np.pi / 2 * t)})
-    assert closest_approach(on_peak, 10.0, 10.0, np.pi / 2) == pytest.approx(0.0, abs=1e-12)
+    assert closest_approach(on_peak, PhysicsParams(), np.pi / 2) == pytest.approx(0.0, abs=1e-12)
     straight = pd.DataFrame({"t": t, "x": np.full_like(t, 10.0), "y": np.full_like(t, 5.0)})
-    assert closest_approach(straight, 10.0, 10.0, 0.0) == pytest.approx(0.5)
+    assert closest_approach(straight, PhysicsParams(), 0.0) == pytest.approx(0.5)
+    # in units of the barrier's own sigma, whatever its shape
+    narrow = PhysicsParams(sigma=5.0, barrier_shape="lorentzian")
+    assert closest_approach(straight, narrow, 0.0) == pytest.approx(1.0)
 
 
 def test_radius_minimum_and_its_depth():

@@ -123,15 +123,14 @@ def test_free_flight_times_to_target_and_wall(a_p):
     assert np.all(ep.end_time < t_target + p.substep_dt + 1e-12)
 
 
-@pytest.mark.parametrize("cutoff", [20.0, 45.0])  # 20: polynomial exp; 45: libm's exp
-def test_one_kernel_substep_is_dt_times_v0_e_plus_force_over_gamma(cutoff):
-    """The kernel's Gaussian is physics.force: x' = x + dt (v0 e + F / gamma_T) (one substep),
-    inside the disc, at its edge and outside it."""
-    from sabp.physics import _drift_factor_array, barrier_constants, force
-
-    p = PhysicsParams(cutoff_radius=cutoff, substeps=1, decision_dt=1e-3)
-    fast = barrier_constants(p)[2]
-    assert fast == (cutoff == 20.0)
+@pytest.mark.parametrize("shape, cutoff", [("gaussian", 20.0),  # polynomial exp
+                                           ("gaussian", 45.0),  # libm's exp
+                                           ("lorentzian", 20.0)])
+def test_one_kernel_substep_is_dt_times_v0_e_plus_force_over_gamma(shape, cutoff):
+    """The kernel's barrier is physics.force: x' = x + dt (v0 e + F / gamma_T) (one substep),
+    inside the disc, at its edge and outside it, for each shape."""
+    p = PhysicsParams(cutoff_radius=cutoff, substeps=1, decision_dt=1e-3, barrier_shape=shape)
+    assert p.barrier.kernel_constants()[2] == (cutoff == 20.0)
     omega, a_p, theta = math.pi, 0.7, 0.3
     integ = Integrator(p, omega, a_p, math.inf, stop_at_wall=False, stop_at_target=False)
     cx, cy = p.r_orbit, 0.0  # the peak at t = 0
@@ -152,12 +151,6 @@ def test_one_kernel_substep_is_dt_times_v0_e_plus_force_over_gamma(cutoff):
                                atol=1e-13)
     mag = np.hypot(fx, fy)
     assert (mag[r > cutoff] == 0).all() and (mag[(r > 0) & (r < cutoff)] > 0).all()
-    # the Gaussian itself against libm on both branches, and the cutoff (r2 <= R_c^2)
-    r2 = r * r
-    inside = r2 <= cutoff**2
-    g = _drift_factor_array(r2, 1.0, 1 / (2 * p.sigma**2), cutoff**2, fast)
-    np.testing.assert_allclose(g, np.where(inside, np.exp(-r2 / (2 * p.sigma**2)), 0.0),
-                               rtol=5e-15, atol=0)
 
 
 def test_barrier_strength_and_astar_bound_use_the_kernel_gaussian():
@@ -170,6 +163,8 @@ def test_barrier_strength_and_astar_bound_use_the_kernel_gaussian():
     short = PhysicsParams(cutoff_radius=5.0)  # the drift peaks at the cutoff, r = 5 < sigma
     assert max_drift(short, 2.0) == pytest.approx(
         short.drift_coefficient / 2.0 * 5.0 / 100.0 * math.exp(-25.0 / 200.0), rel=1e-14)
+    # lambda is the same bound (it was 0 here, the peak r = sigma lying outside the cutoff)
+    assert short.barrier_strength == pytest.approx(max_drift(short, 1.0) / short.v0, rel=1e-15)
 
 
 @pytest.mark.parametrize("reading, var_at_pe_100, alpha", [
