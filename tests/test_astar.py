@@ -64,6 +64,27 @@ def test_astar_equals_dijkstra_on_small_static_case(U0, prunes):
         assert a.expanded_last < bfs.expanded
 
 
+def test_astar_equals_dijkstra_with_the_lorentzian_barrier():
+    """The second barrier shape: A* (its bound from sabp.barrier) finds Dijkstra's optimum,
+    a feasible path of the integrator, slower than free flight and not the time of the
+    Gaussian of the same height and width (0.504 against 0.521 at this resolution)."""
+    p = dataclasses.replace(small_static(0.3), barrier_shape="lorentzian")
+    res = AStarResolution(spacing=0.5, n_headings=16)
+    a = astar_search(p, 0.0, resolution=res)
+    t_d, path_d, _ = dijkstra_search(p, 0.0, resolution=res)
+    assert math.isfinite(a.time) and a.time == t_d
+    pd.testing.assert_frame_equal(a.path, path_d)
+    replay = replay_headings(p, 0.0, a.headings)
+    assert replay["event"].iloc[-1] == TARGET
+    for col in ("t", "x", "y"):
+        np.testing.assert_allclose(replay[col], a.path[col], rtol=0, atol=1e-9)
+    gaussian = astar_search(dataclasses.replace(p, barrier_shape="gaussian"), 0.0,
+                            resolution=res)
+    assert a.v_max == max_speed(p) < gaussian.v_max  # a smaller peak force: 0.459 vs 0.607
+    free = astar_search(dataclasses.replace(p, U0=0.0), 0.0, resolution=res)
+    assert free.time < a.time < gaussian.time
+
+
 @pytest.mark.parametrize("goal", ["target", "wall"])
 def test_path_is_feasible(goal):
     p = PhysicsParams()

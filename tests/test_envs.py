@@ -92,6 +92,30 @@ def test_fixed_actions_follow_the_swarm_integrator_to_the_bit(pe, case):
         assert steps == physics.max_decisions
 
 
+def test_the_lorentzian_barrier_reaches_the_env_to_the_bit():
+    """The env's compiled step takes the barrier's shape with the integrator's constants:
+    heading east through the barrier, it follows Swarm with the Lorentzian bit for bit, and
+    not the Gaussian's path."""
+    tracks = {}
+    for shape in ("lorentzian", "gaussian"):
+        physics = PhysicsParams(barrier_shape=shape)
+        env = RotatingBarrierEnv(physics, math.pi, math.inf)
+        env.reset(seed=3)
+        swarm = Swarm(training_integrator(physics, math.pi, math.inf, 1.0), 1)
+        rng = np.random.default_rng(3)
+        track = []
+        for _ in range(30):
+            _, event, x, y = swarm.step(physics.action_angles()[[0]], rng)
+            _, _, terminated, _, info = env.step(0)
+            assert (info["x"], info["y"]) == (x[0], y[0])
+            track.append((x[0], y[0]))
+            if terminated:
+                break
+        tracks[shape] = np.array(track)
+    n = min(len(t) for t in tracks.values())
+    assert not np.array_equal(tracks["lorentzian"][:n], tracks["gaussian"][:n])
+
+
 def _policy_rollout(env, policy, obs):
     """One episode from ``obs`` with the policy's actions drawn from the env's own generator
     before each step, as the training episode draws them from its stream before the noise."""

@@ -1,11 +1,13 @@
 """The compiled learner against torch (forward, gradient, Adam) and the episode against Swarm."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 import torch
 
+from sabp.barrier import BARRIER_SHAPES
 from sabp.env import Swarm
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.physics import TARGET
@@ -288,10 +290,22 @@ def test_schedules_are_linear_then_constant():
     assert (split.anneal_until, split.entropy_anneal_until) == (80, 40)
 
 
+@pytest.mark.parametrize("shape", BARRIER_SHAPES)
 @pytest.mark.parametrize("pe", [math.inf, 30.0])
-def test_compiled_episode_equals_swarm_stepping(physics, pe):
-    """The training episode is the rollout machinery (Swarm + Integrator), step for step."""
+def test_compiled_episode_equals_swarm_stepping(physics, pe, shape):
+    """The training episode is the rollout machinery (Swarm + Integrator), step for step,
+    with each barrier shape (which reaches the compiled episode: the states differ)."""
     _, params = _net_and_params()
+    other = dataclasses.replace(physics, barrier_shape=shape)
+    if shape != physics.barrier_shape:
+        policy = NumpyPolicy(params.as_dict(), physics.action_angles(), "xyt", physics)
+        ours = run_episode(policy, training_integrator(physics, math.pi, pe, 1.0), 5,
+                           np.random.default_rng(7))
+        theirs = run_episode(policy, training_integrator(other, math.pi, pe, 1.0), 5,
+                             np.random.default_rng(7))
+        assert ours.states.shape != theirs.states.shape or not np.array_equal(ours.states,
+                                                                              theirs.states)
+    physics = other
     policy = NumpyPolicy(params.as_dict(), physics.action_angles(), "xyt", physics)
     integ = training_integrator(physics, math.pi, pe, 1.0)
     ep = run_episode(policy, integ, 5, np.random.default_rng(7))

@@ -327,6 +327,23 @@ def test_runs_without_axes_keep_their_paths_settings_and_seeds():
     assert other.entropy != plain.entropy  # an axis is a key of the seed
 
 
+@pytest.mark.parametrize("base", [{"cutoff_radius": 5.0},  # inside the peak-force radius
+                                  {"barrier_shape": "lorentzian"},
+                                  {"barrier_shape": "lorentzian", "cutoff_radius": 5.0}])
+def test_a_barrier_strength_axis_holds_for_any_cutoff_and_shape(base):
+    """lambda is the largest drift within the cutoff disc for the barrier's own shape: with
+    R_c < sigma it used to be 0 (the drift taken at r = sigma, outside the disc), and the
+    axis stopped with "physics.U0 = 0"."""
+    (run,) = {k.group.run for k in wg.study_rollouts("phase", {**AXIS_STUDY, "omega": [1],
+                                                                "training": {}})
+              if dict(k.group.run.axes)["barrier_strength"] == 0.7}
+    physics = PhysicsParams.from_dict(run.physics(base))
+    assert physics.barrier_strength == pytest.approx(0.7, rel=1e-12)
+    assert {k: getattr(physics, k) for k in base} == base
+    with pytest.raises(wg.ConfigError, match=r"physics\.U0 = 0"):
+        run.physics({**base, "U0": 0.0})
+
+
 @pytest.mark.parametrize("change, message", [
     (lambda s: s["physics"].update(omega_typo=[1.0]), "studies.phase.physics.omega_typo"),
     (lambda s: s["physics"].update(a_p=[1.0]), "studies.phase.physics.a_p"),
