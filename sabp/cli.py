@@ -13,15 +13,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from sabp.params import (
-    DEFAULT_ALGORITHM,
-    PhysicsParams,
-    SB3Params,
-    TrainingParams,
-    format_key,
-    parse_pe,
-    split_training,
-)
+from sabp.learners import LearnerImportError, get_learner
+from sabp.params import PhysicsParams, TrainingParams, format_key, parse_pe, split_training
 
 
 class UsageError(Exception):
@@ -149,29 +142,20 @@ def _parse_overrides(items: list[str]) -> dict[str, Any]:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    from sabp.training import train
-
     cfg = _load_config(args.config)
     physics = _physics(cfg, args.set)
     _writable_dir(Path(args.outdir), "--outdir", args.outdir)
-    algorithm, tdict, sb3_dict = split_training(cfg.get("training"))
+    algorithm, tdict, sections = split_training(cfg.get("training"))
     if args.episodes is not None:
         tdict["episodes"] = args.episodes
     training = TrainingParams.from_dict(tdict)
+    learner = get_learner(algorithm)  # sabp.learners: training.algorithm's entry
+    settings = learner.parse_settings(sections)
+    budget = learner.budget(settings)  # here no run of ours to take it from
     provenance = {"command": "python -m sabp train", "omega_pi": args.omega}
-    if algorithm != DEFAULT_ALGORITHM:  # stable-baselines3 (the workflow extra)
-        from sabp.sb3 import train_sb3
-
-        sb3 = SB3Params.from_dict(sb3_dict)
-        if sb3.total_timesteps is None:
-            raise ValueError("training.sb3.total_timesteps must be set to train "
-                             f"{algorithm} here (the workflow takes our A2C's steps)")
-        result = train_sb3(algorithm, physics, training, sb3, args.omega * math.pi,
-                           args.pe_train, args.seed, args.outdir, sb3.total_timesteps,
-                           provenance)
-    else:
-        result = train(physics, training, args.omega * math.pi, args.pe_train, args.seed,
-                       args.outdir, provenance=provenance, progress_every=args.progress_every)
+    result = learner.train(physics, training, settings, args.omega * math.pi, args.pe_train,
+                           args.seed, args.outdir, budget, provenance=provenance,
+                           progress_every=args.progress_every)
     print(f"wrote {result.policy_pt}, {result.policy_npz}, {result.train_log}")
     return 0
 
@@ -230,7 +214,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m sabp", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    p = sub.add_parser("train", help="train one A2C policy (resumes from its checkpoints)")
+    p = sub.add_parser("train", help="train one policy with the config's training.algorithm "
+                       "(default: our A2C; resumes from its checkpoints)")
     p.add_argument("--config", help="YAML file with 'physics' and 'training' sections")
     p.add_argument("--omega", type=_finite, required=True, help="barrier rotation, units of pi")
     p.add_argument("--pe-train", type=_pe, default="inf",
@@ -267,6 +252,6 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (UsageError, ValueError) as err:
+    except (UsageError, ValueError, LearnerImportError) as err:
         print(f"python -m sabp {args.command}: error: {err}", file=sys.stderr)
         return 2

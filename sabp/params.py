@@ -280,15 +280,17 @@ class TrainingParams:
         return out
 
 
-# Learners of training.algorithm (docs/workflow.md, "Learners"): ours, and stable-baselines3's
-ALGORITHMS = ("a2c", "sb3_a2c", "sb3_ppo")
+# The learner of training.algorithm by default: ours, whose runs' paths carry no learner key.
+# The learners are those of sabp.learners.LEARNERS (docs/workflow.md, "Learners").
 DEFAULT_ALGORITHM = "a2c"
 
 
 @dataclass(frozen=True)
 class SB3Params:
     """stable-baselines3 learners (training.sb3); None: the value of ours (TrainingParams) or,
-    where ours has none, SB3's default for the algorithm (sabp.sb3, docs/workflow.md)."""
+    where ours has none, SB3's default for the algorithm (sabp.sb3, docs/workflow.md). A
+    setting that the algorithm's constructor does not take is not passed (PPO's batch_size
+    to A2C)."""
 
     total_timesteps: int | None = None  # decision steps; None: those of our A2C's run
     n_envs: int = 10
@@ -333,18 +335,22 @@ class SB3Params:
         return dataclasses.asdict(self)
 
 
-def split_training(d: dict[str, Any] | None) -> tuple[str, dict[str, Any], dict[str, Any]]:
-    """A config's training section -> (algorithm, TrainingParams keys, SB3Params keys).
+def split_training(d: dict[str, Any] | None) -> tuple[str, dict[str, Any],
+                                                   dict[str, dict[str, Any]]]:
+    """A config's training section -> (algorithm, TrainingParams keys, the learners' sections).
 
-    ``algorithm`` and ``sb3`` are not fields of TrainingParams, so our A2C's settings (its
-    jobs' params and its checkpoints' fingerprint) do not change when they are set.
+    ``algorithm`` (checked against ``sabp.learners.LEARNERS``) and the learners' settings
+    sections (``sb3``: every key of ``sabp.learners.settings_sections``, ``{}`` where absent)
+    are not fields of TrainingParams, so our A2C's settings (its jobs' params and its
+    checkpoints' fingerprint) do not change when they are set.
     """
+    from sabp.learners import get_learner, settings_sections
+
     d = dict(d or {})
     algorithm = d.pop("algorithm", DEFAULT_ALGORITHM)
-    if algorithm not in ALGORITHMS:
-        raise ValueError(f"training.algorithm must be one of {ALGORITHMS}, got {algorithm!r}")
-    sb3 = dict(d.pop("sb3", None) or {})
-    return algorithm, d, sb3
+    get_learner(algorithm)
+    sections = {name: dict(d.pop(name, None) or {}) for name in settings_sections()}
+    return algorithm, d, sections
 
 
 def check_field_types(params: Any, section: str) -> None:

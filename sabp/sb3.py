@@ -1,4 +1,5 @@
-"""stable-baselines3's A2C and PPO on the training MDP, writing the outputs of our A2C.
+"""stable-baselines3's on-policy algorithms (A2C, PPO, ...) on the training MDP, writing the
+outputs of our A2C: the train function of the registry's SB3 learners (``sabp.learners``).
 
 The environment is ``RotatingBarrierVectorEnv`` (one compiled kernel for all sub-
 environments) behind a thin SB3 ``VecEnv`` adapter (``SB3VecEnv``). The network is ours
@@ -6,30 +7,54 @@ environments) behind a thin SB3 ``VecEnv`` adapter (``SB3VecEnv``). The network 
 features extractor, shared by actor and critic) with a linear policy head (SB3's
 ``action_net``) and value head (``value_net``), started from our A2C's initial weights for the
 same keys; so ``export_weights`` is a renaming and ``policy.npz`` is read by
-``NumpyPolicy.load`` like ours. Settings, budget, log rows and resume: docs/workflow.md,
-"Learners". stable-baselines3 and gymnasium are imported here only (the ``workflow`` extra).
+``NumpyPolicy.load`` like ours. The algorithm class is the learner's ``algorithm_class``, an
+import path (``stable_baselines3:PPO``; ``sb3_contrib:TRPO`` works the same way). Settings,
+budget, log rows and resume: docs/workflow.md, "Learners".
+
+This module needs stable-baselines3, gymnasium and torch (the ``workflow`` extra) and imports
+them at once; nothing else in sabp imports it (``sabp.learners`` names its train function by
+import path), so ``import sabp``, our A2C and rollouts work without them.
 """
 
 from __future__ import annotations
 
 import hashlib
+import inspect
 import io
 import json
 import math
 import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+try:
+    import stable_baselines3
+    import torch
+    from gymnasium.vector import AutoresetMode
+    from stable_baselines3.common.base_class import BaseAlgorithm
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.logger import Logger
+    from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+    from stable_baselines3.common.utils import LinearSchedule
+    from stable_baselines3.common.vec_env import VecEnv
+    from torch import nn
+except ImportError as err:
+    raise ImportError(f"sabp.sb3 needs stable-baselines3, gymnasium and torch (the 'workflow' "
+                      f"extra: pip install -e '.[workflow]'): {err}") from err
+
 from sabp.checkpoint import load_newest_valid, save_checkpoint
-from sabp.io import atomic_write_bytes, read_parquet
-from sabp.params import ALGORITHMS, PhysicsParams, SB3Params, TrainingParams, format_key
+from sabp.envs import RotatingBarrierVectorEnv
+from sabp.io import atomic_write_bytes
+from sabp.learners import Learner, get_learner
+from sabp.params import PhysicsParams, SB3Params, TrainingParams, format_key
 from sabp.physics import TARGET
 from sabp.policy import WEIGHT_NAMES, NumpyPolicy, n_features
 from sabp.training import (
+    Parameters,
     TrainResult,
     _write_outputs,
     initial_parameters,
@@ -38,217 +63,199 @@ from sabp.training import (
     training_seed_sequence,
 )
 
-SB3_CLASSES = {"sb3_a2c": "A2C", "sb3_ppo": "PPO"}
 _NAN_LOSSES = (math.nan,) * 4
-
-
-def decision_steps_of(train_log: str | os.PathLike) -> int:
-    """The environment (decision) steps a training run took: the sum over its log."""
-    return int(read_parquet(train_log, columns=["decision_steps"])["decision_steps"].sum())
-
-
-def _sb3():
-    import stable_baselines3
-    import torch
-    from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
-    from stable_baselines3.common.vec_env import VecEnv
-
-    return stable_baselines3, torch, BaseCallback, BaseFeaturesExtractor, VecEnv
-
-
-def _make_classes():
-    """The SB3 subclasses, defined on first use so that importing sabp.sb3 needs no SB3."""
-    _, torch, BaseCallback, BaseFeaturesExtractor, VecEnv = _sb3()
-    from gymnasium.vector import AutoresetMode
-    from torch import nn
-
-    from sabp.envs import RotatingBarrierVectorEnv
-
-    class SharedTrunk(BaseFeaturesExtractor):
-        """Our ``body``: Linear, tanh, Linear, tanh (shared by the policy and value heads)."""
-
-        def __init__(self, observation_space, hidden: tuple[int, int] = (64, 64)):
-            super().__init__(observation_space, int(hidden[1]))
-            n_in = int(observation_space.shape[0])
-            self.body = nn.Sequential(nn.Linear(n_in, hidden[0]), nn.Tanh(),
-                                      nn.Linear(hidden[0], hidden[1]), nn.Tanh())
-
-        def forward(self, observations: torch.Tensor) -> torch.Tensor:
-            return self.body(observations)
-
-    class SB3VecEnv(VecEnv):
-        """SB3's VecEnv over ``RotatingBarrierVectorEnv`` in SAME_STEP autoreset (SB3's
-        semantics: a finished sub-environment restarts at once, its last observation in
-        ``info["terminal_observation"]``). Rewards are multiplied by ``reward_scale`` (as our
-        A2C learns); ``info["sabp"]`` of a finished trajectory holds its unscaled return,
-        outcome code and end time. The first reset seeds the sub-environments from
-        ``seed`` (a SeedSequence: sabp's seeding); SB3's integer seeds are not used."""
-
-        def __init__(self, n_envs: int, physics: PhysicsParams, omega: float, pe_train: float,
-                     training: TrainingParams, seed: np.random.SeedSequence):
-            self.venv = RotatingBarrierVectorEnv(
-                n_envs, physics, omega, pe_train, training.a_p, training.state_input,
-                autoreset_mode=AutoresetMode.SAME_STEP)
-            super().__init__(n_envs, self.venv.single_observation_space,
-                             self.venv.single_action_space)
-            self.reward_scale = float(training.reward_scale)
-            self.returns = np.zeros(n_envs)  # unscaled, of the running trajectories
-            self._seed_seq: np.random.SeedSequence | None = seed
-            self._actions = np.zeros(n_envs, np.int64)
-
-        def reset(self):
-            obs, _ = self.venv.reset(seed=self._seed_seq)
-            self._seed_seq = None  # later resets keep the streams
-            self.returns[:] = 0.0
-            return obs
-
-        def step_async(self, actions: np.ndarray) -> None:
-            self._actions = np.asarray(actions, np.int64).reshape(self.num_envs)
-
-        def step_wait(self):
-            obs, rewards, terminated, _, info = self.venv.step(self._actions)
-            self.returns += rewards
-            infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
-            for i in np.flatnonzero(terminated):
-                final = info["final_info"]
-                infos[i] = {"terminal_observation": info["final_obs"][i],
-                            "sabp": (float(self.returns[i]), int(final["outcome"][i]),
-                                     float(final["time"][i]))}
-            self.returns[terminated] = 0.0
-            return obs, (rewards * self.reward_scale).astype(np.float32), terminated, infos
-
-        def get_state(self) -> dict[str, Any]:
-            b = self.venv.batch
-            return {"arrays": {k: getattr(b, k).copy() for k in _BATCH_STATE},
-                    "rngs": [g.bit_generator.state for g in self.venv.np_random],
-                    "done": self.venv._done.copy(), "returns": self.returns.copy()}
-
-        def set_state(self, state: dict[str, Any]) -> None:
-            b = self.venv.batch
-            for k, v in state["arrays"].items():
-                getattr(b, k)[...] = v
-            for g, s in zip(self.venv.np_random, state["rngs"], strict=True):
-                g.bit_generator.state = s
-            self.venv._done[...] = state["done"]
-            self.venv._started = True
-            self.returns[...] = state["returns"]
-            self._seed_seq = None
-
-        def close(self) -> None:
-            pass
-
-        def get_attr(self, attr_name, indices=None):
-            return [getattr(self.venv, attr_name) for _ in self._get_indices(indices)]
-
-        def set_attr(self, attr_name, value, indices=None) -> None:
-            setattr(self.venv, attr_name, value)
-
-        def env_method(self, method_name, *args, indices=None, **kwargs):
-            raise NotImplementedError("the sub-environments are one kernel, not objects")
-
-        def env_is_wrapped(self, wrapper_class, indices=None):
-            return [False for _ in self._get_indices(indices)]
-
-    class Recorder(BaseCallback):
-        """Our log's rows from SB3's run, the budget, and the checkpoints.
-
-        A row ("episode") is the next ``trajectories_per_episode`` trajectories to finish
-        (over all sub-environments, in the order they end), as one episode of ours; its
-        losses are those of the last update before it (NaN before the first),
-        ``decision_steps`` the environment steps since the row before. Training stops after
-        ``budget`` steps (rounded up to whole vector steps). Checkpoints: at the start of a
-        rollout (after an update) once ``checkpoint_every`` rows have been added."""
-
-        def __init__(self, budget: int, per_row: int, coefs: tuple[float, float],
-                     checkpoint_every: int, save):
-            super().__init__()
-            self.budget, self.per_row = int(budget), int(per_row)
-            self.vf_coef, self.ent_coef = coefs
-            self.checkpoint_every, self.save = checkpoint_every, save
-            self.rows: list[tuple] = []
-            self.pending: list[tuple[float, int, float]] = []
-            self.steps = 0  # since the last row
-            self.losses = _NAN_LOSSES
-            self.rows_at_checkpoint = 0
-
-        def get_state(self) -> dict[str, Any]:
-            return {k: getattr(self, k) for k in ("rows", "pending", "steps", "losses",
-                                                  "rows_at_checkpoint")}
-
-        def set_state(self, state: dict[str, Any]) -> None:
-            for k, v in state.items():
-                setattr(self, k, list(v) if isinstance(v, list) else v)
-
-        def _emit(self, trajectories: list[tuple[float, int, float]]) -> None:
-            ret = np.array([t[0] for t in trajectories])
-            success = np.array([t[1] == TARGET for t in trajectories], bool)
-            times = np.array([t[2] for t in trajectories])
-            self.rows.append((
-                len(self.rows), float(ret.mean()) if ret.size else math.nan,
-                float(times[success].mean()) if success.any() else math.nan,
-                float(success.mean()) if ret.size else math.nan, *self.losses, self.steps,
-                self.ent_coef))
-            self.steps = 0
-
-        def _on_rollout_start(self) -> None:
-            values = self.model.logger.name_to_value
-            if "train/value_loss" in values:  # after an update (SB3 records its losses)
-                policy = values.get("train/policy_loss",
-                                    values.get("train/policy_gradient_loss", math.nan))
-                entropy = -values["train/entropy_loss"]
-                value = values["train/value_loss"]
-                self.losses = (policy, value, entropy,
-                               policy + self.vf_coef * value - self.ent_coef * entropy)
-            if len(self.rows) - self.rows_at_checkpoint >= self.checkpoint_every:
-                self.rows_at_checkpoint = len(self.rows)
-                self.save(finished=False)
-
-        def _on_step(self) -> bool:
-            self.steps += self.training_env.num_envs
-            for info in self.locals["infos"]:
-                if "sabp" in info:
-                    self.pending.append(info["sabp"])
-                    if len(self.pending) == self.per_row:
-                        self._emit(self.pending)
-                        self.pending = []
-            return self.model.num_timesteps < self.budget
-
-        def _on_training_end(self) -> None:
-            if self.pending or self.steps:  # the tail: fewer trajectories than a row's
-                self._emit(self.pending)
-                self.pending = []
-
-    return SharedTrunk, SB3VecEnv, Recorder
-
-
 _BATCH_STATE = ("x", "y", "psi", "steps", "obs", "rewards", "events", "end_times")
-_CLASSES: tuple | None = None
 
 
-def sb3_classes() -> tuple:
-    """(SharedTrunk, SB3VecEnv, Recorder), built once."""
-    global _CLASSES
-    if _CLASSES is None:
-        _CLASSES = _make_classes()
-    return _CLASSES
+class SharedTrunk(BaseFeaturesExtractor):
+    """Our ``body``: Linear, tanh, Linear, tanh (shared by the policy and value heads)."""
+
+    def __init__(self, observation_space, hidden: tuple[int, int] = (64, 64)):
+        super().__init__(observation_space, int(hidden[1]))
+        n_in = int(observation_space.shape[0])
+        self.body = nn.Sequential(nn.Linear(n_in, hidden[0]), nn.Tanh(),
+                                  nn.Linear(hidden[0], hidden[1]), nn.Tanh())
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        return self.body(observations)
 
 
-def __getattr__(name: str) -> Any:
-    # `from sabp.sb3 import SharedTrunk` (and unpickling SB3's saved policy_kwargs) works
-    names = ("SharedTrunk", "SB3VecEnv", "Recorder")
-    if name in names:
-        return sb3_classes()[names.index(name)]
-    raise AttributeError(f"module 'sabp.sb3' has no attribute {name!r}")
+class SB3VecEnv(VecEnv):
+    """SB3's VecEnv over ``RotatingBarrierVectorEnv`` in SAME_STEP autoreset (SB3's
+    semantics: a finished sub-environment restarts at once, its last observation in
+    ``info["terminal_observation"]``). Rewards are multiplied by ``reward_scale`` (as our
+    A2C learns); ``info["sabp"]`` of a finished trajectory holds its unscaled return,
+    outcome code and end time. The first reset seeds the sub-environments from
+    ``seed`` (a SeedSequence: sabp's seeding); SB3's integer seeds are not used."""
+
+    def __init__(self, n_envs: int, physics: PhysicsParams, omega: float, pe_train: float,
+                 training: TrainingParams, seed: np.random.SeedSequence):
+        self.venv = RotatingBarrierVectorEnv(
+            n_envs, physics, omega, pe_train, training.a_p, training.state_input,
+            autoreset_mode=AutoresetMode.SAME_STEP)
+        super().__init__(n_envs, self.venv.single_observation_space,
+                         self.venv.single_action_space)
+        self.reward_scale = float(training.reward_scale)
+        self.returns = np.zeros(n_envs)  # unscaled, of the running trajectories
+        self._seed_seq: np.random.SeedSequence | None = seed
+        self._actions = np.zeros(n_envs, np.int64)
+
+    def reset(self):
+        obs, _ = self.venv.reset(seed=self._seed_seq)
+        self._seed_seq = None  # later resets keep the streams
+        self.returns[:] = 0.0
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions, np.int64).reshape(self.num_envs)
+
+    def step_wait(self):
+        obs, rewards, terminated, _, info = self.venv.step(self._actions)
+        self.returns += rewards
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        for i in np.flatnonzero(terminated):
+            final = info["final_info"]
+            infos[i] = {"terminal_observation": info["final_obs"][i],
+                        "sabp": (float(self.returns[i]), int(final["outcome"][i]),
+                                 float(final["time"][i]))}
+        self.returns[terminated] = 0.0
+        return obs, (rewards * self.reward_scale).astype(np.float32), terminated, infos
+
+    def get_state(self) -> dict[str, Any]:
+        b = self.venv.batch
+        return {"arrays": {k: getattr(b, k).copy() for k in _BATCH_STATE},
+                "rngs": [g.bit_generator.state for g in self.venv.np_random],
+                "done": self.venv._done.copy(), "returns": self.returns.copy()}
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        b = self.venv.batch
+        for k, v in state["arrays"].items():
+            getattr(b, k)[...] = v
+        for g, s in zip(self.venv.np_random, state["rngs"], strict=True):
+            g.bit_generator.state = s
+        self.venv._done[...] = state["done"]
+        self.venv._started = True
+        self.returns[...] = state["returns"]
+        self._seed_seq = None
+
+    def close(self) -> None:
+        pass
+
+    def get_attr(self, attr_name, indices=None):
+        return [getattr(self.venv, attr_name) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name, value, indices=None) -> None:
+        setattr(self.venv, attr_name, value)
+
+    def env_method(self, method_name, *args, indices=None, **kwargs):
+        raise NotImplementedError("the sub-environments are one kernel, not objects")
+
+    def env_is_wrapped(self, wrapper_class, indices=None):
+        return [False for _ in self._get_indices(indices)]
 
 
-def sb3_settings(algorithm: str, training: TrainingParams, sb3: SB3Params) -> dict[str, Any]:
-    """The SB3 constructor's keyword arguments: ``sb3``'s values, else ours (docs)."""
-    if algorithm not in SB3_CLASSES:
-        raise ValueError(f"not a stable-baselines3 learner: {algorithm!r} (one of "
-                         f"{ALGORITHMS[1:]})")
-    from stable_baselines3.common.utils import LinearSchedule
+class Recorder(BaseCallback):
+    """Our log's rows from SB3's run, the budget, and the checkpoints.
 
+    A row ("episode") is the next ``trajectories_per_episode`` trajectories to finish
+    (over all sub-environments, in the order they end), as one episode of ours; its
+    losses are those of the last update before it (NaN before the first, and where the
+    algorithm records none of that name), ``decision_steps`` the environment steps since
+    the row before. Training stops after ``budget`` steps (rounded up to whole vector
+    steps). Checkpoints: at the start of a rollout (after an update) once
+    ``checkpoint_every`` rows have been added."""
+
+    def __init__(self, budget: int, per_row: int, coefs: tuple[float, float],
+                 checkpoint_every: int, save: Callable[..., None]):
+        super().__init__()
+        self.budget, self.per_row = int(budget), int(per_row)
+        self.vf_coef, self.ent_coef = coefs
+        self.checkpoint_every, self.save = checkpoint_every, save
+        self.rows: list[tuple] = []
+        self.pending: list[tuple[float, int, float]] = []
+        self.steps = 0  # since the last row
+        self.losses = _NAN_LOSSES
+        self.rows_at_checkpoint = 0
+
+    def get_state(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in ("rows", "pending", "steps", "losses",
+                                              "rows_at_checkpoint")}
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        for k, v in state.items():
+            setattr(self, k, list(v) if isinstance(v, list) else v)
+
+    def _emit(self, trajectories: list[tuple[float, int, float]]) -> None:
+        ret = np.array([t[0] for t in trajectories])
+        success = np.array([t[1] == TARGET for t in trajectories], bool)
+        times = np.array([t[2] for t in trajectories])
+        self.rows.append((
+            len(self.rows), float(ret.mean()) if ret.size else math.nan,
+            float(times[success].mean()) if success.any() else math.nan,
+            float(success.mean()) if ret.size else math.nan, *self.losses, self.steps,
+            self.ent_coef))
+        self.steps = 0
+
+    def _on_rollout_start(self) -> None:
+        values = self.model.logger.name_to_value
+        if "train/value_loss" in values:  # after an update (SB3 records its losses)
+            policy = values.get("train/policy_loss",
+                                values.get("train/policy_gradient_loss", math.nan))
+            entropy = -values.get("train/entropy_loss", math.nan)
+            value = values["train/value_loss"]
+            self.losses = (policy, value, entropy,
+                           policy + self.vf_coef * value - self.ent_coef * entropy)
+        if len(self.rows) - self.rows_at_checkpoint >= self.checkpoint_every:
+            self.rows_at_checkpoint = len(self.rows)
+            self.save(finished=False)
+
+    def _on_step(self) -> bool:
+        self.steps += self.training_env.num_envs
+        for info in self.locals["infos"]:
+            if "sabp" in info:
+                self.pending.append(info["sabp"])
+                if len(self.pending) == self.per_row:
+                    self._emit(self.pending)
+                    self.pending = []
+        return self.model.num_timesteps < self.budget
+
+    def _on_training_end(self) -> None:
+        if self.pending or self.steps:  # the tail: fewer trajectories than a row's
+            self._emit(self.pending)
+            self.pending = []
+
+
+# --- SB3's internals, in one place: there is no public API for them. Written against
+# stable-baselines3 2.x (2.9.2; the workflow extra takes >=2.4,<3): OnPolicyAlgorithm keeps
+# the observations and episode-start flags of its next rollout step in `_last_obs` and
+# `_last_episode_starts` (set by `learn`'s setup, advanced by `collect_rollouts`; not in
+# `model.save`), its update count in `_n_updates` (in `model.save`).
+def _rollout_state(model: BaseAlgorithm) -> dict[str, np.ndarray]:
+    return {"last_obs": np.array(model._last_obs),
+            "last_episode_starts": np.array(model._last_episode_starts)}
+
+
+def _set_rollout_state(model: BaseAlgorithm, state: Mapping[str, Any]) -> None:
+    model._last_obs = state["last_obs"]
+    model._last_episode_starts = state["last_episode_starts"]
+
+
+def _n_updates(model: BaseAlgorithm) -> int:
+    return int(model._n_updates)
+
+
+def _learner(learner: Learner | str) -> Learner:
+    learner = get_learner(learner) if isinstance(learner, str) else learner
+    if learner.algorithm_class is None or learner.settings is not SB3Params:
+        raise ValueError(f"not a stable-baselines3 learner: {learner.name!r}")
+    return learner
+
+
+def sb3_settings(learner: Learner | str, training: TrainingParams,
+                 sb3: SB3Params) -> dict[str, Any]:
+    """The algorithm constructor's keyword arguments: ``sb3``'s values, else ours (docs);
+    only those its constructor takes (PPO's ``batch_size`` is not passed to A2C)."""
+    cls = _learner(learner).algorithm()
     lr = sb3.learning_rate if sb3.learning_rate is not None else training.learning_rate
     # ours: linear to learning_rate_final; here over the whole budget (SB3's progress)
     lr_schedule = (lr if training.learning_rate_final is None
@@ -262,28 +269,28 @@ def sb3_settings(algorithm: str, training: TrainingParams, sb3: SB3Params) -> di
         "vf_coef": sb3.vf_coef if sb3.vf_coef is not None else training.value_loss_weight,
         "max_grad_norm": clip if clip > 0 else math.inf,  # ours: 0 = no clipping
         "policy_kwargs": {
-            "features_extractor_class": sb3_classes()[0],
+            "features_extractor_class": SharedTrunk,
             "features_extractor_kwargs": {"hidden": tuple(training.hidden)},
             # no layers of SB3's own after the trunk: action_net and value_net are our heads
             "share_features_extractor": True, "net_arch": {"pi": [], "vf": []},
             "ortho_init": False},
         "device": "cpu", "verbose": 0, "seed": None,
+        "use_rms_prop": sb3.use_rms_prop,  # A2C
+        "batch_size": sb3.batch_size, "n_epochs": sb3.n_epochs,  # PPO
+        "clip_range": sb3.clip_range,
     }
     if sb3.n_steps is not None:
         kwargs["n_steps"] = sb3.n_steps
     if sb3.normalize_advantage is not None:
         kwargs["normalize_advantage"] = sb3.normalize_advantage
-    if algorithm == "sb3_a2c":
-        kwargs["use_rms_prop"] = sb3.use_rms_prop
-    if algorithm == "sb3_ppo" or not sb3.use_rms_prop:
+    taken = inspect.signature(cls.__init__).parameters
+    kwargs = {k: v for k, v in kwargs.items() if k in taken}
+    if not kwargs.get("use_rms_prop", False):
         kwargs["policy_kwargs"]["optimizer_kwargs"] = {"eps": 1e-8}  # Adam's, as ours (SB3: 1e-5)
-    if algorithm == "sb3_ppo":
-        kwargs.update(batch_size=sb3.batch_size, n_epochs=sb3.n_epochs,
-                      clip_range=sb3.clip_range)
     return kwargs
 
 
-def export_weights(model) -> dict[str, np.ndarray]:
+def export_weights(model: BaseAlgorithm) -> dict[str, np.ndarray]:
     """An SB3 model's weights (``SharedTrunk`` network) in our names and layout, float32."""
     policy = model.policy
     body = policy.features_extractor.body
@@ -293,10 +300,8 @@ def export_weights(model) -> dict[str, np.ndarray]:
     return dict(zip(WEIGHT_NAMES, arrays, strict=True))
 
 
-def load_weights(model, weights: dict[str, np.ndarray]) -> None:
+def load_weights(model: BaseAlgorithm, weights: dict[str, np.ndarray]) -> None:
     """Set an SB3 model's network from weights in our names (the inverse of export)."""
-    import torch
-
     policy = model.policy
     body = policy.features_extractor.body
     modules = (body[0], body[2], policy.action_net, policy.value_net)
@@ -309,80 +314,83 @@ def load_weights(model, weights: dict[str, np.ndarray]) -> None:
 def sb3_fingerprint(algorithm: str, physics: PhysicsParams, training: TrainingParams,
                     sb3: SB3Params, omega: float, pe_train: float, seed: int,
                     total_timesteps: int) -> str:
-    """Identity of an SB3 run (its checkpoints are never resumed by another)."""
+    """Identity of an SB3 run (its checkpoints are never resumed by another); ``algorithm``:
+    the learner's name."""
     text = json.dumps({"ours": run_fingerprint(physics, training, omega, pe_train, seed),
                        "algorithm": algorithm, "sb3": sb3.to_dict(),
                        "total_timesteps": int(total_timesteps)}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def build_model(algorithm: str, physics: PhysicsParams, training: TrainingParams,
+def build_model(learner: Learner | str, physics: PhysicsParams, training: TrainingParams,
                 sb3: SB3Params, omega: float, pe_train: float, seed: int,
-                axes: Mapping[str, Any] | None = None):
-    """The SB3 model of a run on its vector env: our initial weights for the same keys, the
-    torch and numpy global generators seeded from the run's own stream."""
-    stable_baselines3, torch, *_ = _sb3()
+                axes: Mapping[str, Any] | None = None) -> BaseAlgorithm:
+    """The SB3 model of a run on its vector env (``learner``: a registry entry or its name):
+    our initial weights for the same keys, the torch and numpy global generators seeded from
+    the run's own stream."""
+    learner = _learner(learner)
     torch.set_num_threads(1)  # a training job has one core (and results do not depend on it)
     torch_seq, episode_seq, sampler_seq = training_seed_sequence(omega, pe_train, seed,
                                                                   axes).spawn(3)
-    env = sb3_classes()[1](sb3.n_envs, physics, omega, pe_train, training, episode_seq)
-    cls = getattr(stable_baselines3, SB3_CLASSES[algorithm])
-    model = cls("MlpPolicy", env, **sb3_settings(algorithm, training, sb3))
+    env = SB3VecEnv(sb3.n_envs, physics, omega, pe_train, training, episode_seq)
+    model = learner.algorithm()("MlpPolicy", env, **sb3_settings(learner, training, sb3))
     params = initial_parameters(n_features(training.state_input), training.hidden,
                                 physics.action_angles().shape[0], torch_seq)
     # our initial policy: with the von Mises head its layer is B U, which SB3's softmax layer
     # then learns freely from (SB3 has no such head)
     policy_head(training, params, physics.action_angles())
     load_weights(model, params.as_dict())
-    _seed_globals(torch, sampler_seq)
+    _seed_globals(sampler_seq)
     return model
 
 
-def _seed_globals(torch, seq: np.random.SeedSequence) -> None:
+def _seed_globals(seq: np.random.SeedSequence) -> None:
     # SB3 samples actions with torch's global generator, PPO's minibatches with numpy's
     torch.manual_seed(int(seq.generate_state(1, np.uint64)[0] >> 1))
     np.random.seed(seq.generate_state(4))
 
 
-def train_sb3(algorithm: str, physics: PhysicsParams, training: TrainingParams,
+def train_sb3(learner: Learner | str, physics: PhysicsParams, training: TrainingParams,
               sb3: SB3Params, omega: float, pe_train: float, seed: int,
-              outdir: str | os.PathLike, total_timesteps: int,
+              outdir: str | os.PathLike, budget: int | None = None, *,
               provenance: dict[str, Any] | None = None,
-              axes: Mapping[str, Any] | None = None) -> TrainResult:
-    """Train one SB3 policy for ``total_timesteps`` decision steps; resume from
+              axes: Mapping[str, Any] | None = None, progress_every: int = 0) -> TrainResult:
+    """Train one SB3 policy for ``budget`` decision steps (the train function of the
+    registry's SB3 learners; ``learner``: an entry or its name); resume from
     ``outdir/checkpoints``. Writes ``policy.pt``, ``policy.npz`` and ``train_log.parquet``
-    as ``sabp.training.train`` does, and SB3's own ``sb3_model.zip``."""
-    stable_baselines3, torch, *_ = _sb3()
-    from stable_baselines3.common.logger import Logger
-
+    as ``sabp.training.train`` does, and SB3's own ``sb3_model.zip``. ``progress_every`` is
+    not used."""
+    learner = _learner(learner)
+    if budget is None:
+        raise ValueError(f"{learner.name}: no budget (decision steps) given")
+    total_timesteps = int(budget)
     outdir = Path(outdir)
     ckdir = outdir / "checkpoints"
-    fingerprint = sb3_fingerprint(algorithm, physics, training, sb3, omega, pe_train, seed,
+    fingerprint = sb3_fingerprint(learner.name, physics, training, sb3, omega, pe_train, seed,
                                   total_timesteps)
-    model = build_model(algorithm, physics, training, sb3, omega, pe_train, seed, axes)
+    model = build_model(learner, physics, training, sb3, omega, pe_train, seed, axes)
     env = model.get_env()
-    kwargs = sb3_settings(algorithm, training, sb3)
+    kwargs = sb3_settings(learner, training, sb3)
 
     def save(finished: bool) -> None:
         buf = io.BytesIO()
         model.save(buf)
         save_checkpoint(ckdir, model.num_timesteps, {
             "fingerprint": fingerprint, "model_zip": buf.getvalue(), "finished": finished,
-            "last_obs": np.array(model._last_obs), "env": env.get_state(),
-            "last_episode_starts": np.array(model._last_episode_starts),
+            **_rollout_state(model), "env": env.get_state(),
             "torch_rng": torch.get_rng_state(), "numpy_rng": np.random.get_state(),
             "recorder": recorder.get_state()}, keep=training.keep_checkpoints)
 
-    recorder = sb3_classes()[2](total_timesteps, training.trajectories_per_episode,
-                                (kwargs["vf_coef"], kwargs["ent_coef"]),
-                                training.checkpoint_every, save)
+    # an algorithm without a coefficient (TRPO has no ent_coef): NaN in the log
+    recorder = Recorder(total_timesteps, training.trajectories_per_episode,
+                        (kwargs.get("vf_coef", math.nan), kwargs.get("ent_coef", math.nan)),
+                        training.checkpoint_every, save)
     state = load_newest_valid(ckdir, fingerprint)
     resumed_from = None
     if state is not None:
-        cls = getattr(stable_baselines3, SB3_CLASSES[algorithm])
-        model = cls.load(io.BytesIO(state["model_zip"]), env=env, device="cpu")
-        model._last_obs = state["last_obs"]
-        model._last_episode_starts = state["last_episode_starts"]
+        model = learner.algorithm().load(io.BytesIO(state["model_zip"]), env=env,
+                                         device="cpu")
+        _set_rollout_state(model, state)
         env.set_state(state["env"])
         torch.set_rng_state(state["torch_rng"])
         np.random.set_state(state["numpy_rng"])
@@ -395,14 +403,12 @@ def train_sb3(algorithm: str, physics: PhysicsParams, training: TrainingParams,
         model.learn(total_timesteps - model.num_timesteps, callback=recorder,
                     log_interval=None, reset_num_timesteps=state is None)
         save(finished=True)
-    meta = {**(provenance or {}), "algorithm": algorithm, "omega": float(omega),
+    meta = {**(provenance or {}), "algorithm": learner.name, "omega": float(omega),
             "pe_train": format_key(pe_train), "episodes": len(recorder.rows),
             "seed": int(seed), "fingerprint": fingerprint, "training": training.to_dict(),
-            "sb3": sb3.to_dict(), "total_timesteps": int(total_timesteps),
-            "decision_steps": int(model.num_timesteps), "updates": int(model._n_updates),
+            "sb3": sb3.to_dict(), "total_timesteps": total_timesteps,
+            "decision_steps": int(model.num_timesteps), "updates": _n_updates(model),
             "stable_baselines3": stable_baselines3.__version__}
-    from sabp.training import Parameters
-
     weights = export_weights(model)
     params = Parameters([weights[k].shape for k in WEIGHT_NAMES])
     for dst, k in zip(params.views, WEIGHT_NAMES, strict=True):

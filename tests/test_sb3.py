@@ -1,5 +1,6 @@
 """sabp.sb3: stable-baselines3's A2C and PPO write our outputs, from our network."""
 
+import dataclasses
 import math
 import subprocess
 import sys
@@ -15,7 +16,7 @@ import torch  # noqa: E402
 from sabp.checkpoint import list_checkpoints  # noqa: E402
 from sabp.params import PhysicsParams, SB3Params, TrainingParams, split_training  # noqa: E402
 from sabp.policy import NumpyPolicy, n_features  # noqa: E402
-from sabp.sb3 import build_model, export_weights, train_sb3  # noqa: E402
+from sabp.sb3 import build_model, export_weights, sb3_settings, train_sb3  # noqa: E402
 from sabp.training import (  # noqa: E402
     LOG_COLUMNS,
     initial_parameters,
@@ -95,8 +96,8 @@ def test_outputs_budget_and_bit_identical_resume(tmp_path, algorithm):
 
 def test_settings_are_checked_by_name():
     assert split_training({"algorithm": "sb3_ppo", "sb3": {"n_envs": 2}, "gamma": 0.9}) == (
-        "sb3_ppo", {"gamma": 0.9}, {"n_envs": 2})
-    assert split_training({})[0] == "a2c"
+        "sb3_ppo", {"gamma": 0.9}, {"sb3": {"n_envs": 2}})
+    assert split_training({}) == ("a2c", {}, {"sb3": {}})
     with pytest.raises(ValueError, match="training.algorithm"):
         split_training({"algorithm": "dqn"})
     for bad, key in (({"n_envs": 0}, "n_envs"), ({"learning_rate": -1.0}, "learning_rate"),
@@ -107,14 +108,56 @@ def test_settings_are_checked_by_name():
 
 
 def test_sabp_works_without_stable_baselines3():
+    """Without the workflow extra: sabp, its registry and our A2C import; sabp.sb3 and an SB3
+    learner's training fail with an ImportError that names the learner."""
     code = (
         "import sys; sys.modules['stable_baselines3'] = None; sys.modules['gymnasium'] = None\n"
-        "import sabp, sabp.rollout, sabp.training, sabp.cli, sabp.sb3, sabp.workflow_grid\n"
+        "import sabp, sabp.rollout, sabp.training, sabp.cli, sabp.learners, sabp.workflow_grid\n"
         "try:\n"
-        "    sabp.sb3.SharedTrunk\n"
-        "except ImportError:\n"
+        "    import sabp.sb3\n"
+        "except ImportError as err:\n"
+        "    assert 'workflow' in str(err), err\n"
         "    print('no stable-baselines3: ok')\n"
+        "learner = sabp.learners.get_learner('sb3_ppo')\n"
+        "try:\n"
+        "    learner.train(None, None, None, 1.0, 1.0, 0, '.', 10)\n"
+        "except sabp.learners.LearnerImportError as err:\n"
+        "    assert 'sb3_ppo' in str(err) and 'sabp.sb3' in str(err), err\n"
+        "    print('train: ok')\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
-    assert out.stdout.strip() == "no stable-baselines3: ok"
+    assert out.stdout.split() == ["no", "stable-baselines3:", "ok", "train:", "ok"]
+
+
+def test_settings_follow_the_constructor_of_the_class():
+    """Keyword arguments are those the class takes: PPO's batch size is not passed to A2C,
+    RMSprop is A2C's only, Adam's eps is ours (1e-8) unless A2C takes RMSprop."""
+    a2c = sb3_settings("sb3_a2c", TRAINING, SB3)
+    ppo = sb3_settings("sb3_ppo", TRAINING, SB3)
+    assert "batch_size" not in a2c and a2c["use_rms_prop"] is False
+    assert (ppo["batch_size"], ppo["n_epochs"], ppo["clip_range"]) == (32, 2, 0.2)
+    assert "use_rms_prop" not in ppo
+    for kwargs in (a2c, ppo):
+        assert kwargs["policy_kwargs"]["optimizer_kwargs"] == {"eps": 1e-8}
+        assert kwargs["n_steps"] == 16 and kwargs["ent_coef"] == TRAINING.entropy_weight
+    rms = sb3_settings("sb3_a2c", TRAINING, SB3Params(use_rms_prop=True))
+    assert rms["use_rms_prop"] is True and "optimizer_kwargs" not in rms["policy_kwargs"]
+    with pytest.raises(ValueError, match="not a stable-baselines3 learner: 'a2c'"):
+        sb3_settings("a2c", TRAINING, SB3)
+
+
+def test_a_learner_by_import_path_trains_that_class(tmp_path, monkeypatch):
+    """A registry line with another class path is another learner: here stable-baselines3's
+    PPO under a new name, as sb3-contrib's TRPO would be (sb3_contrib:TRPO)."""
+    import stable_baselines3
+
+    from sabp import learners
+
+    entry = dataclasses.replace(learners.get_learner("sb3_ppo"), name="sb3_ppo_too")
+    monkeypatch.setitem(learners.LEARNERS, "sb3_ppo_too", entry)
+    result = entry.train(PHYSICS, TRAINING, SB3, math.pi, math.inf, 1, tmp_path, 400)
+    meta = NumpyPolicy.load(result.policy_npz).metadata
+    assert meta["algorithm"] == "sb3_ppo_too" and meta["decision_steps"] == 400
+    model = stable_baselines3.PPO.load(tmp_path / "sb3_model.zip")
+    assert isinstance(model, stable_baselines3.PPO)
