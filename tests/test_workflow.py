@@ -512,7 +512,7 @@ def test_adding_a_learner_runs_only_its_jobs_and_ours_keep_their_paths(tiny_copy
     cfg = tiny_with(lambda c: c["studies"]["trajectories"].update(algorithm=["a2c", "sb3_ppo"]))
     jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
     learner = "omega=1, pe_train=inf, seed=0, algorithm=sb3_ppo"
-    assert f"train_sb3[{learner}]" in jobs
+    assert f"train_learner[{learner}]" in jobs
     assert not any(j.startswith("train[") for j in jobs)  # ours: nothing retrains
     per_run = {j for j in jobs if j.split("[")[0] in ("paths", "rollout", "group_metrics")}
     assert per_run and all("seed=0/algorithm=sb3_ppo" in j for j in per_run), per_run

@@ -6,7 +6,8 @@ import re
 
 import sabp.workflow_grid as wg
 from sabp.figures import load_registry
-from sabp.params import PhysicsParams, SB3Params, TrainingParams, format_key, split_training
+from sabp.learners import LEARNERS, get_learner
+from sabp.params import PhysicsParams, TrainingParams, format_key, split_training
 
 
 # The key folders that follow the seed in a run's path (sabp.workflow_grid.RunKey.path): the
@@ -14,6 +15,8 @@ from sabp.params import PhysicsParams, SB3Params, TrainingParams, format_key, sp
 # them, so that one pattern serves every run.
 KEY_FOLDER = wg.KEY_FOLDER
 AXIS_FOLDER = wg.AXIS_FOLDER
+# the learners of the train_learner rule: the registry's but ours (the train rule's)
+OTHER_LEARNERS = "|".join(re.escape(n) for n, lr in LEARNERS.items() if not lr.is_default)
 # --- the expanded grid, computed once ---------------------------------------------------------
 # the paper's studies in their order, then the config's own
 STUDY_NAMES = [s for s in wg.STUDIES if s in config["studies"]] + sorted(
@@ -47,8 +50,11 @@ for _k in ROLLOUTS:
 # Training physics never carries a study's noise_scaling (it only changes rollouts). Keys in
 # canonical (sorted) order: params compare by value, not by how the config was written.
 PHYSICS = wg.canonical(config.get("physics") or {})
-# training.algorithm and training.sb3 are split off: our A2C's jobs get the settings they had
-_, TRAINING, SB3 = (wg.canonical(d) for d in split_training(config.get("training")))
+# training.algorithm and the learners' sections (training.sb3) are split off: our A2C's jobs
+# get the settings they had, each other learner's jobs its section (LEARNER_SETTINGS[section])
+_, _training, _sections = split_training(config.get("training"))
+TRAINING = wg.canonical(_training)
+LEARNER_SETTINGS = {name: wg.canonical(d) for name, d in _sections.items()}
 ROLLOUT = wg.canonical(config["rollout"])
 METRICS = wg.canonical(config["metrics"])
 ASTAR = wg.canonical(config["astar"])
@@ -56,7 +62,8 @@ PLOTS = wg.canonical(config["plots"]["settings"])
 # Fail here, before any job, when the package rejects a setting the schema let through.
 PhysicsParams.from_dict(PHYSICS)
 TRAIN_A_P = TrainingParams.from_dict(TRAINING).a_p
-SB3Params.from_dict(SB3)
+for _learner in LEARNERS.values():
+    _learner.parse_settings(LEARNER_SETTINGS)
 
 
 def rollout_policy(wc):
@@ -153,9 +160,20 @@ def train_runtime(wildcards, attempt):
     return int(30 + episodes * 0.02 * attempt)
 
 
-def sb3_budget_input(wc):
-    # an SB3 run without a budget of its own takes our A2C's decision steps (same keys)
-    if SB3.get("total_timesteps") is not None:
+def learner_settings(wc):
+    # the run's learner's section of `training` (training.sb3), {} for one without
+    return LEARNER_SETTINGS.get(get_learner(wc.algorithm).section, {})
+
+
+def learner_code_version(wc):
+    # TRAIN_CODE_VERSION (train.smk) and the learner's own (sabp.learners.Learner.code_version)
+    return (TRAIN_CODE_VERSION, get_learner(wc.algorithm).code_version)
+
+
+def learner_budget_input(wc):
+    # a run without a budget of its own takes our A2C's decision steps (same keys)
+    learner = get_learner(wc.algorithm)
+    if not learner.needs_ours_run(learner.parse_settings(LEARNER_SETTINGS)):
         return []
     ours = dataclasses.replace(wg.run_from_wildcards(wc), algorithm=wg.DEFAULT_ALGORITHM)
     return [wg.train_file(ours, "train_log.parquet")]

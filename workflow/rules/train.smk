@@ -1,6 +1,8 @@
-# Training: one A2C run per (omega, pe_train, seed); torch, one core.
+# Training: one run per (omega, pe_train, seed) and learner; one core. Rule train: ours (the
+# registry's default learner, no learner key in its paths); rule train_learner: the others.
 # Bump TRAIN_CODE_VERSION to retrain everything after a change of sabp/training.py (or the
-# script) that changes results: the workflow does not rerun on code edits (docs/workflow.md).
+# script) that changes results, a learner's code_version (sabp/learners.py) to retrain its
+# runs: the workflow does not rerun on code edits (docs/workflow.md).
 TRAIN_CODE_VERSION = 2
 
 
@@ -29,18 +31,18 @@ rule train:
         "../scripts/train.py"
 
 
-# stable-baselines3's learners (sabp.sb3; docs/workflow.md, "Learners"): the same outputs,
-# the learner's key after the seed. Budget: training.sb3.total_timesteps decision steps, or
-# (null, the default) those of our A2C's run of the same keys, read from its log.
-SB3_CODE_VERSION = 1
-
-
-rule train_sb3:
+# Every other learner of the registry (sabp.learners.LEARNERS; docs/workflow.md, "Learners"):
+# the same outputs, the learner's key after the seed; its settings section of `training`
+# (sb3: training.sb3) and its code version as params. Budget: its own (training.sb3.
+# total_timesteps), or, where that is null, the decision steps of our A2C's run of the same
+# keys, read from that run's log (learner_budget_input). The same script: it dispatches
+# through the registry.
+rule train_learner:
     wildcard_constraints:
         seed=rf"[0-9]+({AXIS_FOLDER})*",
-        algorithm=r"sb3_[a-z0-9]+",
+        algorithm=OTHER_LEARNERS,
     input:
-        ours_log=sb3_budget_input,
+        ours_log=learner_budget_input,
     output:
         pt="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}/policy.pt",
         npz="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}/policy.npz",
@@ -48,8 +50,8 @@ rule train_sb3:
     params:
         physics=run_physics,
         training=run_training,
-        sb3=SB3,
-        code_version=(TRAIN_CODE_VERSION, SB3_CODE_VERSION),
+        settings=learner_settings,
+        code_version=learner_code_version,
     log:
         "logs/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}.log",
     benchmark:
@@ -61,4 +63,4 @@ rule train_sb3:
     conda:
         CONDA_ENV
     script:
-        "../scripts/train_sb3.py"
+        "../scripts/train.py"
