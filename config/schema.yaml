@@ -113,7 +113,9 @@ $defs:
         - {$ref: "#/$defs/finite"}
         - {type: string, pattern: "^[A-Za-z0-9_.+-]+$"}
   algorithm:
-    description: a2c (ours), sb3_a2c or sb3_ppo (stable-baselines3's A2C and PPO)
+    description: >-
+      a2c (ours), sb3_a2c or sb3_ppo (stable-baselines3's A2C and PPO): the names of
+      sabp.learners.LEARNERS (tests/test_schema_params.py keeps them equal)
     type: string
     enum: [a2c, sb3_a2c, sb3_ppo]
   optional_positive:

@@ -307,9 +307,9 @@ def _axes_text(axes: Iterable[tuple[str, Any]]) -> str:
 class RunKey:
     """One training run: the job identity of training and of everything downstream.
 
-    omega in units of pi (``omega_rad``: rad per time unit); ``algorithm``: the learner
-    (sabp.params.ALGORITHMS), in the path only when it is not ours, so ours keep their paths
-    and every learner's run has its own (docs/workflow.md, "Learners"); ``axes``: the values
+    omega in units of pi (``omega_rad``: rad per time unit); ``algorithm``: the learner (a
+    name of sabp.learners.LEARNERS), in the path only when it is not ours, so ours keep their
+    paths and every learner's run has its own (docs/workflow.md, "Learners"); ``axes``: the values
     of the parameter axes its study varies, ((name, value), ...) sorted by name, in the path
     after the seed (none: today's paths).
     """

@@ -18,12 +18,13 @@ import jsonschema
 import pytest
 import yaml
 
-from sabp.params import PhysicsParams, SB3Params, TrainingParams
+from sabp.learners import LEARNERS, settings_sections
+from sabp.params import PhysicsParams, TrainingParams
 
 SCHEMA = yaml.safe_load((Path(__file__).parents[1] / "config" / "schema.yaml").read_text())
 # keys of a schema section that are not fields of its dataclass, and why
-NOT_FIELDS = {
-    "training": {"algorithm", "sb3"},  # split off by sabp.params.split_training
+NOT_FIELDS = {  # split off by sabp.params.split_training: the learner and its settings
+    "training": {"algorithm", *settings_sections()},
 }
 # fields of a dataclass that its schema section does not offer, and why
 NOT_IN_SCHEMA = {
@@ -39,7 +40,10 @@ CONTEXT = {
 SECTIONS = {
     "physics": (PhysicsParams, SCHEMA["properties"]["physics"]),
     "training": (TrainingParams, SCHEMA["properties"]["training"]),
-    "training.sb3": (SB3Params, SCHEMA["properties"]["training"]["properties"]["sb3"]),
+    # each learner's settings section (sabp.learners)
+    **{f"training.{lr.section}": (lr.settings,
+                                  SCHEMA["properties"]["training"]["properties"][lr.section])
+       for lr in LEARNERS.values() if lr.section is not None},
 }
 # Probes for every field: numbers around the usual bounds (0, 1, integers, fractions), the
 # non-finite ones, and values of other types; strings add their choices, pairs their shapes.
@@ -123,3 +127,12 @@ def test_the_agreement_test_can_fail():
                                               "U0": {"type": "number"}}}
     validator = _field_validator(loose, "U0")
     assert validator.is_valid(-1) and not _accepted_by_params(cls, "U0", -1)
+
+
+def test_the_schema_names_the_registrys_learners():
+    # config/schema.yaml's enum of training.algorithm (and of a study's `algorithm` list) is
+    # sabp.learners.LEARNERS: a new learner adds its name to both
+    assert SCHEMA["$defs"]["algorithm"]["enum"] == list(LEARNERS)
+    training = SCHEMA["properties"]["training"]["properties"]
+    assert training["algorithm"] == {"description": training["algorithm"]["description"],
+                                     "$ref": "#/$defs/algorithm"}
