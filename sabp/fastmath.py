@@ -12,6 +12,14 @@ import math
 
 import numba as nb
 
+# The compile flags of the project's kernels, written once (the kernels and the tests of these
+# functions use them): the network's and the learner's loops may reassociate (their sums
+# vectorise); the integrators' only contract and drop signed zeros, so that their order of
+# operations, hence their bits, stays fixed.
+NETWORK_FLAGS = {"error_model": "numpy", "fastmath": {"reassoc", "contract"}}
+INTEGRATOR_FLAGS = {"error_model": "numpy", "fastmath": {"contract", "nsz"}}
+KERNEL_FLAGS = {"network": NETWORK_FLAGS, "integrator": INTEGRATOR_FLAGS}
+
 EXP_NEG_ZMAX = 8.0  # exp_neg is valid on [0, EXP_NEG_ZMAX]
 _EXP_COEFFS = tuple(1.0 / math.factorial(k) for k in range(15))
 # tanh(x) = x P(x^2) / Q(x^2) on |x| <= _TANH_CLAMP: the rational approximation of Eigen's

@@ -43,6 +43,7 @@ import numba as nb
 import numpy as np
 
 from sabp.astar import max_speed
+from sabp.fastmath import INTEGRATOR_FLAGS
 from sabp.io import atomic_write
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, Integrator
@@ -337,7 +338,7 @@ def _bilinear(field, j, x, y, lo, inv_h, n):
             + fu * ((1.0 - fv) * field[j, i + 1, k] + fv * field[j, i + 1, k + 1]))
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract", "nsz"})
+@nb.njit(cache=True, nogil=True, **INTEGRATOR_FLAGS)
 def _backward_step(coef, harm_t, belief, lo, h, n, goal_x, goal_y, r2, box, substeps,
                    decision_dt, t_k, last, gamma, reward_target, penalty, tie, segment_test,
                    reach, w_v, w_s, w_m, w_vq, w_sq, w_mq, v, s, m, vq, sq, mq):

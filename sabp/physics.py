@@ -16,7 +16,7 @@ import numba as nb
 import numpy as np
 
 from sabp.barrier import drift_factors
-from sabp.fastmath import EXP_NEG_ZMAX, sincos
+from sabp.fastmath import EXP_NEG_ZMAX, INTEGRATOR_FLAGS, sincos
 from sabp.params import PhysicsParams
 
 # Event codes written by the integrator (per particle, per decision step).
@@ -55,7 +55,7 @@ def force(params: PhysicsParams, omega: float, x, y, t):
 _CHUNK = 256  # particles advanced together (their state stays in L1 cache)
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={'contract','nsz'})
+@nb.njit(cache=True, nogil=True, **INTEGRATOR_FLAGS)
 def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, kappa_over_a,
              inv_two_sigma2, inv_sigma2, cutoff2, shape, alpha, noise_std_exact, normals,
              wall_x, goal_x, goal_y, target_r2, box_l, stop_at_wall, stop_at_target,

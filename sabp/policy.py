@@ -23,7 +23,7 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from sabp.fastmath import exp_neg_wide, tanh
+from sabp.fastmath import NETWORK_FLAGS, exp_neg_wide, tanh
 from sabp.io import atomic_write
 from sabp.params import STATE_INPUTS, PhysicsParams
 
@@ -220,7 +220,7 @@ def _body_and_value(state, w1, b1, w2, b2, wv, bv, h1_row, h2_row):
     return acc
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
 def forward_rows(states, w1, b1, w2, b2, wp, bp, wv, bv, h1, h2, logits, values):
     """The network on every row of ``states``: hidden layers, policy logits and value.
 
@@ -234,7 +234,7 @@ def forward_rows(states, w1, b1, w2, b2, wp, bp, wv, bv, h1, h2, logits, values)
         _dense(h2[i], wp, bp, logits[i], False)
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
 def forward_rows_low_rank(states, w1, b1, w2, b2, head_w, head_b, basis, wv, bv, h1, h2,
                           logits, values):
     """``forward_rows`` for a policy layer of low rank, wp = basis head_w, bp = basis head_b:
@@ -299,7 +299,7 @@ def argmax_row(logits_row):
     return best
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
 def _act_rows(states, w1, b1, w2, b2, wp, bp, basis, wv, bv, uniforms, greedy, actions):
     """The action of every row of ``states``: the network (``forward_rows``, or its low-rank
     form when ``basis`` is not empty, as in ``sabp.training._episode``) and the draw

@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 
 from sabp.checkpoint import load_newest_valid, save_checkpoint
+from sabp.fastmath import NETWORK_FLAGS
 from sabp.io import atomic_write, write_parquet
 from sabp.io import provenance as make_provenance
 from sabp.params import STATE_INPUTS, PhysicsParams, TrainingParams, format_key
@@ -190,7 +191,7 @@ def step_outcome(event, event_time, steps_done, x, y, decision_dt, max_decisions
     return ev, t_end, r
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
 def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv_box, t_max,
              omega, grid_cx, grid_cy, before_normals, after_normals, noisy, reset_psi, substeps,
              decision_dt, max_decisions, start_x, start_y, reward_target, penalty, greedy, rng,
@@ -452,7 +453,7 @@ def gae_advantages(traj, rewards, values, gamma, lam, n):
     return adv
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
 def _output_gradients(logits, weights, values, actions, adv_policy, value_target, coef_policy,
                       coef_value, coef_entropy, basis_t, d_head, d_values):
     """Mean losses over the rows, and the gradient of
@@ -511,7 +512,7 @@ def _output_gradients(logits, weights, values, actions, adv_policy, value_target
     return policy_loss * inv_m, value_loss * inv_m, entropy * inv_m
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
 def _head_backward(h2, d_head, d_values, head_weight, wv, gp, gbp, gv, gbv, d_h2):
     """The policy and value layers' gradients (gp, gbp, gv, gbv: zeroed here) and the
     gradient at the second hidden layer's input, d_h2 = (d_head W_pi + d_V w_V) (1 - h2^2)."""
@@ -537,7 +538,7 @@ def _head_backward(h2, d_head, d_values, head_weight, wv, gp, gbp, gv, gbv, d_h2
             d_h2[s, k] *= 1.0 - h2[s, k] * h2[s, k]
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
 def _body_backward(h1, d_h2, d_h1, gb1, gb2):
     """d_h1 = d_h2 W_2 (BLAS, before this call) becomes the gradient at the first layer's
     input, d_h1 (1 - h1^2), in place; the two layers' bias gradients gb1, gb2 are the sums

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from sabp.fastmath import NETWORK_FLAGS
 from sabp.params import STATE_INPUTS, PhysicsParams
 from sabp.physics import RUNNING, _advance
 from sabp.policy import _features, n_features, state_features
@@ -89,7 +90,7 @@ class ParticleBatch:
 
 
 # the flags of sabp.training._episode: step_outcome (inlined) then gives the same bits
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
+@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
 def _step_batch(x, y, psi, steps, actions, stepping, noise, angles, grid_cx, grid_cy,
                 before_normals, after_normals, noisy, reset_psi, substeps, decision_dt,
                 max_decisions, reward_target, penalty, feature_mode, inv_box, t_max, omega,
