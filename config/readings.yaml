@@ -15,8 +15,8 @@
 #     changes every claim; the noise-free claims 1-4 and 8 and the simulation-noise claims
 #     5a-b are decided at each lambda (sorting and static), under the default noise reading
 #     and learner.
-#   The paper noise reading at lambda = 0.0607 (cell LP): the two readings that reproduce
-#     claims 5a-b, 7b-c (paper) and 8c (0.0607) together, for claims 5-7.
+#   The paper noise reading at lambda = 0.0607 and 0.006 (cells LP, LP2): the readings that
+#     reproduce claims 5a-b, 7b-c (paper) and 8b-c (weak lambda) together, for claims 5-7.
 # Claims 1-4 and 8 do not depend on the noise reading (no noise), and claims 2 and 8 depend
 # on the learner only through whether it reaches A*'s path (optimality.csv says so).
 # 5 seeds (verdicts of 1 or 2 of 3 in session 9's 3 seeds sat within the seeds' spread).
@@ -47,6 +47,7 @@ studies:
       - {barrier_strength: 0.0607}
       - {barrier_strength: 0.006}
       - {barrier_strength: 0.0607, noise_reading: paper}
+      - {barrier_strength: 0.006, noise_reading: paper}
   noisy_training:         # claims 6-7 (Fig. 5b-d)
     omega: [1]
     pe_train: [inf, 1.0e+4, 1.0e+3, 100]
@@ -63,6 +64,7 @@ studies:
       - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000}
       - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000, noise_reading: paper}
       - {barrier_strength: 0.0607, noise_reading: paper}
+      - {barrier_strength: 0.006, noise_reading: paper}
   static:                 # claim 8 (Fig. 6)
     omega: [0, 1]
     pe_train: [inf]
