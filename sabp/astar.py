@@ -28,7 +28,7 @@ import numba as nb
 import numpy as np
 import pandas as pd
 
-from sabp.params import PhysicsParams
+from sabp.params import PhysicsParams, omega_key
 from sabp.physics import RUNNING, TARGET, WALL, Integrator
 
 GOALS = ("target", "wall")
@@ -104,7 +104,7 @@ class AStarResult:
         return {
             "T_astar": self.time,
             "omega": self.omega,
-            "omega_over_pi": self.omega / math.pi,
+            "omega_over_pi": omega_key(self.omega),
             "a_p": self.a_p,
             "goal": self.goal,
             "resolution": self.resolution.to_dict(),

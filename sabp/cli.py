@@ -14,7 +14,15 @@ from pathlib import Path
 from typing import Any
 
 from sabp.learners import LearnerImportError, get_learner
-from sabp.params import PhysicsParams, TrainingParams, format_key, parse_pe, split_training
+from sabp.params import (
+    PhysicsParams,
+    TrainingParams,
+    format_key,
+    omega_key,
+    omega_rad,
+    parse_pe,
+    split_training,
+)
 
 
 class UsageError(Exception):
@@ -153,7 +161,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     settings = learner.parse_settings(sections)
     budget = learner.budget(settings)  # here no run of ours to take it from
     provenance = {"command": "python -m sabp train", "omega_pi": args.omega}
-    result = learner.train(physics, training, settings, args.omega * math.pi, args.pe_train,
+    result = learner.train(physics, training, settings, omega_rad(args.omega), args.pe_train,
                            args.seed, args.outdir, budget, provenance=provenance,
                            progress_every=args.progress_every)
     print(f"wrote {result.policy_pt}, {result.policy_npz}, {result.train_log}")
@@ -185,7 +193,7 @@ def cmd_rollout(args: argparse.Namespace) -> int:
         keys = wg.RolloutKey(wg.GroupKey(run, pe, scaling), args.a_p).keys
         omega_pi = run.omega
     elif "omega" in meta or args.omega is not None:  # another policy: its file names it
-        omega_pi = args.omega if args.omega is not None else meta["omega"] / math.pi
+        omega_pi = args.omega if args.omega is not None else omega_key(meta["omega"])
         keys = {"omega": omega_pi, "pe_sim": pe, "a_p": args.a_p, "noise_scaling": scaling,
                 "policy": Path(args.policy).name}
     else:
@@ -196,7 +204,7 @@ def cmd_rollout(args: argparse.Namespace) -> int:
     if args.greedy:
         keys["greedy"] = 1
     rng = rng_for("rollout", args.seed, **keys)
-    table, paths = simulate(policy, physics, omega_pi * math.pi, args.a_p, pe, args.n, rng,
+    table, paths = simulate(policy, physics, omega_rad(omega_pi), args.a_p, pe, args.n, rng,
                             greedy=args.greedy, n_paths=args.n_paths)
     meta = {"keys": {k: (format_key(v) if isinstance(v, float) else v) for k, v in keys.items()},
             "seed": args.seed, "physics": physics.to_dict(), "trajectories": args.n,

@@ -45,7 +45,7 @@ import numpy as np
 from sabp.astar import max_speed
 from sabp.fastmath import INTEGRATOR_FLAGS
 from sabp.io import atomic_write
-from sabp.params import PhysicsParams, TrainingParams
+from sabp.params import PhysicsParams, TrainingParams, omega_key
 from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, Integrator
 from sabp.training import PENALTY_PER_DISTANCE, REWARD_TARGET
 
@@ -479,7 +479,7 @@ class NoiseOptimum:
         return self.values[max(k - back, 0)]
 
     def metadata(self) -> dict[str, Any]:
-        return {"omega": self.omega, "omega_over_pi": self.omega / math.pi, "a_p": self.a_p,
+        return {"omega": self.omega, "omega_over_pi": omega_key(self.omega), "a_p": self.a_p,
                 "pe": self.pe, "alpha": self.chain.alpha, "pe_effective": self.chain.pe,
                 "settings": self.settings.to_dict(), "predictions": self.predictions,
                 **self.info}

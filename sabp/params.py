@@ -445,6 +445,17 @@ def parse_pe(value: Any, name: str = "Peclet number") -> float:
     return pe
 
 
+def omega_rad(omega_key: float) -> float:
+    """omega in rad per time unit from its key (units of pi: configs, paths, seeds, tables)."""
+    return float(omega_key) * math.pi
+
+
+def omega_key(omega_in_rad: float) -> float:
+    """omega's key (units of pi) from rad per time unit, at the key's precision (format_key),
+    so that the key of omega_rad(1) is 1, not 0.9999999999999999."""
+    return float(format_key(float(omega_in_rad) / math.pi))
+
+
 def format_key(value: float) -> str:
     """Canonical text of a grid value for paths and seeds: 1 -> '1', 0.5 -> '0.5', inf -> 'inf'."""
     value = float(value)

@@ -10,7 +10,6 @@ policy (the paper's error bars at Pe_sim = inf need that) unless ``greedy``. Tor
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
@@ -20,7 +19,7 @@ import pandas as pd
 
 from sabp.env import Swarm
 from sabp.io import is_current, write_parquet
-from sabp.params import PhysicsParams
+from sabp.params import PhysicsParams, omega_rad
 from sabp.physics import OUTCOME_NAMES, WALL, Integrator
 from sabp.policy import NumpyPolicy, state_features
 from sabp.seeding import rng_for
@@ -122,7 +121,7 @@ def write_rollouts(policy_file: str, targets: Sequence[tuple[str, Mapping[str, A
         if policy is None:
             policy = NumpyPolicy.load(policy_file)
         rng = rng_for("rollout", settings["root_seed"], **keys)
-        table, _ = simulate(policy, physics, float(keys["omega"]) * math.pi,
+        table, _ = simulate(policy, physics, omega_rad(keys["omega"]),
                             float(keys["a_p"]), float(keys["pe_sim"]),
                             int(settings["trajectories"]), rng)
         write_parquet(table, path, meta)

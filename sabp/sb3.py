@@ -54,6 +54,7 @@ from sabp.params import PhysicsParams, SB3Params, TrainingParams, format_key
 from sabp.physics import TARGET
 from sabp.policy import WEIGHT_NAMES, NumpyPolicy, n_features
 from sabp.training import (
+    LogRow,
     Parameters,
     TrainResult,
     _write_outputs,
@@ -171,7 +172,7 @@ class Recorder(BaseCallback):
         self.budget, self.per_row = int(budget), int(per_row)
         self.vf_coef, self.ent_coef = coefs
         self.checkpoint_every, self.save = checkpoint_every, save
-        self.rows: list[tuple] = []
+        self.rows: list[LogRow] = []
         self.pending: list[tuple[float, int, float]] = []
         self.steps = 0  # since the last row
         self.losses = _NAN_LOSSES
@@ -189,7 +190,7 @@ class Recorder(BaseCallback):
         ret = np.array([t[0] for t in trajectories])
         success = np.array([t[1] == TARGET for t in trajectories], bool)
         times = np.array([t[2] for t in trajectories])
-        self.rows.append((
+        self.rows.append(LogRow(
             len(self.rows), float(ret.mean()) if ret.size else math.nan,
             float(times[success].mean()) if success.any() else math.nan,
             float(success.mean()) if ret.size else math.nan, *self.losses, self.steps,

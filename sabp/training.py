@@ -24,7 +24,7 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba as nb
 import numpy as np
@@ -34,7 +34,7 @@ from sabp.checkpoint import load_newest_valid, save_checkpoint
 from sabp.fastmath import NETWORK_FLAGS
 from sabp.io import atomic_write, write_parquet
 from sabp.io import provenance as make_provenance
-from sabp.params import STATE_INPUTS, PhysicsParams, TrainingParams, format_key
+from sabp.params import STATE_INPUTS, PhysicsParams, TrainingParams, format_key, omega_key
 from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, TIME_LIMIT, Integrator, _advance
 from sabp.policy import (
     WEIGHT_NAMES,
@@ -54,8 +54,23 @@ from sabp.seeding import seed_sequence
 REWARD_TARGET = 100.0  # +100 for reaching the target domain
 PENALTY_PER_DISTANCE = 100.0  # -100 R_g for leaving the box or running out of time
 
-LOG_COLUMNS = ("episode", "mean_return", "mean_arrival_time", "success_rate", "policy_loss",
-               "value_loss", "entropy", "total_loss", "decision_steps", "entropy_weight")
+
+class LogRow(NamedTuple):
+    """One row of a training log (``train_log.parquet``): an episode of any learner."""
+
+    episode: int
+    mean_return: float
+    mean_arrival_time: float  # over the trajectories that reached the target (NaN: none)
+    success_rate: float
+    policy_loss: float
+    value_loss: float
+    entropy: float
+    total_loss: float
+    decision_steps: int
+    entropy_weight: float
+
+
+LOG_COLUMNS = LogRow._fields
 
 
 @dataclass
@@ -202,8 +217,8 @@ def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv
     ``basis`` (n_actions, r) with r > 0: wp, bp are a low-rank policy layer's, logits =
     basis (wp h + bp); an empty ``basis``: wp, bp are the softmax layer.
     """
-    goal_x = after_normals[1]
-    goal_y = after_normals[2]
+    # the Integrator's constants_after_normals, by name (their order is _advance's)
+    _wall_x, goal_x, goal_y, _target_r2, _box_half, _stop_wall, _stop_target = after_normals
     dt = decision_dt
     # running particles, compact
     ids = np.arange(n)
@@ -673,7 +688,7 @@ def training_seed_sequence(omega: float, pe_train: float, seed: int,
                            axes: Mapping[str, Any] | None = None) -> np.random.SeedSequence:
     """Keys of a training run -> SeedSequence (omega in units of pi, as in the result paths;
     ``axes``: the values of the parameter axes of the run's study, keys of the seed too)."""
-    return seed_sequence("train", int(seed), omega=round(omega / math.pi, 12),
+    return seed_sequence("train", int(seed), omega=omega_key(omega),
                          pe_train=pe_train, **(axes or {}))
 
 
@@ -710,7 +725,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     trainable = head.trainable if head is not None else params  # what Adam and checkpoints hold
     adam = Adam.zeros(trainable.flat.shape[0])
     rng = np.random.Generator(np.random.PCG64(episode_seq))
-    log: list[tuple] = []
+    log: list[LogRow] = []
     adapted_entropy_weight = training.entropy_weight  # the controller's state (entropy_target)
     start_episode = 0
     resumed_from = None
@@ -722,7 +737,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
             head.expand()
         adam = Adam(state["adam_m"].copy(), state["adam_v"].copy(), int(state["adam_step"]))
         rng.bit_generator.state = state["numpy_rng"]
-        log = [tuple(row) for row in state["log"]]
+        log = [LogRow(*row) for row in state["log"]]
         adapted_entropy_weight = float(state["entropy_weight"])
         start_episode = resumed_from = int(state["episode"])
         print(f"sabp: resuming {outdir} from episode {start_episode}", file=sys.stderr)
@@ -743,8 +758,9 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
         if training.entropy_target is not None:
             adapted_entropy_weight = adapt_entropy_weight(training, episode,
                                                           adapted_entropy_weight, losses[2])
-        log.append((episode, *_episode_statistics(ep.total_reward, ep.outcome, ep.end_time),
-                    *losses, int(ep.rewards.shape[0]), entropy_weight))
+        log.append(LogRow(episode,
+                          *_episode_statistics(ep.total_reward, ep.outcome, ep.end_time),
+                          *losses, int(ep.rewards.shape[0]), entropy_weight))
         done = episode + 1
         if done % training.checkpoint_every == 0 or done == training.episodes:
             save_checkpoint(ckdir, done, {
@@ -756,8 +772,8 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
         if progress_every and done % progress_every == 0:
             rate = (done - start_episode) / (time.perf_counter() - t_start)
             recent = log[-progress_every:]
-            print(f"episode {done}: success {np.mean([r[3] for r in recent]):.2f} "
-                  f"arrival {np.nanmean([r[2] for r in recent]):.3f} "
+            print(f"episode {done}: success {np.mean([r.success_rate for r in recent]):.2f} "
+                  f"arrival {np.nanmean([r.mean_arrival_time for r in recent]):.3f} "
                   f"({rate:.0f} episodes/s)", file=sys.stderr)
 
     if head is not None:
@@ -783,7 +799,7 @@ def initial_parameters(n_in: int, hidden: tuple[int, int], n_actions: int,
     return params
 
 
-def _write_outputs(outdir: Path, params: Parameters, policy: NumpyPolicy, log: list[tuple],
+def _write_outputs(outdir: Path, params: Parameters, policy: NumpyPolicy, log: list[LogRow],
                    physics: PhysicsParams, meta: dict[str, Any]) -> tuple[Path, Path, Path]:
     import io
 

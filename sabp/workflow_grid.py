@@ -19,7 +19,14 @@ from dataclasses import dataclass
 from itertools import product
 from typing import Any
 
-from sabp.params import DEFAULT_ALGORITHM, format_key, parse_pe, split_training
+from sabp.params import (
+    DEFAULT_ALGORITHM,
+    format_key,
+    omega_key,
+    omega_rad,
+    parse_pe,
+    split_training,
+)
 
 STUDIES = ("trajectories", "sorting", "noisy_training", "static", "omega_scan",
            "stokes_sorting", "learners")
@@ -328,7 +335,7 @@ class RunKey:
 
     @property
     def omega_rad(self) -> float:
-        return self.omega * math.pi
+        return omega_rad(self.omega)
 
     @property
     def keys(self) -> dict[str, Any]:
@@ -367,7 +374,7 @@ class AStarKey:
 
     @property
     def omega_rad(self) -> float:
-        return self.omega * math.pi
+        return omega_rad(self.omega)
 
     def physics(self, base: Mapping[str, Any]) -> dict[str, Any]:
         return apply_axes(base, self.axes, "physics")
@@ -809,7 +816,7 @@ def run_from_metadata(meta: Mapping[str, Any]) -> RunKey:
     seed_text = str((meta.get("keys") or {}).get("seed", ""))
     if "/" in seed_text:
         axes = _suffix_keys(seed_text.split("/")[1:], f"policy keys {seed_text!r}")[1]
-    return RunKey(_canon(float(meta["omega"]) / math.pi), parse_pe(meta["pe_train"]),
+    return RunKey(omega_key(meta["omega"]), parse_pe(meta["pe_train"]),
                   int(meta["seed"]), DEFAULT_ALGORITHM, axes)
 
 

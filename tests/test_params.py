@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from sabp.params import PhysicsParams, TrainingParams, format_key, parse_pe
+from sabp.params import PhysicsParams, TrainingParams, format_key, omega_key, omega_rad, parse_pe
 
 
 def test_unknown_key_is_named():
@@ -35,6 +35,21 @@ def test_pe_parsing_and_keys():
         parse_pe(0)
     assert [format_key(v) for v in (1, 0.5, math.inf, 1e4, 0.1 * 3)] == [
         "1", "0.5", "inf", "10000", "0.3"]
+
+
+def test_omega_is_converted_at_the_key_precision():
+    """omega's key (units of pi) and its value (rad per time unit): one conversion, whose
+    round trip gives the key itself, so seeds and paths keyed by omega_key(omega_rad(k)) are
+    those of k."""
+    from sabp.seeding import seed_sequence
+    from sabp.training import training_seed_sequence
+
+    for key in (0.0, 0.1, 0.25, 1.0, 1.5, 3.0, -0.5):
+        assert omega_rad(key) == key * math.pi
+        assert omega_key(omega_rad(key)) == key
+    assert 0.1 * 3 != 0.3 and omega_key(0.1 * 3 * math.pi) == 0.3
+    assert (training_seed_sequence(math.pi, math.inf, 3).entropy
+            == seed_sequence("train", 3, omega=1, pe_train=math.inf).entropy)
 
 
 def test_round_trip_dicts():

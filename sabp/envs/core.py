@@ -97,8 +97,8 @@ def _step_batch(x, y, psi, steps, actions, stepping, noise, angles, grid_cx, gri
                 obs, rewards, events, end_times):
     """Advance the stepping particles by one decision, grouped by clock (one ``_advance``
     call per distinct step index, in compact arrays as in the training episode)."""
-    goal_x = after_normals[1]
-    goal_y = after_normals[2]
+    # the Integrator's constants_after_normals, by name (their order is _advance's)
+    _wall_x, goal_x, goal_y, _target_r2, _box_half, _stop_wall, _stop_target = after_normals
     sel = np.flatnonzero(stepping)
     order = sel[np.argsort(steps[sel], kind="mergesort")]  # stable: index order per clock
     m_max = order.shape[0]

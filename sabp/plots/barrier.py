@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.contour import QuadContourSet
 
-from sabp.params import PhysicsParams
+from sabp.params import PhysicsParams, omega_rad
 from sabp.physics import potential
 from sabp.plots.output import save
 from sabp.plots.query import is_empty, select, values_present
@@ -51,7 +51,7 @@ def draw_barrier(
     half = physics.box_half_width
     g = np.linspace(-half, half, int(s["grid_points"]))
     xx, yy = np.meshgrid(g, g)
-    u = np.asarray(potential(physics, float(omega_pi) * math.pi, xx, yy, t), dtype=float)
+    u = np.asarray(potential(physics, omega_rad(omega_pi), xx, yy, t), dtype=float)
     cs = None
     if physics.U0 > 0 and np.nanmax(u) > 0:
         rel = u / physics.U0
