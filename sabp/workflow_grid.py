@@ -310,6 +310,14 @@ def _axes_text(axes: Iterable[tuple[str, Any]]) -> str:
 # --------------------------------------------------------------------------------------------
 # Keys
 # --------------------------------------------------------------------------------------------
+# The folders of a run, of its learner (not ours) and of a simulation group, as Snakemake
+# wildcard patterns: the keys' paths below and the rules' outputs (workflow/rules) are both
+# built from them. The seed wildcard carries the axes folders (``_axes_text``).
+RUN_PATTERN = "omega={omega}/pe_train={pe_train}/seed={seed}"
+LEARNER_PATTERN = "algorithm={algorithm}"
+PE_SIM_PATTERN = "pe_sim={pe_sim}"
+GROUP_PATTERN = f"{RUN_PATTERN}/{PE_SIM_PATTERN}"
+
 @dataclass(frozen=True, order=True)
 class RunKey:
     """One training run: the job identity of training and of everything downstream.
@@ -329,9 +337,12 @@ class RunKey:
 
     @property
     def path(self) -> str:
-        learner = "" if self.algorithm == DEFAULT_ALGORITHM else f"/algorithm={self.algorithm}"
-        return (f"omega={format_key(self.omega)}/pe_train={format_key(self.pe_train)}/"
-                f"seed={int(self.seed)}{_axes_text(self.axes)}{learner}")
+        path = RUN_PATTERN.format(omega=format_key(self.omega),
+                                  pe_train=format_key(self.pe_train),
+                                  seed=f"{int(self.seed)}{_axes_text(self.axes)}")
+        if self.algorithm == DEFAULT_ALGORITHM:
+            return path
+        return f"{path}/{LEARNER_PATTERN.format(algorithm=self.algorithm)}"
 
     @property
     def omega_rad(self) -> float:
@@ -472,7 +483,8 @@ class GroupKey:
 
     @property
     def path(self) -> str:
-        return f"{self.run.path}/pe_sim={format_key(self.pe_sim)}"
+        # GROUP_PATTERN, after the run's folders (the learner's included)
+        return f"{self.run.path}/{PE_SIM_PATTERN.format(pe_sim=format_key(self.pe_sim))}"
 
 
 @dataclass(frozen=True, order=True)

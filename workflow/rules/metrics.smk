@@ -25,17 +25,17 @@ rule group_metrics:
     input:
         rollouts_of_group,
     output:
-        summary="results/{metrics}/summary/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/summary.parquet",
-        rsm="results/{metrics}/rsm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/rsm.parquet",
-        esm="results/{metrics}/esm/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/esm.parquet",
-        hist="results/{metrics}/hist/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}/hist.parquet",
+        summary=f"results/{{metrics}}/summary/{wg.GROUP_PATTERN}/summary.parquet",
+        rsm=f"results/{{metrics}}/rsm/{wg.GROUP_PATTERN}/rsm.parquet",
+        esm=f"results/{{metrics}}/esm/{wg.GROUP_PATTERN}/esm.parquet",
+        hist=f"results/{{metrics}}/hist/{wg.GROUP_PATTERN}/hist.parquet",
     params:
         metrics=RSM_SETTINGS,
         code_version=METRICS_CODE_VERSION,
     log:
-        "logs/{metrics}/group_metrics/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.log",
+        f"logs/{{metrics}}/group_metrics/{wg.GROUP_PATTERN}.log",
     benchmark:
-        "logs/benchmarks/{metrics}/group_metrics/omega={omega}/pe_train={pe_train}/seed={seed}/pe_sim={pe_sim}.tsv"
+        f"logs/benchmarks/{{metrics}}/group_metrics/{wg.GROUP_PATTERN}.tsv"
     threads: 1
     resources:
         mem_mb=2000,

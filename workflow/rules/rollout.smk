@@ -49,17 +49,17 @@ for _radii, _groups in wg.groups_by_radii(ROLLOUTS).items():
 
 rule paths:
     input:
-        npz="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/policy.npz",
+        npz=f"results/train/{wg.RUN_PATTERN}/policy.npz",
     output:
-        "results/paths/omega={omega}/pe_train={pe_train}/seed={seed}/paths.parquet",
+        f"results/paths/{wg.RUN_PATTERN}/paths.parquet",
     params:
         physics=run_physics,
         paths={"n_paths": ROLLOUT["n_paths"], "root_seed": ROLLOUT["root_seed"], "a_p": TRAIN_A_P},
         code_version=(ROLLOUT_CODE_VERSION, PATHS_CODE_VERSION),
     log:
-        "logs/paths/omega={omega}/pe_train={pe_train}/seed={seed}.log",
+        f"logs/paths/{wg.RUN_PATTERN}.log",
     benchmark:
-        "logs/benchmarks/paths/omega={omega}/pe_train={pe_train}/seed={seed}.tsv"
+        f"logs/benchmarks/paths/{wg.RUN_PATTERN}.tsv"
     threads: 1
     resources:
         mem_mb=1000,

@@ -10,17 +10,17 @@ rule train:
     wildcard_constraints:
         seed=rf"[0-9]+({AXIS_FOLDER})*",  # ours: no learner key in the path
     output:
-        pt="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/policy.pt",
-        npz="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/policy.npz",
-        train_log="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/train_log.parquet",
+        pt=f"results/train/{wg.RUN_PATTERN}/policy.pt",
+        npz=f"results/train/{wg.RUN_PATTERN}/policy.npz",
+        train_log=f"results/train/{wg.RUN_PATTERN}/train_log.parquet",
     params:
         physics=run_physics,
         training=run_training,
         code_version=TRAIN_CODE_VERSION,
     log:
-        "logs/train/omega={omega}/pe_train={pe_train}/seed={seed}.log",
+        f"logs/train/{wg.RUN_PATTERN}.log",
     benchmark:
-        "logs/benchmarks/train/omega={omega}/pe_train={pe_train}/seed={seed}.tsv"
+        f"logs/benchmarks/train/{wg.RUN_PATTERN}.tsv"
     threads: 1
     resources:
         mem_mb=2000,
@@ -44,18 +44,18 @@ rule train_learner:
     input:
         ours_log=learner_budget_input,
     output:
-        pt="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}/policy.pt",
-        npz="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}/policy.npz",
-        train_log="results/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}/train_log.parquet",
+        pt=f"results/train/{wg.RUN_PATTERN}/{wg.LEARNER_PATTERN}/policy.pt",
+        npz=f"results/train/{wg.RUN_PATTERN}/{wg.LEARNER_PATTERN}/policy.npz",
+        train_log=f"results/train/{wg.RUN_PATTERN}/{wg.LEARNER_PATTERN}/train_log.parquet",
     params:
         physics=run_physics,
         training=run_training,
         settings=learner_settings,
         code_version=learner_code_version,
     log:
-        "logs/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}.log",
+        f"logs/train/{wg.RUN_PATTERN}/{wg.LEARNER_PATTERN}.log",
     benchmark:
-        "logs/benchmarks/train/omega={omega}/pe_train={pe_train}/seed={seed}/algorithm={algorithm}.tsv"
+        f"logs/benchmarks/train/{wg.RUN_PATTERN}/{wg.LEARNER_PATTERN}.tsv"
     threads: 1
     resources:
         mem_mb=3000,
