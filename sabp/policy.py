@@ -353,6 +353,16 @@ def low_rank_head(wp: np.ndarray, bp: np.ndarray) -> tuple[np.ndarray, np.ndarra
             np.ascontiguousarray(head[:, -1], dtype=wp.dtype))
 
 
+def weight_shapes(n_in: int, hidden: tuple[int, int], n_actions: int) -> dict[str, tuple]:
+    """The network's weights by name (WEIGHT_NAMES) and shape, in nn.Linear's (out, in)
+    layout: what build_network holds and a policy file stores."""
+    h1, h2 = hidden
+    return {"body.0.weight": (h1, n_in), "body.0.bias": (h1,),
+            "body.2.weight": (h2, h1), "body.2.bias": (h2,),
+            "policy_head.weight": (n_actions, h2), "policy_head.bias": (n_actions,),
+            "value_head.weight": (1, h2), "value_head.bias": (1,)}
+
+
 def build_network(n_in: int, hidden: tuple[int, int], n_actions: int):
     """The torch actor-critic: shared tanh body, softmax-logit head and value head."""
     import torch

@@ -48,6 +48,7 @@ from sabp.policy import (
     numpy_views,
     sample_row,
     softmax_weights,
+    weight_shapes,
 )
 from sabp.seeding import seed_sequence
 
@@ -793,9 +794,10 @@ def initial_parameters(n_in: int, hidden: tuple[int, int], n_actions: int,
     torch.manual_seed(int(seed_seq.generate_state(1, dtype=np.uint64)[0] >> 1))
     net = build_network(n_in, hidden, n_actions)
     views = numpy_views(net)
-    params = Parameters([views[k].shape for k in WEIGHT_NAMES])
+    shapes = weight_shapes(n_in, hidden, n_actions)
+    params = Parameters([shapes[k] for k in WEIGHT_NAMES])
     for dst, k in zip(params.views, WEIGHT_NAMES, strict=True):
-        dst[...] = views[k]
+        dst[...] = views[k]  # torch's layout is weight_shapes' (a mismatch raises here)
     return params
 
 

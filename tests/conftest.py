@@ -6,16 +6,13 @@ import numpy as np
 import pytest
 
 from sabp.params import PhysicsParams
-from sabp.policy import WEIGHT_NAMES, NumpyPolicy
+from sabp.policy import WEIGHT_NAMES, NumpyPolicy, n_features, weight_shapes
 
 
 def constant_policy(physics: PhysicsParams, action: int = 0, hidden: int = 4) -> NumpyPolicy:
     """A torch-free policy that always prefers one action (greedy) -- for physics tests."""
     n_act = physics.action_angles().shape[0]
-    shapes = {"body.0.weight": (hidden, 3), "body.0.bias": (hidden,),
-              "body.2.weight": (hidden, hidden), "body.2.bias": (hidden,),
-              "policy_head.weight": (n_act, hidden), "policy_head.bias": (n_act,),
-              "value_head.weight": (1, hidden), "value_head.bias": (1,)}
+    shapes = weight_shapes(n_features("xyt"), (hidden, hidden), n_act)
     w = {k: np.zeros(shapes[k]) for k in WEIGHT_NAMES}
     w["policy_head.bias"][action] = 50.0
     return NumpyPolicy(w, physics.action_angles(), "xyt", physics, {"omega": math.pi})

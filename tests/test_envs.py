@@ -16,7 +16,7 @@ from sabp.env import Swarm  # noqa: E402
 from sabp.envs import ENV_ID, RotatingBarrierEnv, RotatingBarrierVectorEnv  # noqa: E402
 from sabp.params import PhysicsParams, TrainingParams  # noqa: E402
 from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, TIME_LIMIT  # noqa: E402
-from sabp.policy import WEIGHT_NAMES, NumpyPolicy, n_features  # noqa: E402
+from sabp.policy import WEIGHT_NAMES, NumpyPolicy, n_features, weight_shapes  # noqa: E402
 from sabp.training import (  # noqa: E402
     PENALTY_PER_DISTANCE,
     REWARD_TARGET,
@@ -32,9 +32,7 @@ def random_policy(physics, state_input, seed, scale=1.0):
     """A float32 network with random weights (the policy dtype of training)."""
     rng = np.random.default_rng(seed)
     nf, h, na = n_features(state_input), 16, physics.action_angles().shape[0]
-    shapes = {"body.0.weight": (h, nf), "body.0.bias": (h,), "body.2.weight": (h, h),
-              "body.2.bias": (h,), "policy_head.weight": (na, h), "policy_head.bias": (na,),
-              "value_head.weight": (1, h), "value_head.bias": (1,)}
+    shapes = weight_shapes(nf, (h, h), na)
     w = {k: (scale * rng.standard_normal(shapes[k])).astype(np.float32) for k in WEIGHT_NAMES}
     return NumpyPolicy(w, physics.action_angles(), state_input, physics)
 
