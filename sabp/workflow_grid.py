@@ -733,9 +733,8 @@ def group_dir(group: GroupKey) -> str:
 
 def group_from_dir(text: str) -> GroupKey:
     """Inverse of group_dir."""
-    root = str(text).split("/", 1)[0]
     return GroupKey(run_from_path(text), parse_pe(keys_from_path(text)["pe_sim"]),
-                    noise_scaling_of_dir(root))
+                    noise_scaling_of_dir(results_root(text)))
 
 
 def rollout_file(key: RolloutKey) -> str:
@@ -807,17 +806,15 @@ def group_from_wildcards(wc: Mapping[str, str], dirname: str) -> GroupKey:
 def run_from_path(path: str) -> RunKey:
     """The run of a result path below it (train, paths, rollouts, metrics files)."""
     raw = keys_from_path(path)
-    axes = tuple(sorted((n, AXES[n].parse(v)) for n, v in raw.items() if n in AXES))
     return RunKey(float(raw["omega"]), parse_pe(raw["pe_train"]), int(raw["seed"]),
-                  raw.get("algorithm", DEFAULT_ALGORITHM), axes)
+                  raw.get("algorithm", DEFAULT_ALGORITHM), _axes_of(raw))
 
 
 def rollout_from_path(path: str) -> RolloutKey:
     """The rollout of a file ``results/rollouts[_<scaling>]/.../a_p=<a>/rollout.parquet``."""
-    parts = str(path).replace("\\", "/").split("/")
-    root = parts[parts.index("results") + 1] if "results" in parts else parts[0]
     raw = keys_from_path(path)
-    group = GroupKey(run_from_path(path), parse_pe(raw["pe_sim"]), noise_scaling_of_dir(root))
+    group = GroupKey(run_from_path(path), parse_pe(raw["pe_sim"]),
+                     noise_scaling_of_dir(results_root(path)))
     return RolloutKey(group, float(raw["a_p"]))
 
 
@@ -835,12 +832,23 @@ def run_from_metadata(meta: Mapping[str, Any]) -> RunKey:
 def astar_from_path(path: str) -> AStarKey:
     """The A* search of a file below results/astar/."""
     raw = keys_from_path(path)
-    return AStarKey(float(raw["omega"]),
-                    tuple(sorted((n, AXES[n].parse(v)) for n, v in raw.items() if n in AXES)))
+    return AStarKey(float(raw["omega"]), _axes_of(raw))
 
 
 def unique(items: Iterable[str]) -> list[str]:
     return sorted(set(items))
+
+
+def results_root(path: str) -> str:
+    """The folder of a result path under results/ (``rollouts_stokes``, ``train``, ...; the
+    first folder of a path relative to results/)."""
+    parts = str(path).replace("\\", "/").split("/")
+    return parts[parts.index("results") + 1] if "results" in parts else parts[0]
+
+
+def _axes_of(raw: Mapping[str, str]) -> tuple[tuple[str, Any], ...]:
+    """The parameter axes among a path's keys (keys_from_path), parsed, sorted by name."""
+    return tuple(sorted((n, AXES[n].parse(v)) for n, v in raw.items() if n in AXES))
 
 
 def keys_from_path(path: str) -> dict[str, str]:
@@ -858,11 +866,9 @@ def key_columns(path: str) -> dict[str, Any]:
     noise_scaling from the results root)."""
     raw = keys_from_path(path)
     out: dict[str, Any] = {}
-    parts = str(path).replace("\\", "/").split("/")
-    if "results" in parts:
-        root = parts[parts.index("results") + 1]
-        if root.startswith(("rollouts", "metrics")):
-            out["noise_scaling"] = noise_scaling_of_dir(root)
+    root = results_root(path)
+    if root.startswith(("rollouts", "metrics")):
+        out["noise_scaling"] = noise_scaling_of_dir(root)
     converters = {"omega": float, "pe_train": parse_pe, "seed": int,
                   **{name: axis.parse for name, axis in sorted(AXES.items())},
                   "algorithm": str, "pe_sim": parse_pe, "a_p": float}
