@@ -114,10 +114,11 @@ $defs:
         - {type: string, pattern: "^[A-Za-z0-9_.+-]+$"}
   algorithm:
     description: >-
-      a2c (ours), sb3_a2c or sb3_ppo (stable-baselines3's A2C and PPO): the names of
+      a2c (ours), sb3_a2c or sb3_ppo (stable-baselines3's A2C and PPO at our settings),
+      sb3_a2c_defaults or sb3_ppo_defaults (the same at SB3's defaults): the names of
       sabp.learners.LEARNERS (tests/test_schema_params.py keeps them equal)
     type: string
-    enum: [a2c, sb3_a2c, sb3_ppo]
+    enum: [a2c, sb3_a2c, sb3_ppo, sb3_a2c_defaults, sb3_ppo_defaults]
   optional_positive:
     anyOf: [{$ref: "#/$defs/positive"}, {type: "null"}]
   optional_nonnegative:
@@ -327,6 +328,16 @@ properties:
       entropy_adapt_rate:
         description: change of ln(entropy weight) per episode and nat of entropy error
         $ref: "#/$defs/positive"
+      eval_every_steps:
+        description: >-
+          decision steps between progress rows of the log (the greedy policy's time to the
+          target, the training wall time), every learner (null = none)
+        anyOf: [{type: integer, minimum: 1}, {type: "null"}]
+      wall_budget_s:
+        description: >-
+          training wall time (s, over resumes) at which a run stops, at its next progress row
+          (every row without eval_every_steps; null = none)
+        anyOf: [{$ref: "#/$defs/positive"}, {type: "null"}]
       algorithm:
         description: the learner of studies that name none (default a2c, ours)
         $ref: "#/$defs/algorithm"
@@ -374,6 +385,12 @@ properties:
           batch_size: {type: integer, minimum: 1, description: PPO's minibatch}
           n_epochs: {type: integer, minimum: 1, description: PPO's epochs per update}
           clip_range: {$ref: "#/$defs/positive", description: PPO's clip range}
+          defaults:
+            description: >-
+              what an unset value is: ours (training.*) or sb3 (SB3's documented defaults for
+              the algorithm; only the values set here are passed)
+            type: string
+            enum: [ours, sb3]
   rollout:
     type: object
     default: {}

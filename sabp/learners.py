@@ -90,6 +90,9 @@ class Learner:
     budget_key: str | None = None
     algorithm_class: str | None = None
     code_version: int | None = None
+    # settings that the entry fixes over its section's ((key, value), ...): one algorithm at
+    # other settings is another learner (its own name and paths)
+    preset: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
         if (self.section is None) != (self.settings is None):
@@ -110,7 +113,13 @@ class Learner:
         (``sabp.params.split_training``); None for a learner without a section."""
         if self.settings is None:
             return None
-        return self.settings.from_dict((sections or {}).get(self.section))
+        return self.settings.from_dict({**((sections or {}).get(self.section) or {}),
+                                        **dict(self.preset)})
+
+    def with_preset(self, settings: Any) -> Any:
+        """``settings`` with the entry's preset over them (a train function given settings
+        directly, not through ``parse_settings``)."""
+        return dataclasses.replace(settings, **dict(self.preset)) if self.preset else settings
 
     def needs_ours_run(self, settings: Any) -> bool:
         """Whether a run takes its budget from our A2C's run of the same keys."""
@@ -168,12 +177,16 @@ def train_ours(learner: Learner, physics: PhysicsParams, training: TrainingParam
                  progress_every=progress_every, axes=axes)
 
 
-def _sb3(name: str, algorithm_class: str, description: str) -> Learner:
+def _sb3(name: str, algorithm_class: str, description: str,
+         preset: tuple[tuple[str, Any], ...] = ()) -> Learner:
     """A stable-baselines3 on-policy algorithm on our network (sabp.sb3), settings
     ``training.sb3``."""
     return Learner(name, "sabp.sb3:train_sb3", description, section="sb3", settings=SB3Params,
                    budget_key="total_timesteps", algorithm_class=algorithm_class,
-                   code_version=1)
+                   code_version=1, preset=preset)
+
+
+_SB3_DEFAULTS = (("defaults", "sb3"),)  # SB3's documented defaults (sabp.sb3)
 
 
 # The registry. The names are path keys (algorithm=<name>) and config values: renaming one
@@ -182,6 +195,10 @@ LEARNERS: dict[str, Learner] = {learner.name: learner for learner in (
     Learner(DEFAULT_ALGORITHM, train_ours, "ours (sabp.training)"),
     _sb3("sb3_a2c", "stable_baselines3:A2C", "stable-baselines3's A2C"),
     _sb3("sb3_ppo", "stable_baselines3:PPO", "stable-baselines3's PPO"),
+    _sb3("sb3_a2c_defaults", "stable_baselines3:A2C", "stable-baselines3's A2C at its defaults",
+         _SB3_DEFAULTS),
+    _sb3("sb3_ppo_defaults", "stable_baselines3:PPO", "stable-baselines3's PPO at its defaults",
+         _SB3_DEFAULTS),
     # e.g. _sb3("sb3_trpo", "sb3_contrib:TRPO", "sb3-contrib's TRPO"), with the schema's enum
 )}
 

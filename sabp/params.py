@@ -30,6 +30,10 @@ POLICY_HEADS = ("softmax", "von_mises")  # our A2C's policy head (physics.md, "T
 # PhysicsParams fields that to_dict() leaves out at these values: added after results were
 # written, they must not change those results' provenance or checkpoint fingerprints
 SILENT_DEFAULTS = {"barrier_shape": DEFAULT_BARRIER_SHAPE}
+# the same for TrainingParams and SB3Params (the learners' fingerprints)
+TRAINING_SILENT_DEFAULTS = {"eval_every_steps": None, "wall_budget_s": None}
+SB3_SILENT_DEFAULTS = {"defaults": "ours"}
+SB3_DEFAULTS_MODES = ("ours", "sb3")  # SB3Params.defaults
 
 
 
@@ -214,6 +218,12 @@ class TrainingParams:
     entropy_target: float | None = None
     entropy_target_final: float = 0.0
     entropy_adapt_rate: float = 0.01  # d ln(weight) per episode and nat of entropy error
+    # Progress (every learner; docs/workflow.md, "Learners at a wall-clock budget"): every
+    # eval_every_steps decision steps the log's row records the greedy policy's time to the
+    # target and the run's training wall time; a run stops at the first such row (every row
+    # without eval_every_steps) at which its wall time (over resumes) reaches wall_budget_s.
+    eval_every_steps: int | None = None
+    wall_budget_s: float | None = None
 
     def __post_init__(self) -> None:
         check_field_types(self, "training")
@@ -275,6 +285,15 @@ class TrainingParams:
                 raise ValueError(f"training.{name} must be an integer in [1, "
                                  f"training.episodes = {self.episodes}], got {v!r}")
             object.__setattr__(self, name, int(v))
+        if self.eval_every_steps is not None:
+            if self.eval_every_steps < 1:
+                raise ValueError(f"training.eval_every_steps must be a positive integer or "
+                                 f"null, got {self.eval_every_steps!r}")
+            object.__setattr__(self, "eval_every_steps", int(self.eval_every_steps))
+        if self.wall_budget_s is not None:
+            if not self.wall_budget_s > 0:
+                raise ValueError(f"training.wall_budget_s must be > 0 (seconds) or null, got "
+                                 f"{self.wall_budget_s!r}")
         if int(self.hidden[0]) < 1 or len(self.hidden) != 2 or int(self.hidden[1]) < 1:
             raise ValueError(f"training.hidden must be two positive layer sizes, got "
                              f"{list(self.hidden)!r}")
@@ -298,6 +317,9 @@ class TrainingParams:
     def to_dict(self) -> dict[str, Any]:
         out = dataclasses.asdict(self)
         out["hidden"] = list(self.hidden)
+        for name, default in TRAINING_SILENT_DEFAULTS.items():
+            if out[name] == default:
+                del out[name]
         return out
 
 
@@ -326,9 +348,15 @@ class SB3Params:
     batch_size: int = 64  # PPO
     n_epochs: int = 10  # PPO
     clip_range: float = 0.2  # PPO
+    # "ours": unset values are ours (above); "sb3": SB3's documented defaults for the
+    # algorithm, i.e. only the values set here (not None) are passed, with our network
+    defaults: str = "ours"
 
     def __post_init__(self) -> None:
         check_field_types(self, "training.sb3")
+        if self.defaults not in SB3_DEFAULTS_MODES:
+            raise ValueError(f"training.sb3.defaults must be one of {SB3_DEFAULTS_MODES}, got "
+                             f"{self.defaults!r}")
         for name in ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs"):
             v = getattr(self, name)
             if v is None:
@@ -353,7 +381,11 @@ class SB3Params:
         return _from_dict(cls, d, "training.sb3")
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        out = dataclasses.asdict(self)
+        for name, default in SB3_SILENT_DEFAULTS.items():
+            if out[name] == default:
+                del out[name]
+        return out
 
 
 def split_training(d: dict[str, Any] | None) -> tuple[str, dict[str, Any],

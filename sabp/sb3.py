@@ -56,10 +56,12 @@ from sabp.policy import WEIGHT_NAMES, NumpyPolicy, n_features
 from sabp.training import (
     LogRow,
     Parameters,
+    Progress,
     TrainResult,
     _write_outputs,
     initial_parameters,
     policy_head,
+    report_stop,
     run_fingerprint,
     training_seed_sequence,
 )
@@ -167,8 +169,13 @@ class Recorder(BaseCallback):
     ``checkpoint_every`` rows have been added."""
 
     def __init__(self, budget: int, per_row: int, coefs: tuple[float, float],
-                 checkpoint_every: int, save: Callable[..., None]):
+                 checkpoint_every: int, save: Callable[..., None],
+                 progress: Progress | None = None, physics: PhysicsParams | None = None,
+                 state_input: str = "xy_phase_goal"):
         super().__init__()
+        # progress rows and the wall-clock budget (sabp.training.Progress), as ours
+        self.progress, self.physics, self.state_input = progress, physics, state_input
+        self.stopped = False
         self.budget, self.per_row = int(budget), int(per_row)
         self.vf_coef, self.ent_coef = coefs
         self.checkpoint_every, self.save = checkpoint_every, save
@@ -179,22 +186,44 @@ class Recorder(BaseCallback):
         self.rows_at_checkpoint = 0
 
     def get_state(self) -> dict[str, Any]:
-        return {k: getattr(self, k) for k in ("rows", "pending", "steps", "losses",
-                                              "rows_at_checkpoint")}
+        state = {k: getattr(self, k) for k in ("rows", "pending", "steps", "losses",
+                                               "rows_at_checkpoint")}
+        if self.progress is not None and self.progress.active:
+            state["progress"] = self.progress.state()
+        return state
 
     def set_state(self, state: dict[str, Any]) -> None:
         for k, v in state.items():
+            if k == "progress":
+                self.progress.restore(v)
+                continue
             setattr(self, k, list(v) if isinstance(v, list) else v)
+        self.stopped = bool(self.rows and self.rows[-1].stop)
+
+    def _policy(self) -> NumpyPolicy:
+        return NumpyPolicy(export_weights(self.model), self.physics.action_angles(),
+                           self.state_input, self.physics)
+
+    def _weights(self) -> np.ndarray:
+        return np.concatenate([w.ravel() for w in export_weights(self.model).values()])
 
     def _emit(self, trajectories: list[tuple[float, int, float]]) -> None:
         ret = np.array([t[0] for t in trajectories])
         success = np.array([t[1] == TARGET for t in trajectories], bool)
         times = np.array([t[2] for t in trajectories])
-        self.rows.append(LogRow(
+        row = LogRow(
             len(self.rows), float(ret.mean()) if ret.size else math.nan,
             float(times[success].mean()) if success.any() else math.nan,
             float(success.mean()) if ret.size else math.nan, *self.losses, self.steps,
-            self.ent_coef))
+            self.ent_coef)
+        if self.progress is not None and self.progress.active:
+            row = row._replace(**dict(zip(
+                ("greedy_target_time", "wall_time_s", "stop"),
+                self.progress.after(row.decision_steps, self._policy, self._weights,
+                                    row.total_loss, row.entropy, row.success_rate),
+                strict=True)))
+            self.stopped = self.stopped or bool(row.stop)
+        self.rows.append(row)
         self.steps = 0
 
     def _on_rollout_start(self) -> None:
@@ -218,10 +247,10 @@ class Recorder(BaseCallback):
                 if len(self.pending) == self.per_row:
                     self._emit(self.pending)
                     self.pending = []
-        return self.model.num_timesteps < self.budget
+        return self.model.num_timesteps < self.budget and not self.stopped
 
     def _on_training_end(self) -> None:
-        if self.pending or self.steps:  # the tail: fewer trajectories than a row's
+        if (self.pending or self.steps) and not self.stopped:  # the tail: fewer trajectories
             self._emit(self.pending)
             self.pending = []
 
@@ -255,7 +284,12 @@ def _learner(learner: Learner | str) -> Learner:
 def sb3_settings(learner: Learner | str, training: TrainingParams,
                  sb3: SB3Params) -> dict[str, Any]:
     """The algorithm constructor's keyword arguments: ``sb3``'s values, else ours (docs);
-    only those its constructor takes (PPO's ``batch_size`` is not passed to A2C)."""
+    only those its constructor takes (PPO's ``batch_size`` is not passed to A2C). With
+    ``sb3.defaults == "sb3"``: our network, discount and the values set in ``sb3`` only, the
+    rest SB3's documented defaults (``sb3_defaults_settings``)."""
+    sb3 = _learner(learner).with_preset(sb3)
+    if sb3.defaults == "sb3":
+        return sb3_defaults_settings(learner, training, sb3)
     cls = _learner(learner).algorithm()
     lr = sb3.learning_rate if sb3.learning_rate is not None else training.learning_rate
     # ours: linear to learning_rate_final; here over the whole budget (SB3's progress)
@@ -269,12 +303,7 @@ def sb3_settings(learner: Learner | str, training: TrainingParams,
         "ent_coef": sb3.ent_coef if sb3.ent_coef is not None else training.entropy_weight,
         "vf_coef": sb3.vf_coef if sb3.vf_coef is not None else training.value_loss_weight,
         "max_grad_norm": clip if clip > 0 else math.inf,  # ours: 0 = no clipping
-        "policy_kwargs": {
-            "features_extractor_class": SharedTrunk,
-            "features_extractor_kwargs": {"hidden": tuple(training.hidden)},
-            # no layers of SB3's own after the trunk: action_net and value_net are our heads
-            "share_features_extractor": True, "net_arch": {"pi": [], "vf": []},
-            "ortho_init": False},
+        "policy_kwargs": _our_network(training),
         "device": "cpu", "verbose": 0, "seed": None,
         "use_rms_prop": sb3.use_rms_prop,  # A2C
         "batch_size": sb3.batch_size, "n_epochs": sb3.n_epochs,  # PPO
@@ -289,6 +318,36 @@ def sb3_settings(learner: Learner | str, training: TrainingParams,
     if not kwargs.get("use_rms_prop", False):
         kwargs["policy_kwargs"]["optimizer_kwargs"] = {"eps": 1e-8}  # Adam's, as ours (SB3: 1e-5)
     return kwargs
+
+
+def _our_network(training: TrainingParams) -> dict[str, Any]:
+    # our trunk as SB3's features extractor; no layers of SB3's own after it: action_net
+    # and value_net are our heads (no orthogonal init: our initial weights are loaded)
+    return {"features_extractor_class": SharedTrunk,
+            "features_extractor_kwargs": {"hidden": tuple(training.hidden)},
+            "share_features_extractor": True, "net_arch": {"pi": [], "vf": []},
+            "ortho_init": False}
+
+
+# The values sb3_defaults_settings may pass: those set in training.sb3 (not None)
+_SB3_OWN_FIELDS = ("n_steps", "learning_rate", "ent_coef", "vf_coef", "max_grad_norm",
+                   "gae_lambda", "normalize_advantage")
+
+
+def sb3_defaults_settings(learner: Learner | str, training: TrainingParams,
+                          sb3: SB3Params) -> dict[str, Any]:
+    """The constructor's keyword arguments at SB3's documented defaults (A2C: RMSprop, lr
+    7e-4, n_steps 5, ent_coef 0, vf_coef 0.5, max_grad_norm 0.5; PPO: lr 3e-4, n_steps 2048,
+    batch 64, 10 epochs, GAE 0.95, clip 0.2, ent_coef 0; stable-baselines3 2.x API docs):
+    our network and discount, and only what ``sb3`` sets explicitly (the fields of
+    ``_SB3_OWN_FIELDS`` that are not None)."""
+    cls = _learner(learner).algorithm()
+    kwargs: dict[str, Any] = {"gamma": training.gamma,
+                              "policy_kwargs": _our_network(training),
+                              "device": "cpu", "verbose": 0, "seed": None}
+    kwargs.update({k: getattr(sb3, k) for k in _SB3_OWN_FIELDS if getattr(sb3, k) is not None})
+    taken = inspect.signature(cls.__init__).parameters
+    return {k: v for k, v in kwargs.items() if k in taken}
 
 
 def export_weights(model: BaseAlgorithm) -> dict[str, np.ndarray]:
@@ -330,6 +389,7 @@ def build_model(learner: Learner | str, physics: PhysicsParams, training: Traini
     our initial weights for the same keys, the torch and numpy global generators seeded from
     the run's own stream."""
     learner = _learner(learner)
+    sb3 = learner.with_preset(sb3)
     torch.set_num_threads(1)  # a training job has one core (and results do not depend on it)
     torch_seq, episode_seq, sampler_seq = training_seed_sequence(omega, pe_train, seed,
                                                                   axes).spawn(3)
@@ -362,6 +422,7 @@ def train_sb3(learner: Learner | str, physics: PhysicsParams, training: Training
     as ``sabp.training.train`` does, and SB3's own ``sb3_model.zip``. ``progress_every`` is
     not used."""
     learner = _learner(learner)
+    sb3 = learner.with_preset(sb3)
     if budget is None:
         raise ValueError(f"{learner.name}: no budget (decision steps) given")
     total_timesteps = int(budget)
@@ -385,7 +446,8 @@ def train_sb3(learner: Learner | str, physics: PhysicsParams, training: Training
     # an algorithm without a coefficient (TRPO has no ent_coef): NaN in the log
     recorder = Recorder(total_timesteps, training.trajectories_per_episode,
                         (kwargs.get("vf_coef", math.nan), kwargs.get("ent_coef", math.nan)),
-                        training.checkpoint_every, save)
+                        training.checkpoint_every, save,
+                        Progress(training, physics, omega), physics, training.state_input)
     state = load_newest_valid(ckdir, fingerprint)
     resumed_from = None
     if state is not None:
@@ -400,10 +462,12 @@ def train_sb3(learner: Learner | str, physics: PhysicsParams, training: Training
         print(f"sabp: resuming {outdir} from step {resumed_from}", file=sys.stderr)
     model.set_logger(Logger(None, []))  # SB3 records its losses here; nothing is written
     rows_before = len(recorder.rows)
-    if state is None or not state["finished"]:
+    if state is None or not (state["finished"] or recorder.stopped):
         model.learn(total_timesteps - model.num_timesteps, callback=recorder,
                     log_interval=None, reset_num_timesteps=state is None)
         save(finished=True)
+    if recorder.stopped:
+        report_stop(outdir, recorder.rows[-1])
     meta = {**(provenance or {}), "algorithm": learner.name, "omega": float(omega),
             "pe_train": format_key(pe_train), "episodes": len(recorder.rows),
             "seed": int(seed), "fingerprint": fingerprint, "training": training.to_dict(),

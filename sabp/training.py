@@ -21,7 +21,7 @@ import math
 import os
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -69,6 +69,11 @@ class LogRow(NamedTuple):
     total_loss: float
     decision_steps: int
     entropy_weight: float
+    # progress rows only (training.eval_every_steps; NaN elsewhere): the greedy policy's
+    # noise-free time to the target (inf: missed) and the run's training wall time so far
+    greedy_target_time: float = math.nan
+    wall_time_s: float = math.nan
+    stop: str = ""  # the last row of a run that stopped early: why (Progress.STOPS)
 
 
 LOG_COLUMNS = LogRow._fields
@@ -318,6 +323,79 @@ def greedy_target_time(policy: NumpyPolicy, physics: PhysicsParams, omega: float
     ep = run_episode(policy, training_integrator(physics, omega, math.inf, a_p), 1,
                      np.random.default_rng(0), greedy=True)  # greedy and noise-free: no draws
     return float(ep.end_time[0]) if ep.outcome[0] == TARGET else math.inf
+
+
+class Progress:
+    """A run's progress rows and wall-clock budget (``training.eval_every_steps``,
+    ``wall_budget_s``), the same for every learner: after each log row, ``after`` counts the
+    row's decision steps; at every ``eval_every_steps`` it measures the greedy policy's time
+    to the target and the training wall time (summed over resumes), and says whether the
+    run stops there: its wall time reached the budget, or it diverged (non-finite weights
+    or loss) or collapsed (entropy below ``COLLAPSED_ENTROPY`` nats while most trajectories
+    miss the target). Without ``eval_every_steps`` only the budget is checked, at every
+    row. Where the run stops depends on the machine's speed; the rows before it do not."""
+
+    STOPS = ("wall_budget", "diverged", "entropy_collapse")
+    COLLAPSED_ENTROPY = 1e-3
+
+    def __init__(self, training: TrainingParams, physics: PhysicsParams, omega: float,
+                 state: Mapping[str, Any] | None = None):
+        self.every, self.budget = training.eval_every_steps, training.wall_budget_s
+        self.physics, self.omega, self.a_p = physics, omega, training.a_p
+        self.restore(state)
+
+    def restore(self, state: Mapping[str, Any] | None) -> None:
+        """Continue from ``state`` (``Progress.state`` of a checkpoint; None: the start)."""
+        state = state or {}
+        self.steps = int(state.get("steps", 0))
+        self.next_eval = int(state.get("next_eval", self.every or 0))
+        self.wall_before = float(state.get("wall_time_s", 0.0))
+        self.started = time.perf_counter()
+
+    @property
+    def active(self) -> bool:
+        return self.every is not None or self.budget is not None
+
+    def wall_time(self) -> float:
+        return self.wall_before + (time.perf_counter() - self.started)
+
+    def state(self) -> dict[str, Any]:
+        """For the checkpoints (the wall time so far: a resumed run keeps its budget)."""
+        return {"steps": self.steps, "next_eval": self.next_eval,
+                "wall_time_s": self.wall_time()}
+
+    def after(self, decision_steps: int, policy: Callable[[], NumpyPolicy],
+              weights: Callable[[], np.ndarray], total_loss: float, entropy: float,
+              success_rate: float) -> tuple[float, float, str]:
+        """The row's (greedy_target_time, wall_time_s, stop); ``policy`` and ``weights``
+        give the current policy and its flat weights (called only at a progress row)."""
+        self.steps += int(decision_steps)
+        due = self.every is not None and self.steps >= self.next_eval
+        if not (due or (self.every is None and self.budget is not None)):
+            return math.nan, math.nan, ""
+        wall = self.wall_time()
+        greedy = math.nan
+        stop = ""
+        # NaN losses before a first update (SB3's rows) are no divergence; NaN gradients
+        # leave non-finite weights
+        if not np.isfinite(weights()).all() or math.isinf(total_loss):
+            stop = "diverged"
+        elif due:
+            while self.next_eval <= self.steps:
+                self.next_eval += self.every
+            greedy = greedy_target_time(policy(), self.physics, self.omega, self.a_p)
+            if entropy < self.COLLAPSED_ENTROPY and success_rate < 0.5:
+                stop = "entropy_collapse"
+        if not stop and self.budget is not None and wall >= self.budget:
+            stop = "wall_budget"
+        return greedy, wall, stop
+
+
+def report_stop(outdir: str | os.PathLike, row: LogRow) -> None:
+    """The log line of a run that stopped early (Progress)."""
+    print(f"sabp: {outdir}: stopped after {row.episode + 1} rows ({row.stop}): wall time "
+          f"{row.wall_time_s:.1f} s, entropy {row.entropy:.3g}, success {row.success_rate:.2f}, "
+          f"total loss {row.total_loss:.3g}", file=sys.stderr)
 
 
 # --- the A2C update ---------------------------------------------------------------------------
@@ -730,6 +808,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     adapted_entropy_weight = training.entropy_weight  # the controller's state (entropy_target)
     start_episode = 0
     resumed_from = None
+    progress_state = None
 
     state = load_newest_valid(ckdir, fingerprint)
     if state is not None:
@@ -741,11 +820,21 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
         log = [LogRow(*row) for row in state["log"]]
         adapted_entropy_weight = float(state["entropy_weight"])
         start_episode = resumed_from = int(state["episode"])
+        progress_state = state.get("progress")
         print(f"sabp: resuming {outdir} from episode {start_episode}", file=sys.stderr)
 
     policy = NumpyPolicy(params.as_dict(), angles, training.state_input, physics)  # live views
     integrator = training_integrator(physics, omega, pe_train, training.a_p)
     buffers = EpisodeBuffers(policy, physics, training.trajectories_per_episode, head)
+    progress = Progress(training, physics, omega, progress_state)
+    if log and log[-1].stop:  # a run that stopped early and was killed before its outputs
+        start_episode = training.episodes
+
+    def greedy_policy() -> NumpyPolicy:
+        if head is not None:
+            head.expand()  # the network's weights (training reads the trainable set only)
+        return policy
+
     t_start = time.perf_counter()
     for episode in range(start_episode, training.episodes):
         if head is not None and episode > 0 and training.concentration_gain_final != 1.0:
@@ -759,17 +848,26 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
         if training.entropy_target is not None:
             adapted_entropy_weight = adapt_entropy_weight(training, episode,
                                                           adapted_entropy_weight, losses[2])
-        log.append(LogRow(episode,
-                          *_episode_statistics(ep.total_reward, ep.outcome, ep.end_time),
-                          *losses, int(ep.rewards.shape[0]), entropy_weight))
+        row = LogRow(episode, *_episode_statistics(ep.total_reward, ep.outcome, ep.end_time),
+                     *losses, int(ep.rewards.shape[0]), entropy_weight)
+        if progress.active:
+            row = row._replace(**dict(zip(
+                ("greedy_target_time", "wall_time_s", "stop"),
+                progress.after(row.decision_steps, greedy_policy, lambda: trainable.flat,
+                               row.total_loss, row.entropy, row.success_rate), strict=True)))
+        log.append(row)
         done = episode + 1
-        if done % training.checkpoint_every == 0 or done == training.episodes:
+        if done % training.checkpoint_every == 0 or done == training.episodes or row.stop:
             save_checkpoint(ckdir, done, {
                 "fingerprint": fingerprint, "episode": done, "params": trainable.flat.copy(),
                 "adam_m": adam.m.copy(), "adam_v": adam.v.copy(), "adam_step": adam.step,
                 "numpy_rng": rng.bit_generator.state, "log": log,
                 "entropy_weight": adapted_entropy_weight,
+                **({"progress": progress.state()} if progress.active else {}),
             }, keep=training.keep_checkpoints)
+        if row.stop:
+            report_stop(outdir, row)
+            break
         if progress_every and done % progress_every == 0:
             rate = (done - start_episode) / (time.perf_counter() - t_start)
             recent = log[-progress_every:]
@@ -783,7 +881,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
             "seed": int(seed), "episodes": training.episodes, "fingerprint": fingerprint,
             "training": training.to_dict()}
     return TrainResult(*_write_outputs(outdir, params, policy, log, physics, meta),
-                       episodes_run=training.episodes - start_episode, resumed_from=resumed_from)
+                       episodes_run=len(log) - (resumed_from or 0), resumed_from=resumed_from)
 
 
 def initial_parameters(n_in: int, hidden: tuple[int, int], n_actions: int,

@@ -22,7 +22,7 @@ from tests.conftest import constant_policy
 
 def test_the_registry_keeps_todays_names_and_classes():
     # the names are path keys (algorithm=<name>): renaming one would move its results
-    assert tuple(LEARNERS) == ("a2c", "sb3_a2c", "sb3_ppo")
+    assert tuple(LEARNERS)[:3] == ("a2c", "sb3_a2c", "sb3_ppo")
     assert [lr.name for lr in LEARNERS.values()] == list(LEARNERS)
     assert [lr.name for lr in LEARNERS.values() if lr.is_default] == [DEFAULT_ALGORITHM]
     ours = get_learner(DEFAULT_ALGORITHM)
@@ -31,6 +31,13 @@ def test_the_registry_keeps_todays_names_and_classes():
         lr = get_learner(name)
         assert (lr.algorithm_class, lr.section, lr.settings, lr.budget_key, lr.code_version) == (
             cls, "sb3", SB3Params, "total_timesteps", 1)
+        # the same algorithm at SB3's defaults: a learner of its own, its preset over the
+        # section (so that training.sb3 serves both)
+        at_defaults = get_learner(f"{name}_defaults")
+        assert at_defaults.algorithm_class == cls
+        assert lr.parse_settings({"sb3": {"n_envs": 4}}).defaults == "ours"
+        assert at_defaults.parse_settings({"sb3": {"n_envs": 4, "defaults": "ours"}}) == (
+            SB3Params(n_envs=4, defaults="sb3"))
     # a section is a key of `training` beside TrainingParams' fields, never one of them
     fields = {f.name for f in dataclasses.fields(TrainingParams)}
     assert learners.settings_sections() == ("sb3",)

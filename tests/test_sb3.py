@@ -161,3 +161,50 @@ def test_a_learner_by_import_path_trains_that_class(tmp_path, monkeypatch):
     assert meta["algorithm"] == "sb3_ppo_too" and meta["decision_steps"] == 400
     model = stable_baselines3.PPO.load(tmp_path / "sb3_model.zip")
     assert isinstance(model, stable_baselines3.PPO)
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+def test_progress_rows_and_the_wall_budget_as_ours(tmp_path, algorithm, capfd):
+    """SB3's runs log progress rows as ours (sabp.training.Progress): the greedy time of the
+    exported policy at every eval_every_steps, and a stop at the wall budget."""
+    from sabp.training import greedy_target_time
+
+    training = dataclasses.replace(TRAINING, eval_every_steps=400)
+    r = train_sb3(algorithm, PHYSICS, training, SB3, math.pi, math.inf, 1, tmp_path / "a",
+                  2000)
+    log = pd.read_parquet(r.train_log)
+    rows = log[log["wall_time_s"].notna()]
+    assert len(rows) >= 4 and rows["greedy_target_time"].notna().all()
+    assert (log["stop"] == "").all() and log.decision_steps.sum() == 2000
+    final = greedy_target_time(NumpyPolicy.load(r.policy_npz), PHYSICS, math.pi, 1.0)
+    assert np.isfinite(rows["greedy_target_time"]).any() or not np.isfinite(final)
+    stopped = dataclasses.replace(training, wall_budget_s=1e-9)
+    s = train_sb3(algorithm, PHYSICS, stopped, SB3, math.pi, math.inf, 1, tmp_path / "b",
+                  2000)
+    log = pd.read_parquet(s.train_log)
+    assert log["stop"].iloc[-1] == "wall_budget" and (log["stop"].iloc[:-1] == "").all()
+    assert log.decision_steps.sum() < 2000 and "(wall_budget)" in capfd.readouterr().err
+
+
+def test_sb3_defaults_pass_only_what_is_set():
+    """defaults = "sb3": the algorithm's own defaults (learning rate, RMSprop, n_steps, ...)
+    but our network and discount, and what training.sb3 sets."""
+    from sabp.sb3 import sb3_defaults_settings
+
+    sb3 = SB3Params(defaults="sb3", n_envs=4)
+    for name in ("sb3_a2c", "sb3_a2c_defaults"):
+        kwargs = sb3_settings(name, TRAINING, sb3)
+        assert kwargs == sb3_defaults_settings(name, TRAINING, sb3)
+        assert {"learning_rate", "ent_coef", "use_rms_prop", "n_steps", "max_grad_norm"}.isdisjoint(
+            kwargs)
+        assert kwargs["gamma"] == TRAINING.gamma and kwargs["policy_kwargs"]["net_arch"] == {
+            "pi": [], "vf": []}
+    model = build_model("sb3_a2c_defaults", PHYSICS, TRAINING, SB3Params(n_envs=4), math.pi,
+                        math.inf, 0)
+    assert model.learning_rate == 7e-4 and model.n_steps == 5  # SB3's A2C defaults
+    assert isinstance(model.policy.optimizer, torch.optim.RMSprop)
+    ppo = build_model("sb3_ppo_defaults", PHYSICS, TRAINING,
+                      SB3Params(n_envs=4, n_steps=64), math.pi, math.inf, 0)
+    assert (ppo.learning_rate, ppo.n_steps, ppo.ent_coef, ppo.gae_lambda) == (3e-4, 64, 0.0, 0.95)
+    # ours' settings are unchanged by the new field: the same fingerprint
+    assert "defaults" not in SB3.to_dict()

@@ -1,3 +1,4 @@
+import dataclasses
 import hashlib
 import math
 import os
@@ -189,3 +190,69 @@ def _current_umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+def test_progress_rows_record_the_greedy_time_and_the_wall_time(tmp_path, physics):
+    """training.eval_every_steps: every so many decision steps a row holds the greedy
+    policy's time to the target (as the paths stage measures it) and the wall time; the
+    other rows and runs without it hold NaN, so a run without it keeps its bytes."""
+    from sabp.training import greedy_target_time
+
+    every = 400
+    r = train(physics, dataclasses.replace(FAST, eval_every_steps=every),
+              math.pi, math.inf, 3, tmp_path / "eval")
+    log = pd.read_parquet(r.train_log)
+    rows = log[log["wall_time_s"].notna()]
+    steps = log["decision_steps"].cumsum()
+    # a row at the first episode whose cumulative steps reach each multiple of `every`
+    expected = sorted({int(np.argmax(steps.to_numpy() >= k)) for k in
+                       range(every, int(steps.iloc[-1]) + 1, every)})
+    assert list(rows["episode"]) == expected and len(expected) >= 3
+    assert rows["wall_time_s"].is_monotonic_increasing and (rows["wall_time_s"] > 0).all()
+    assert rows["greedy_target_time"].notna().all() and (log["stop"] == "").all()
+    assert log.loc[~log.index.isin(rows.index), "greedy_target_time"].isna().all()
+    # the last progress row's greedy time is the final policy's if no update followed it
+    if rows["episode"].iloc[-1] == FAST.episodes - 1:
+        final = greedy_target_time(NumpyPolicy.load(r.policy_npz), physics, math.pi, 1.0)
+        assert rows["greedy_target_time"].iloc[-1] == final
+    plain = pd.read_parquet(train(physics, FAST, math.pi, math.inf, 3, tmp_path / "plain")
+                            .train_log)
+    assert plain["wall_time_s"].isna().all() and plain["greedy_target_time"].isna().all()
+    pd.testing.assert_frame_equal(plain.drop(columns=["greedy_target_time", "wall_time_s"]),
+                                  log.drop(columns=["greedy_target_time", "wall_time_s"]))
+
+
+def test_a_run_stops_at_its_wall_budget_and_stays_stopped(tmp_path, physics, capfd):
+    settings = dataclasses.replace(FAST, eval_every_steps=300, wall_budget_s=1e-9)
+    r = train(physics, settings, math.pi, math.inf, 3, tmp_path / "run")
+    log = pd.read_parquet(r.train_log)
+    first = int(np.argmax(log["decision_steps"].cumsum().to_numpy() >= 300))
+    assert len(log) == first + 1 < FAST.episodes  # stopped at its first progress row
+    assert list(log["stop"]) == [""] * first + ["wall_budget"]
+    assert "stopped after" in capfd.readouterr().err and NumpyPolicy.load(r.policy_npz)
+    # rerun (a job restarted after its outputs were lost): it does not train on
+    again = train(physics, settings, math.pi, math.inf, 3, tmp_path / "run")
+    assert again.episodes_run == 0
+    pd.testing.assert_frame_equal(pd.read_parquet(again.train_log), log)
+
+
+def test_a_diverging_run_ends_with_a_row_saying_so(tmp_path, physics, monkeypatch, capfd):
+    """Non-finite weights (a NaN gradient) end the run at its next progress row with
+    stop = diverged: outputs and a clear log line, not an exception."""
+    import sabp.training as T
+
+    real = T.a2c_update
+
+    def update_then_break(params, *args, **kwargs):
+        out = real(params, *args, **kwargs)
+        head = args[6]
+        if args[4] == 5:  # episode 5: the live weights (the head's, with the default head)
+            (head.trainable if head is not None else params).flat[0] = np.nan
+        return out
+
+    monkeypatch.setattr(T, "a2c_update", update_then_break)
+    settings = dataclasses.replace(FAST, eval_every_steps=1)
+    r = train(physics, settings, math.pi, math.inf, 3, tmp_path / "run")
+    log = pd.read_parquet(r.train_log)
+    assert len(log) == 6 and log["stop"].iloc[-1] == "diverged"
+    assert "(diverged)" in capfd.readouterr().err
