@@ -1,33 +1,27 @@
-# Our A2C against stable-baselines3's A2C and PPO at equal environment steps (docs/workflow.md,
-# "Learners"): snakemake --configfile config/learners.yaml. Not in config/config.yaml: at
-# equal steps (~7.2e6) an SB3 run took 20 min (A2C) and 74 min (PPO) on the 2-core machine
-# (docs/results.md, "Beyond the paper"), so the 20 SB3 runs are about 16 CPU hours. The
-# settings are those of config/config.yaml (keep them equal: the a2c runs are then the
-# default config's own).
+# The learners at a wall-clock budget (docs/workflow.md, "Learners"; docs/results.md, "Beyond
+# the paper"): which learner gets within the optimality bar soonest on this machine?
+#   w = pi, Pe_train = inf, seeds 0-2; our A2C (the default learner), stable-baselines3's
+#   A2C and PPO at their documented defaults (sb3_a2c_defaults, sb3_ppo_defaults: SB3 2.x
+#   API docs, on our network) and at ours (sb3_a2c, sb3_ppo: our learning rate and its
+#   schedule, entropy and value weights, clipping, Adam).
+#   Budget: 5 min of training wall time per run (training.wall_budget_s, one core per run;
+#   checkpoints keep it over a resume), or the run's own end: ours its 20,000 episodes, SB3
+#   the decision steps of our run with the same keys (~7.2e6). Every 50,000 decision steps a
+#   progress row logs the greedy T_DRL (T_A* from the astar rule) and the wall time.
+#   15 runs, about 65 CPU minutes: about 35 min on 2 cores (README).
+# Run: snakemake --cores 2 --configfile config/learners.yaml
+#   (results/figures/learners.png, results/tables/learners.csv)
 physics: {}
 
 training:
-  episodes: 20000
-  trajectories_per_episode: 10
-  gamma: 0.99
-  learning_rate: 3.0e-3
-  grad_clip: 1.0
-  learning_rate_final: 0.0
-  entropy_weight: 1.0e-3  # linearly to entropy_weight_final
-  entropy_weight_final: 0.0
-  value_loss_weight: 0.5
-  state_input: xy_phase_goal  # (x, y, cos wt, sin wt, direction to G): decision 6
-  policy_head: von_mises  # logits kappa cos(theta - mu) over the 64 headings
-  concentration_gain_final: 30.0  # the logits' gain, geometric from 1 over the episodes
-  a_p: 1.0
-  # SB3: ours' gamma, reward scale, network and initial weights, learning rate (and its
-  # linear schedule over the budget), entropy weight (constant), value weight; its budget is
-  # the decision steps of our run with the same keys. n_steps: SB3's defaults (A2C 5, PPO 2048).
+  eval_every_steps: 50000
+  wall_budget_s: 300
+  # SB3: total_timesteps null = the decision steps of our A2C's run of the same keys
   sb3: {n_envs: 10}
 
 rollout:
-  trajectories: 10000
-  n_paths: 20
+  trajectories: 2000
+  n_paths: 5
   root_seed: 0
 
 metrics:
@@ -43,10 +37,10 @@ plots:
   settings: {dpi: 150, context: paper, style: ticks, palette: colorblind, font_scale: 1.0}
 
 studies:
-  learners:               # the learners figure; T_DRL / T_A* in results/tables/optimality.csv
-    omega: [0, 1]
+  learners:               # the learners figure and results/tables/learners.csv
+    omega: [1]
     pe_train: [inf]
     pe_sim: [inf]
     a_p: [1.0]
-    seeds: [0, 1, 2, 3, 4]
-    algorithm: [a2c, sb3_a2c, sb3_ppo]
+    seeds: [0, 1, 2]
+    algorithm: [a2c, sb3_a2c_defaults, sb3_ppo_defaults, sb3_a2c, sb3_ppo]

@@ -5,9 +5,10 @@
 #     It acts only through the noise, so it is varied where there is noise: the sorting
 #     study's Pe_sim = 100 and 10 (claims 5a-b) and the noisy trainings (claims 6-7).
 #   state_input (decision 6): the default xy_phase_goal, and xy_phase (no direction to G,
-#     the paper's MDP) with the entropy weight 1e-2 -> 0 over the first 20,000 of 40,000
+#     the paper's MDP) with the entropy weight 1e-2 -> 0 over the first 20,000 of 60,000
 #     episodes, the setting that reached A*'s time in 8 of 8 screen seeds at w = pi
-#     (docs/physics.md, "Without the goal direction at w = pi"). It is the hypothesis of
+#     (docs/physics.md, "Without the goal direction at w = pi"; at 40,000 episodes one of the
+#     study's 10 noise-free runs missed the bar, still improving at its end). It is the hypothesis of
 #     claims 6-7 (a policy without feedback correction), so it is varied under the rescaled
 #     and the paper noise readings.
 #   barrier_strength (lambda, decision 2): 0.607 (the default), 0.0607 (the paper's literal
@@ -17,6 +18,9 @@
 #     and learner.
 #   The paper noise reading at lambda = 0.0607 and 0.006 (cells LP, LP2): the readings that
 #     reproduce claims 5a-b, 7b-c (paper) and 8b-c (weak lambda) together, for claims 5-7.
+#   The other two noise readings at lambda = 0.0607 (cells L1 and LQ in noisy_training, LQ in
+#     sorting): whether claim 7 at the weak barrier (which LP reproduces) needs the paper's
+#     noise or comes from the weak barrier alone.
 # Claims 1-4 and 8 do not depend on the noise reading (no noise), and claims 2 and 8 depend
 # on the learner only through whether it reaches A*'s path (optimality.csv says so).
 # 5 seeds (verdicts of 1 or 2 of 3 in session 9's 3 seeds sat within the seeds' spread).
@@ -42,12 +46,13 @@ studies:
       - {}
       - {noise_reading: paper}
       - {noise_reading: paper_rates}
-      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000}
-      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000, noise_reading: paper}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, noise_reading: paper}
       - {barrier_strength: 0.0607}
       - {barrier_strength: 0.006}
       - {barrier_strength: 0.0607, noise_reading: paper}
       - {barrier_strength: 0.006, noise_reading: paper}
+      - {barrier_strength: 0.0607, noise_reading: paper_rates}
   noisy_training:         # claims 6-7 (Fig. 5b-d)
     omega: [1]
     pe_train: [inf, 1.0e+4, 1.0e+3, 100]
@@ -61,10 +66,12 @@ studies:
       - {}
       - {noise_reading: paper}
       - {noise_reading: paper_rates}
-      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000}
-      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000, noise_reading: paper}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, noise_reading: paper}
       - {barrier_strength: 0.0607, noise_reading: paper}
       - {barrier_strength: 0.006, noise_reading: paper}
+      - {barrier_strength: 0.0607}
+      - {barrier_strength: 0.0607, noise_reading: paper_rates}
   static:                 # claim 8 (Fig. 6)
     omega: [0, 1]
     pe_train: [inf]

@@ -5,6 +5,7 @@ training:
   trajectories_per_episode: 4
   checkpoint_every: 10
   hidden: [16, 16]
+  eval_every_steps: 200  # progress rows for the learners figure
   # SB3's budget: our A2C's decision steps (total_timesteps null); short rollouts, so that
   # both update several times in it
   sb3: {n_envs: 4, n_steps: 16, batch_size: 32, n_epochs: 2}

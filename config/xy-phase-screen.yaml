@@ -31,3 +31,6 @@ studies:
       - {entropy_weight: 1.0e-2, entropy_anneal_episodes: 10000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
       - {entropy_weight: 1.0e-2, entropy_anneal_episodes: 5000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
       - {entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
+      # Session 12: 60,000 episodes (the learning rate and the gain schedules span them all),
+      # since the readings' one failed 40,000-episode run was still improving at its end.
+      - {entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}

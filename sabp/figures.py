@@ -20,9 +20,9 @@ from typing import Any
 
 INPUT_KINDS = {  # kind -> number of arguments (None: one or more)
     "paths": 1, "astar": 1, "tables": None, "rollouts": 2, "train_logs": 0,
-    "train_benchmarks": 1, "optimality": 0, "noise_optimum": 0, "noise_optimum_paths": 0,
+    "study_train_logs": 1, "optimality": 0, "noise_optimum": 0, "noise_optimum_paths": 0,
 }
-PARAM_KINDS = ("physics", "training", "metrics", "learner_runs")
+PARAM_KINDS = ("physics", "training", "metrics")
 
 
 class RegistryError(ValueError):
@@ -227,21 +227,21 @@ def noise_scaling(inp, params, settings, out_stem, outputs):
 
 
 def learners(inp, params, settings, out_stem, outputs):
+    """The learners at a wall-clock budget: the figure from the runs' progress rows and
+    results/tables/learners.csv (sabp.metrics.learners_table)."""
     import pandas as pd
 
     from sabp import plots
-    from sabp.params import DEFAULT_ALGORITHM, parse_pe
+    from sabp.io import atomic_write_text
+    from sabp.metrics import learner_progress, learners_table
+    from sabp.params import parse_pe
+    from sabp.workflow_grid import read_with_keys
 
-    keys = ["omega", "pe_train", "seed", "algorithm"]
-    runs = pd.DataFrame([{**run, "wall_time_s": float(pd.read_csv(b, sep="\t")["s"].iloc[-1])}
-                         for run, b in zip(params.learner_runs, inp.benchmarks, strict=True)],
-                        columns=[*keys, "wall_time_s"])
     table = pd.read_csv(inp.table)
-    if "algorithm" not in table:  # a config of our A2C only
-        table["algorithm"] = DEFAULT_ALGORITHM
     table["pe_train"] = table["pe_train"].map(parse_pe)
-    runs = runs.merge(table[[*keys, "ratio", "bar"]], on=keys, how="left")
-    plots.plot_learners(runs, out_stem, settings)
+    progress = learner_progress(read_with_keys(inp.logs), table)
+    plots.plot_learners(progress, out_stem, settings)
+    atomic_write_text(outputs.table, learners_table(progress).to_csv(index=False))
 
 
 def phase_diagram(inp, params, settings, out_stem, outputs):

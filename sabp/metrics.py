@@ -466,6 +466,73 @@ def optimality_table(greedy: Sequence[dict], goal: str, tolerance_rotating: floa
     return table.sort_values(keys).reset_index(drop=True)
 
 
+# --- the learners at a wall-clock budget (docs/workflow.md, "Learners") --------------------
+LEARNER_KEYS = ["omega", "pe_train", "seed", "algorithm"]
+PROGRESS_COLUMNS = (*LEARNER_KEYS, "episode", "env_steps", "wall_time_s", "greedy_target_time",
+                    "T_astar", "ratio", "bar", "success", "stop")
+LEARNERS_TABLE_COLUMNS = (*LEARNER_KEYS, "reached_bar", "env_steps_to_bar", "wall_time_to_bar_s",
+                          "best_ratio", "env_steps", "wall_time_s", "stop")
+
+
+def learner_progress(logs: pd.DataFrame, optimality: pd.DataFrame) -> pd.DataFrame:
+    """The progress rows of each run (``training.eval_every_steps``): ``logs``, train_log
+    rows with their path keys (``read_with_keys``; ``algorithm`` absent or NaN for ours),
+    ``optimality``, optimality.csv (each run's ``T_astar`` and ``bar``). Per progress row:
+    ``env_steps`` (the run's decision steps so far), ``wall_time_s``, ``ratio`` =
+    greedy_target_time / T_astar (inf: the greedy path misses the target), ``success`` (the
+    training trajectories' success rate since the previous progress row) and ``stop``."""
+    if logs.empty or "wall_time_s" not in logs:
+        return pd.DataFrame(columns=list(PROGRESS_COLUMNS))
+    logs = logs.copy()
+    if "algorithm" not in logs:
+        logs["algorithm"] = DEFAULT_ALGORITHM
+    logs["algorithm"] = logs["algorithm"].fillna(DEFAULT_ALGORITHM)
+    ref = optimality.copy()
+    if "algorithm" not in ref:
+        ref["algorithm"] = DEFAULT_ALGORITHM
+    ref["algorithm"] = ref["algorithm"].fillna(DEFAULT_ALGORITHM)
+    ref = ref[[*LEARNER_KEYS, "T_astar", "bar"]].drop_duplicates(LEARNER_KEYS)
+    parts = []
+    for _, run in logs.groupby(LEARNER_KEYS, sort=True):
+        run = run.sort_values("episode")
+        at = run["wall_time_s"].notna().to_numpy()
+        if not at.any():
+            continue
+        # the success since the previous progress row: rows up to and including each one
+        interval = np.cumsum(at) - at
+        success = run.groupby(interval)["success_rate"].mean().to_numpy()
+        rows = run[at].assign(env_steps=run["decision_steps"].cumsum()[at],
+                              success=success[:at.sum()])
+        parts.append(rows)
+    if not parts:
+        return pd.DataFrame(columns=list(PROGRESS_COLUMNS))
+    out = pd.concat(parts, ignore_index=True).merge(ref, on=LEARNER_KEYS, how="left")
+    out["ratio"] = out["greedy_target_time"] / out["T_astar"]
+    out["stop"] = out["stop"].fillna("")
+    return out[list(PROGRESS_COLUMNS)].reset_index(drop=True)
+
+
+def learners_table(progress: pd.DataFrame) -> pd.DataFrame:
+    """Per run of ``learner_progress``: whether and when it reached the bar (the first
+    progress row with ratio <= bar: its env_steps and wall time), its best ratio, and where
+    it ended (env_steps, wall time, stop: "" = its budget of steps or episodes ran out)."""
+    rows = []
+    for key, run in progress.groupby(LEARNER_KEYS, sort=True):
+        run = run.sort_values("env_steps")
+        hit = run[run["ratio"] <= run["bar"]]
+        first = hit.iloc[0] if len(hit) else None
+        last = run.iloc[-1]
+        rows.append({**dict(zip(LEARNER_KEYS, key, strict=True)),
+                     "reached_bar": first is not None,
+                     "env_steps_to_bar": int(first["env_steps"]) if first is not None else None,
+                     "wall_time_to_bar_s": float(first["wall_time_s"]) if first is not None
+                     else math.nan,
+                     "best_ratio": float(run["ratio"].min()),
+                     "env_steps": int(last["env_steps"]), "wall_time_s": float(last["wall_time_s"]),
+                     "stop": last["stop"]})
+    return pd.DataFrame(rows, columns=list(LEARNERS_TABLE_COLUMNS))
+
+
 # --- the phase diagram over a parameter axis ----------------------------------------------
 THROUGH_BARRIER = 0.5  # closest approach to the peak below this many sigma: "through"
 

@@ -720,11 +720,6 @@ def train_file(run: RunKey, name: str) -> str:
     return f"{train_dir(run)}/{name}"
 
 
-def train_benchmark_file(run: RunKey) -> str:
-    """The training job's Snakemake benchmark (its wall time ``s``, the learners figure's)."""
-    return f"logs/benchmarks/train/{run.path}.tsv"
-
-
 def group_dir(group: GroupKey) -> str:
     """A group's folder under results/: ``rollouts[_<scaling>]/omega=../../pe_sim=..``
     (the text of the rollout rules' ``group`` wildcard)."""

@@ -472,25 +472,68 @@ def test_optimality_draws_a_point_per_run():
     assert no_data(plots.draw_optimality(pd.DataFrame(), FAST)) == [0]
 
 
-def test_learners_draw_ratio_and_wall_time_per_learner():
-    runs = pd.DataFrame({"algorithm": ["a2c", "a2c", "sb3_ppo", "sb3_ppo"],
-                         "omega": [1.0, 0.0, 1.0, 0.0], "seed": 0,
-                         "ratio": [1.01, 1.03, INF, 1.1],
-                         "wall_time_s": [100.0, 90.0, 300.0, 250.0],
-                         "bar": [1.02, 1.05, 1.02, 1.05]})
-    fig = plots.draw_learners(runs, FAST)
-    ratio, wall = panels(fig)
+def learner_logs() -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Two runs' train logs with progress rows every 2 episodes (100 steps each), and their
+    optimality.csv rows."""
+    rows = []
+    for algorithm, greedy in (("a2c", [1.9, 1.75, 1.74]), ("sb3_ppo", [INF, 2.2, 1.9])):
+        for e in range(6):
+            at = e % 2 == 1
+            rows.append({"omega": 1.0, "pe_train": INF, "seed": 0,
+                         "algorithm": None if algorithm == "a2c" else algorithm,
+                         "episode": e, "decision_steps": 50, "success_rate": e / 10,
+                         "greedy_target_time": greedy[e // 2] if at else math.nan,
+                         "wall_time_s": 10.0 * (e + 1) if at else math.nan,
+                         "stop": "wall_budget" if (algorithm != "a2c" and e == 5) else ""})
+    optimality = pd.DataFrame({"omega": [1.0, 1.0], "pe_train": [INF, INF], "seed": [0, 0],
+                               "algorithm": ["a2c", "sb3_ppo"], "T_astar": [1.74, 1.74],
+                               "bar": [1.02, 1.02]})
+    return pd.DataFrame(rows), optimality
+
+
+def test_learner_progress_and_table():
+    from sabp.metrics import learner_progress, learners_table
+
+    progress = learner_progress(*learner_logs())
+    ours = progress[progress["algorithm"] == "a2c"]
+    assert ours["env_steps"].tolist() == [100, 200, 300]
+    assert ours["wall_time_s"].tolist() == [20.0, 40.0, 60.0]
+    # success since the previous progress row: episodes (0, 1), (2, 3), (4, 5)
+    assert np.allclose(ours["success"], [0.05, 0.25, 0.45])
+    assert np.allclose(ours["ratio"], [1.9 / 1.74, 1.75 / 1.74, 1.0])
+    table = learners_table(progress).set_index("algorithm")
+    assert table.loc["a2c", "reached_bar"] and table.loc["a2c", "env_steps_to_bar"] == 200
+    assert table.loc["a2c", "wall_time_to_bar_s"] == 40.0 and table.loc["a2c", "stop"] == ""
+    assert not table.loc["sb3_ppo", "reached_bar"]
+    assert math.isnan(table.loc["sb3_ppo", "wall_time_to_bar_s"])
+    assert table.loc["sb3_ppo", "best_ratio"] == pytest.approx(1.9 / 1.74)
+    assert table.loc["sb3_ppo", "stop"] == "wall_budget"
+    assert learner_progress(pd.DataFrame({"episode": [0]}), learner_logs()[1]).empty
+
+
+def test_learners_draw_ratio_and_success_against_wall_time_and_steps():
+    from sabp.metrics import learner_progress
+
+    progress = learner_progress(*learner_logs())
+    fig = plots.draw_learners(progress, FAST)
+    (ratio_wall, ratio_steps, success_wall, success_steps) = panels(fig)
     assert no_data(fig) == []
-    for ax in (ratio, wall):
-        assert [t.get_text() for t in ax.get_xticklabels()] == ["a2c", "sb3_ppo"]
-    assert legend(ratio) == ["ω=0", "ω=π", "ω=π: target missed", "optimality bar"]
-    static, rotating, missed = (c.get_offsets() for c in ratio.collections)
-    assert np.round(static[:, 0]).tolist() == [0, 1] and static[:, 1].tolist() == [1.03, 1.1]
-    assert rotating.tolist()[0][1] == 1.01 and missed[:, 1].tolist() == [1.1]  # inf: the top
-    assert [c.get_offsets()[:, 1].tolist() for c in wall.collections] == [[90, 250], [100, 300]]
-    assert wall.get_yscale() == "log" and wall.get_ylabel() == "training wall time (s)"
-    assert fig.get_suptitle() == "learners at equal environment steps (1 seed)"
-    assert no_data(plots.draw_learners(pd.DataFrame(), FAST)) == [0, 1]
+    lines = [ln for ln in ratio_wall.get_lines() if ln.get_linestyle() == "-"]
+    assert [ln.get_xdata().tolist() for ln in lines] == [[20, 40, 60], [20, 40, 60]]
+    steps = [ln for ln in ratio_steps.get_lines() if ln.get_linestyle() == "-"]
+    assert [ln.get_xdata().tolist() for ln in steps] == [[100, 200, 300]] * 2
+    # the missed target (inf) at the top of the panel, with a cross
+    top = max(1.9 / 1.74, 2.2 / 1.74)
+    assert np.allclose(lines[1].get_ydata(), [top, 2.2 / 1.74, 1.9 / 1.74])
+    assert ratio_wall.collections[0].get_offsets()[:, 1].tolist() == [top]
+    bars = [ln.get_ydata()[0] for ln in ratio_wall.get_lines() if ln.get_linestyle() == ":"]
+    assert bars == [1.02]
+    assert legend(ratio_wall) == ["a2c", "sb3_ppo", "optimality bar"]
+    assert np.allclose(success_steps.get_lines()[0].get_ydata(), [0.05, 0.25, 0.45])
+    assert all(ax.get_xscale() == "log" for ax in panels(fig))
+    assert success_wall.get_xlabel() == "training wall time (s)"
+    assert fig.get_suptitle() == "learners at a wall-clock budget (1 seed each)"
+    assert no_data(plots.draw_learners(pd.DataFrame(), FAST)) == [0, 1, 2, 3]
 
 
 def phase_table() -> pd.DataFrame:

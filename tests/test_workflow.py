@@ -679,6 +679,10 @@ def test_learners_end_to_end(tmp_path):
     assert sorted(summary.algorithm) == ["a2c", "sb3_a2c", "sb3_ppo"]
     for ext in ("png", "pdf"):
         assert (work / "results" / "figures" / f"learners.{ext}").stat().st_size > 0
+    # the progress rows (training.eval_every_steps) of every learner, in the learners table
+    table = pd.read_csv(work / "results" / "tables" / "learners.csv")
+    assert sorted(table.algorithm) == ["a2c", "sb3_a2c", "sb3_ppo"]
+    assert (table.env_steps >= 200).all() and table.best_ratio.notna().all()
     snakemake(work, "--configfile", "config/tiny-learners.yaml", "--report", "report.html")
     assert (work / "report.html").stat().st_size > 10000
 

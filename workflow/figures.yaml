@@ -9,12 +9,12 @@
 #   [tables, KIND, STUDY...]    results/studies/<study>/<kind>.parquet of each study present
 #   [rollouts, STUDY, hist_radii]  the study's rollout files at plots.settings.hist_radii
 #   [train_logs]                every training's train_log.parquet
-#   [train_benchmarks, STUDY]   the Snakemake benchmarks of the study's training jobs
+#   [study_train_logs, STUDY]   the train_log.parquet of the study's runs
 #   [optimality]                results/tables/optimality.csv
 #   [noise_optimum]             results/tables/noise_optimum.csv
 #   [noise_optimum_paths]       the DP controllers' sampled paths of every noise optimum
-# params: physics (the config's), metrics (bins, t_min, t_max), learner_runs (the learners
-# study's runs); every rule also gets plots.settings and PLOTS_CODE_VERSION.
+# params: physics, training (the config's), metrics (bins, t_min, t_max); every rule also
+# gets plots.settings and PLOTS_CODE_VERSION.
 # caption: a file under workflow/report/ (the report shows it with the figure); tables:
 # extra outputs (name -> path under results/tables/) that the draw function writes.
 fig3_trajectories:
@@ -91,14 +91,14 @@ noise_scaling:
   draw: sabp.figures:noise_scaling
 learners:
   rule: plot_learners
-  title: "Beyond the paper: our A2C against stable-baselines3"
+  title: "Beyond the paper: our A2C against stable-baselines3 at a wall-clock budget"
   caption: learners.rst
   studies: [learners]
   inputs:
     table: [optimality]
-    # wall time: the training jobs' benchmarks (a run's own files stay deterministic)
-    benchmarks: [train_benchmarks, learners]
-  params: [learner_runs]
+    # the progress rows (training.eval_every_steps) of the study's runs
+    logs: [study_train_logs, learners]
+  tables: {table: learners.csv}
   draw: sabp.figures:learners
 phase_diagram:
   rule: plot_phase_diagram

@@ -147,58 +147,59 @@ def draw_optimality(
         return fig
 
 
-def draw_learners(runs: pd.DataFrame,
+def draw_learners(progress: pd.DataFrame,
                   settings: dict[str, Any] | None = None) -> plt.Figure:
-    """The learners study: T_DRL / T_A* (left) and the training's wall time (right) per
-    learner, one point per seed, colour = omega. ``runs``: one row per training run with
-    ``algorithm``, ``omega``, ``seed``, ``ratio`` (optimality.csv's) and ``wall_time_s``
-    (the training job's, from its Snakemake benchmark); optionally ``bar`` (optimality.csv's,
-    dotted)."""
+    """The learners at a wall-clock budget (``sabp.metrics.learner_progress``): the greedy
+    T_DRL / T_A* (top) and the training batches' success rate (bottom) against the training
+    wall time (left, logarithmic) and the environment steps (right), one line per run,
+    colour = learner; the optimality bar dotted. A greedy path that misses the target is
+    drawn at the top of the ratio panels (x)."""
     s = with_defaults(settings)
     width = s["fig_width"]
     with plt.rc_context(rc(s)):
-        fig, axes = plt.subplots(1, 2, figsize=(width * 0.8, width * 0.32),
-                                 layout="constrained")
-        if is_empty(runs):
-            for ax in axes:
-                no_data(ax, "no learners study")
+        fig, axes = plt.subplots(2, 2, figsize=(width * 0.8, width * 0.55),
+                                 layout="constrained", sharey="row")
+        if is_empty(progress):
+            for ax in axes.flat:
+                no_data(ax, "no progress rows (training.eval_every_steps)")
             return fig
-        learners = sorted(runs["algorithm"].unique(), key=lambda a: (a != "a2c", a))
-        omegas = sorted(runs["omega"].unique())
-        colors = palette(s, len(omegas))
-        rng = np.random.default_rng(0)  # horizontal jitter only, so seeds do not overlap
-        pos = {a: i for i, a in enumerate(learners)}
-        x = np.array([pos[a] for a in runs["algorithm"]]) + rng.uniform(-0.15, 0.15, len(runs))
-        ratio = runs["ratio"].to_numpy(dtype=float)
-        top = np.nanmax(ratio[np.isfinite(ratio)]) if np.isfinite(ratio).any() else 1.1
-        for i, w in enumerate(omegas):
-            sel = (runs["omega"] == w).to_numpy()
-            missed = sel & ~np.isfinite(ratio)  # the greedy path misses the target disc
-            label = f"ω={fmt_omega(w)}"
-            axes[0].scatter(x[sel & ~missed], ratio[sel & ~missed], color=colors[i], s=18,
-                            label=label)
-            if missed.any():
-                axes[0].scatter(x[missed], np.full(missed.sum(), top), color=colors[i],
-                                marker="x", s=30, label=f"{label}: target missed")
-            axes[1].scatter(x[sel], runs["wall_time_s"].to_numpy(dtype=float)[sel],
-                            color=colors[i], s=18)
-        axes[0].axhline(1.0, color="0.7", lw=0.8)
-        if "bar" in runs:  # optimality.csv's bar of each omega: where a run counts as converged
-            for k, bar in enumerate(sorted(runs["bar"].dropna().unique())):
-                axes[0].axhline(bar, color="0.5", ls=":", lw=0.8,
-                                label="optimality bar" if k == 0 else None)
-        axes[0].set_ylabel(r"$\mathcal{T}_{DRL} / \mathcal{T}_{A^*}$")
-        axes[1].set_ylabel("training wall time (s)")
-        axes[1].set_yscale("log")
-        for ax in axes:
-            ax.set_xticks(range(len(learners)), learners)
-            ax.set_xlabel("learner")
-        axes[0].legend(fontsize="x-small")
-        n_seeds = runs["seed"].nunique()
-        fig.suptitle(f"learners at equal environment steps ({n_seeds} "
-                     f"seed{'' if n_seeds == 1 else 's'})", fontsize="small")
+        learners = sorted(progress["algorithm"].unique(), key=lambda a: (a != "a2c", a))
+        colors = dict(zip(learners, palette(s, len(learners)), strict=True))
+        ratio_all = progress["ratio"].to_numpy(dtype=float)
+        finite = ratio_all[np.isfinite(ratio_all)]
+        top = float(min(np.max(finite), 2.0)) if finite.size else 1.5
+        labelled: set[str] = set()
+        for (algorithm, _seed), run in progress.groupby(["algorithm", "seed"], sort=True):
+            run = run.sort_values("env_steps")
+            label = None if algorithm in labelled else algorithm
+            labelled.add(algorithm)
+            ratio = run["ratio"].to_numpy(dtype=float)
+            shown = np.where(np.isfinite(ratio), np.minimum(ratio, top), top)
+            missed = ~np.isfinite(ratio)
+            for col, x in enumerate((run["wall_time_s"], run["env_steps"])):
+                x = x.to_numpy(dtype=float)
+                axes[0, col].plot(x, shown, color=colors[algorithm], lw=0.9,
+                                  label=label if col == 0 else None)
+                if missed.any():
+                    axes[0, col].scatter(x[missed], shown[missed], color=colors[algorithm],
+                                         marker="x", s=12)
+                axes[1, col].plot(x, run["success"].to_numpy(dtype=float),
+                                  color=colors[algorithm], lw=0.9)
+        for k, bar in enumerate(sorted(progress["bar"].dropna().unique())):
+            for ax in axes[0]:
+                ax.axhline(bar, color="0.4", ls=":", lw=0.8,
+                           label="optimality bar" if k == 0 and ax is axes[0, 0] else None)
+        for ax in axes.flat:
+            ax.set_xscale("log")
+        axes[0, 0].set_ylabel(r"greedy $\mathcal{T}_{DRL} / \mathcal{T}_{A^*}$")
+        axes[1, 0].set_ylabel("success rate")
+        axes[1, 0].set_xlabel("training wall time (s)")
+        axes[1, 1].set_xlabel("environment steps")
+        axes[0, 0].legend(fontsize="x-small")
+        n_seeds = progress["seed"].nunique()
+        fig.suptitle(f"learners at a wall-clock budget ({n_seeds} "
+                     f"seed{'' if n_seeds == 1 else 's'} each)", fontsize="small")
         return fig
-
 
 
 def plot_training_curves(
@@ -216,7 +217,7 @@ def plot_optimality(
 
 
 def plot_learners(
-    runs: pd.DataFrame, out_stem: str | os.PathLike, settings: dict[str, Any] | None = None
+    progress: pd.DataFrame, out_stem: str | os.PathLike, settings: dict[str, Any] | None = None
 ) -> list[Path]:
     """The learners study (:func:`draw_learners`) as <out_stem>.png and .pdf."""
-    return save(draw_learners(runs, settings), out_stem, settings)
+    return save(draw_learners(progress, settings), out_stem, settings)

@@ -208,8 +208,8 @@ def figure_inputs(figure):
             return study_rollout_files(args[0], a_p=hist_radii())
         if kind == "train_logs":
             return [wg.train_file(r, "train_log.parquet") for r in RUNS]
-        if kind == "train_benchmarks":
-            return [wg.train_benchmark_file(r) for r in study_runs(args[0])]
+        if kind == "study_train_logs":
+            return [wg.train_file(r, "train_log.parquet") for r in study_runs(args[0])]
         if kind == "optimality":
             return "results/tables/optimality.csv"
         if kind == "noise_optimum":
@@ -227,10 +227,6 @@ def figure_params(figure):
         "physics": lambda: PHYSICS,
         "training": lambda: TRAINING,
         "metrics": lambda: {k: METRICS[k] for k in ("bins", "t_min", "t_max")},
-        "learner_runs": lambda: [
-            {"omega": r.omega, "pe_train": r.pe_train, "seed": r.seed, "algorithm": r.algorithm}
-            for r in study_runs("learners")
-        ],
     }
     return {name: known[name]() for name in figure.params}
 
