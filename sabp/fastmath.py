@@ -3,7 +3,11 @@
 libm's exp and tanh are scalar calls that stop the compiler from vectorising a loop; these
 are pure arithmetic. Accuracy: ``exp_neg`` relative error below 5e-15 on [0, 8];
 ``exp_neg_wide`` below 5e-14 on [0, 64] (and exp(-64) beyond, where any caller's result no
-longer changes); ``tanh`` below 3e-7 (absolute; the network it serves is float32).
+longer changes); ``tanh`` below 3e-7 (absolute; the network it serves is float32, and a
+float32 argument is evaluated in float32 throughout); ``exp_neg_f32`` (float32, the
+softmax's numerators) relative error below 1e-6 on [0, 87]; ``normal_pair`` two standard
+normals from a 64-bit key and a counter (SplitMix64 and Box-Muller in float32; the tail is
+cut at 6.6 sigma, a probability of 4e-11 per draw).
 """
 
 from __future__ import annotations
@@ -11,17 +15,22 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
+from llvmlite import ir
+from numba.core import types
+from numba.extending import intrinsic
 
 EXP_NEG_ZMAX = 8.0  # exp_neg is valid on [0, EXP_NEG_ZMAX]
 _EXP_COEFFS = tuple(1.0 / math.factorial(k) for k in range(15))
 # tanh(x) = x P(x^2) / Q(x^2) on |x| <= _TANH_CLAMP: the rational approximation of Eigen's
-# generic_fast_tanh_float (float32 accuracy), evaluated in float64
-_TANH_CLAMP = 7.90531110763549805
-_TANH_P = (4.89352455891786e-03, 6.37261928875436e-04, 1.48572235717979e-05,
-           5.12229709037114e-08, -8.60467152213735e-11, 2.00018790482477e-13,
-           -2.76076847742355e-16)
-_TANH_Q = (4.89352518554385e-03, 2.26843463243900e-03, 1.18534705686654e-04,
-           1.19825839466702e-06)
+# generic_fast_tanh_float (float32 accuracy). The constants are float32, so that a float32
+# argument is evaluated in float32 (8 lanes per AVX2 instruction); a float64 one in float64.
+_TANH_CLAMP = np.float32(7.90531110763549805)
+_TANH_P = tuple(np.float32(c) for c in (
+    4.89352455891786e-03, 6.37261928875436e-04, 1.48572235717979e-05, 5.12229709037114e-08,
+    -8.60467152213735e-11, 2.00018790482477e-13, -2.76076847742355e-16))
+_TANH_Q = tuple(np.float32(c) for c in (
+    4.89352518554385e-03, 2.26843463243900e-03, 1.18534705686654e-04, 1.19825839466702e-06))
 
 
 @nb.njit(inline="always")
@@ -86,3 +95,127 @@ def sincos(x):
     s *= h
     s, c = 2.0 * s * c, (c - s) * (c + s)
     return 2.0 * s * c, (c - s) * (c + s)
+
+
+# --- float32 pieces: bit casts, exp, log, sin/cos of a turn, and the counter-based normals ---
+
+
+@intrinsic
+def _f32_as_i32(typingctx, x):
+    """The bits of a float32 as an int32 (a register move; vectorises)."""
+    sig = types.int32(types.float32)
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(32))
+
+    return sig, codegen
+
+
+@intrinsic
+def _i32_as_f32(typingctx, x):
+    """The float32 whose bits are the int32 x."""
+    sig = types.float32(types.int32)
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.FloatType())
+
+    return sig, codegen
+
+
+_F32 = np.float32
+_LOG2E_F32 = _F32(1.4426950408889634)
+_LN2_HI_F32 = _F32(0.693359375)  # ln 2 in two parts (Cody-Waite): hi has 9 bits
+_LN2_LO_F32 = _F32(-2.12194440e-4)
+_EXP_F32_ZMAX = _F32(87.0)  # exp(-87) = 1.6e-38, above float32's smallest normal
+_EXP_F32_COEFFS = tuple(_F32(1.0 / math.factorial(k)) for k in range(8))
+
+
+@nb.njit(inline="always")
+def exp_neg_f32(z):
+    """exp(-z) in float32 for z >= 0 (z clamped at 87): 2^-n exp(-r), |r| <= ln 2 / 2,
+    exp(-r) by its Taylor polynomial to r^7, 2^-n through the exponent bits."""
+    zc = min(_F32(z), _EXP_F32_ZMAX)
+    n = math.floor(zc * _LOG2E_F32 + _F32(0.5))
+    r = (zc - n * _LN2_HI_F32) - n * _LN2_LO_F32
+    w = -r
+    p = _EXP_F32_COEFFS[7]
+    for k in range(6, -1, -1):
+        p = p * w + _EXP_F32_COEFFS[k]
+    scale = _i32_as_f32(np.int32((np.int32(127) - np.int32(n)) << np.int32(23)))
+    return p * scale
+
+
+_SQRT_HALF_F32 = _F32(0.70710678118654752)
+_LN2_F32 = _F32(0.69314718055994531)
+_ATANH_COEFFS = tuple(_F32(2.0 / (2 * k + 1)) for k in range(6))  # log(1+f) = 2 atanh(s)
+
+
+@nb.njit(inline="always")
+def log_f32(u):
+    """ln u for a positive normal float32 u: u = 2^e m with m in [sqrt(1/2), sqrt(2)), and
+    ln m = 2 atanh((m - 1) / (m + 1)) by its series to the 11th power (|s| < 0.172)."""
+    bits = _f32_as_i32(u)
+    e = (bits >> np.int32(23)) - np.int32(127)
+    m = _i32_as_f32((bits & np.int32(0x7FFFFF)) | np.int32(0x3F800000))  # in [1, 2)
+    big = m > _F32(1.0) / _SQRT_HALF_F32
+    m = m * _F32(0.5) if big else m
+    e = e + np.int32(1) if big else e
+    s = (m - _F32(1.0)) / (m + _F32(1.0))
+    s2 = s * s
+    p = _ATANH_COEFFS[5]
+    for k in range(4, -1, -1):
+        p = p * s2 + _ATANH_COEFFS[k]
+    return _F32(e) * _LN2_F32 + s * p
+
+
+_HALF_PI_F32 = _F32(math.pi / 2.0)
+_SIN_COEFFS_F32 = tuple(_F32((-1.0) ** k / math.factorial(2 * k + 1)) for k in range(5))
+_COS_COEFFS_F32 = tuple(_F32((-1.0) ** k / math.factorial(2 * k)) for k in range(6))
+
+
+@nb.njit(inline="always")
+def sincos_turn_f32(t):
+    """(sin, cos) of 2 pi (t - 1/2) for t in [0, 1), float32: Taylor at a quarter of the
+    angle (|h| <= pi / 4), two double-angle steps. Absolute error below 1e-6."""
+    h = (_F32(t) - _F32(0.5)) * _HALF_PI_F32
+    h2 = h * h
+    s = _SIN_COEFFS_F32[4]
+    for i in range(3, -1, -1):
+        s = s * h2 + _SIN_COEFFS_F32[i]
+    c = _COS_COEFFS_F32[5]
+    for i in range(4, -1, -1):
+        c = c * h2 + _COS_COEFFS_F32[i]
+    s *= h
+    s, c = _F32(2.0) * s * c, (c - s) * (c + s)
+    return _F32(2.0) * s * c, (c - s) * (c + s)
+
+
+_U64 = np.uint64
+_GOLDEN = _U64(0x9E3779B97F4A7C15)
+_MIX1 = _U64(0xBF58476D1CE4E5B9)
+_MIX2 = _U64(0x94D049BB133111EB)
+_TWO_M31 = _F32(2.0**-31)
+_TWO_M32 = _F32(2.0**-32)
+_TWO_M24 = _F32(2.0**-24)
+
+
+@nb.njit(inline="always")
+def mix64(z):
+    """SplitMix64's output function (a bijection of the 64-bit words)."""
+    z = (z ^ (z >> _U64(30))) * _MIX1
+    z = (z ^ (z >> _U64(27))) * _MIX2
+    return z ^ (z >> _U64(31))
+
+
+@nb.njit(inline="always")
+def normal_pair(seed, counter):
+    """Two independent standard normals (float32), the ``counter``-th pair of the stream
+    ``seed`` (a uint64, already mixed: ``mix64`` of a random key): SplitMix64's word
+    ``seed + (counter + 1) golden`` gives 31 bits for the radius and 24 for the angle of
+    Box-Muller. Branch-free, so a loop over particles vectorises."""
+    z = mix64(seed + (_U64(counter) + _U64(1)) * _GOLDEN)
+    u = _F32(np.int32(z >> _U64(33))) * _TWO_M31 + _TWO_M32  # in (0, 1]
+    t = _F32(np.int32(z & _U64(0xFFFFFF))) * _TWO_M24  # in [0, 1)
+    r = math.sqrt(_F32(-2.0) * log_f32(u))
+    s, c = sincos_turn_f32(t)
+    return r * c, r * s

@@ -13,7 +13,7 @@ import math
 import numba as nb
 import numpy as np
 
-from sabp.fastmath import EXP_NEG_ZMAX, exp_neg, sincos
+from sabp.fastmath import EXP_NEG_ZMAX, exp_neg, mix64, normal_pair, sincos
 from sabp.params import PhysicsParams
 
 # Event codes written by the integrator (per particle, per decision step).
@@ -48,6 +48,7 @@ def force(params: PhysicsParams, omega: float, x, y, t):
     return mag * dx, mag * dy
 
 
+NOISE_KEY_END = 1 << 62  # a particle's noise key of a decision step is in [0, NOISE_KEY_END)
 _CHUNK = 256  # particles advanced together (their state stays in L1 cache)
 
 
@@ -95,21 +96,25 @@ def force_factor(params: PhysicsParams, r2) -> np.ndarray:
 
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={'contract','nsz'})
 def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, kappa_over_a,
-             inv_two_sigma2, inv_sigma2, cutoff2, alpha, noise_std_exact, normals,
+             inv_two_sigma2, inv_sigma2, cutoff2, alpha, noise_std_exact, noise,
              wall_x, goal_x, goal_y, target_r2, box_l, stop_at_wall, stop_at_target,
              event, event_time, event_y, touched_target):
     """Advance active particles by one decision step in place.
 
-    centers_x/y[s] is the barrier peak at t0 + s dt (s = 0..substeps-1). ``normals`` has shape
-    (substeps, n), or (0, 0) for the noise-free case (no draws at all). The target disc is
-    tested on every substep; the wall crossing is interpolated linearly inside the substep.
-    Particles are taken a chunk at a time with the substep loop outside the particle loop, and
-    each substep has three passes: a branch-free Euler pass (vectorised by the compiler), the
-    heading noise (branch-free too) and a cheap scalar pass for the events.
+    centers_x/y[s] is the barrier peak at t0 + s dt (s = 0..substeps-1). ``noise`` holds one
+    random key per particle (int64, ``Integrator.draw_normals``), or is empty for the
+    noise-free case (no draws at all): particle i's normals of the step are the pairs
+    ``normal_pair(mix64(noise[i]), c)``, c = 0, 1, ..., one pair for substeps 2c and 2c + 1,
+    computed here (counter-based: no stream to keep, and a loop over the chunk vectorises).
+    The target disc is tested on every substep; the wall crossing is interpolated linearly
+    inside the substep. Particles are taken a chunk at a time with the substep loop outside
+    the particle loop, and each substep has three passes: a branch-free Euler pass
+    (vectorised by the compiler), the heading noise (branch-free too) and a cheap scalar pass
+    for the events.
     """
     n = x.shape[0]
     substeps = centers_x.shape[0]
-    noisy = normals.shape[0] > 0
+    noisy = noise.shape[0] > 0
     decay = math.exp(-alpha * dt)
     fast_exp = cutoff2 * inv_two_sigma2 <= EXP_NEG_ZMAX
     f_scale = kappa_over_a * inv_sigma2
@@ -124,6 +129,9 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
     exs = np.empty(_CHUNK)
     eys = np.empty(_CHUNK)
     alive = np.empty(_CHUNK, np.bool_)
+    seeds = np.empty(_CHUNK if noisy else 0, np.uint64)
+    z_even = np.empty(seeds.shape[0], np.float32)
+    z_odd = np.empty(seeds.shape[0], np.float32)
     i = 0
     while i < n:
         m = 0
@@ -138,6 +146,8 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
                 exs[m] = v0 * math.cos(theta_pref[i] + psi[i])
                 eys[m] = v0 * math.sin(theta_pref[i] + psi[i])
                 alive[m] = True
+                if noisy:
+                    seeds[m] = mix64(np.uint64(noise[i]))
                 m += 1
             i += 1
         n_alive = m
@@ -158,8 +168,13 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
             # pass 2: heading noise for the next substep (branch-free, polynomial sin/cos so
             # that it vectorises; finished particles keep their psi)
             if noisy:
+                if s % 2 == 0:  # the pair of normals of substeps s and s + 1
+                    c = s // 2
+                    for j in range(m):
+                        z_even[j], z_odd[j] = normal_pair(seeds[j], c)
+                zs = z_even if s % 2 == 0 else z_odd
                 for j in range(m):
-                    p_new = ps[j] * decay + noise_std_exact * normals[s, idx[j]]
+                    p_new = ps[j] * decay + noise_std_exact * np.float64(zs[j])
                     sin_psi, cos_psi = sincos(p_new)
                     live = alive[j]
                     ps[j] = p_new if live else ps[j]
@@ -246,7 +261,7 @@ class Integrator:
         # Exact OU update over a substep: var(psi) -> 1/(alpha Pe) (persistent mode).
         self.noise_std_exact = (math.sqrt((1.0 - math.exp(-2.0 * a * self.dt)) / (a * self.pe))
                                 if self.noisy else 0.0)
-        self._no_normals = np.zeros((0, 0))
+        self._no_normals = np.zeros(0, np.int64)
         # _advance's arguments that do not change from step to step, in its order: those
         # before ``normals`` and those after it (the compiled training episode uses them too)
         p = params
@@ -263,10 +278,12 @@ class Integrator:
         return self._grid_cx, self._grid_cy
 
     def draw_normals(self, rng: np.random.Generator | None, n: int) -> np.ndarray:
-        """The noise of one decision step for n particles (none when noise-free)."""
+        """The noise of one decision step for n particles: one random key each (int64 in
+        [0, 2^62)), from which ``_advance`` derives the particle's normals of the step
+        (counter-based, ``sabp.fastmath.normal_pair``); none when noise-free."""
         if not self.noisy:
             return self._no_normals
-        return rng.standard_normal((self.params.substeps, n))
+        return rng.integers(0, NOISE_KEY_END, size=n)
 
     def advance(self, x, y, psi, theta_pref, active, t0: float, normals, event, event_time,
                 event_y, touched_target) -> None:

@@ -34,7 +34,15 @@ from sabp.checkpoint import load_newest_valid, save_checkpoint
 from sabp.io import atomic_write, write_parquet
 from sabp.io import provenance as make_provenance
 from sabp.params import STATE_INPUTS, PhysicsParams, TrainingParams, format_key
-from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, TIME_LIMIT, Integrator, _advance
+from sabp.physics import (
+    NOISE_KEY_END,
+    OUTSIDE_BOX,
+    RUNNING,
+    TARGET,
+    TIME_LIMIT,
+    Integrator,
+    _advance,
+)
 from sabp.policy import (
     WEIGHT_NAMES,
     NumpyPolicy,
@@ -216,7 +224,7 @@ def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv
     event_y = np.zeros(n)
     touched = np.zeros(n, np.bool_)
     total_reward[:] = 0.0
-    no_normals = np.zeros((0, 0))
+    no_normals = np.zeros(0, np.int64)
     n_run = n
     row = 0
     step = 0
@@ -244,7 +252,7 @@ def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv
                 actions[r0 + i] = sample_row(logits[r0 + i], u[i], weights[r0 + i])
         for i in range(n_run):
             theta[i] = angles[actions[r0 + i]]
-        normals = rng.standard_normal((substeps, n_run)) if noisy else no_normals
+        normals = rng.integers(0, NOISE_KEY_END, size=n_run) if noisy else no_normals
         if reset_psi:
             psi[:n_run] = 0.0
         event[:n_run] = 0

@@ -7,7 +7,18 @@ import numba as nb
 import numpy as np
 import pytest
 
-from sabp.fastmath import EXP_NEG_ZMAX, exp_neg, exp_neg_wide, sincos, tanh
+from sabp.fastmath import (
+    EXP_NEG_ZMAX,
+    exp_neg,
+    exp_neg_f32,
+    exp_neg_wide,
+    log_f32,
+    mix64,
+    normal_pair,
+    sincos,
+    sincos_turn_f32,
+    tanh,
+)
 
 FLAGS = {"error_model": "numpy", "fastmath": {"reassoc", "contract"}}
 
@@ -62,3 +73,50 @@ def test_sincos_absolute_error_below_1e_14_for_x_below_1e6():
     _sincos_all(x, s, c)
     np.testing.assert_allclose(s, np.sin(x), rtol=0, atol=1e-14)
     np.testing.assert_allclose(c, np.cos(x), rtol=0, atol=1e-14)
+
+
+@nb.njit(**FLAGS)
+def _f32_all(z, t, e, lg, s, c):
+    for i in range(z.shape[0]):
+        e[i] = exp_neg_f32(z[i])
+        lg[i] = log_f32(t[i])
+        s[i], c[i] = sincos_turn_f32(t[i])
+
+
+def test_float32_exp_log_and_sincos_of_a_turn():
+    z = np.linspace(0.0, 87.0, 200_001).astype(np.float32)
+    t = np.linspace(2.0**-32, 1.0, 200_001).astype(np.float32)
+    e, lg, s, c = (np.empty_like(z) for _ in range(4))
+    _f32_all(z, t, e, lg, s, c)
+    np.testing.assert_allclose(e, np.exp(-z.astype(np.float64)), rtol=1e-6, atol=0)
+    np.testing.assert_allclose(lg, np.log(t.astype(np.float64)), rtol=1e-6, atol=1e-6)
+    angle = 2.0 * np.pi * (t.astype(np.float64) - 0.5)
+    np.testing.assert_allclose(s, np.sin(angle), rtol=0, atol=1e-6)
+    np.testing.assert_allclose(c, np.cos(angle), rtol=0, atol=1e-6)
+
+
+@nb.njit(**FLAGS)
+def _pairs(key, n, a, b):
+    seed = mix64(np.uint64(key))
+    for i in range(n):
+        a[i], b[i] = normal_pair(seed, i)
+
+
+def test_normal_pairs_are_standard_normal_and_reproducible():
+    n = 500_000
+    a, b = np.empty(n, np.float32), np.empty(n, np.float32)
+    _pairs(12345, n, a, b)
+    x = np.concatenate([a, b]).astype(np.float64)
+    se = 1.0 / math.sqrt(x.shape[0])
+    assert abs(x.mean()) < 5 * se
+    assert abs(x.var() - 1.0) < 5 * math.sqrt(2.0) * se
+    assert abs(np.mean(x**3)) < 5 * math.sqrt(15.0) * se
+    assert abs(np.mean(x**4) - 3.0) < 5 * math.sqrt(96.0) * se
+    assert abs(np.corrcoef(a, b)[0, 1]) < 5 * se * math.sqrt(2.0)
+    assert abs(np.corrcoef(a[:-1], a[1:])[0, 1]) < 5 * se * math.sqrt(2.0)
+    assert np.all(np.isfinite(x)) and np.abs(x).max() < 6.7  # the tail is cut at 6.66 sigma
+    a2, b2 = np.empty_like(a), np.empty_like(b)
+    _pairs(12345, n, a2, b2)
+    np.testing.assert_array_equal(a, a2)
+    _pairs(12346, n, a2, b2)  # another key: another stream
+    assert abs(np.corrcoef(a, a2)[0, 1]) < 5 * se * math.sqrt(2.0)

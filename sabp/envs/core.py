@@ -21,9 +21,9 @@ from sabp.training import PENALTY_PER_DISTANCE, REWARD_TARGET, step_outcome, tra
 class ParticleBatch:
     """n independent episodes of the training MDP; particle i draws its noise from rngs[i].
 
-    Noise: a stepping particle draws ``physics.substeps`` standard normals from its own
-    generator per decision (none when noise-free), the same numbers as the (substeps, 1) draw
-    of a one-trajectory training episode, so particle i with generator g follows exactly
+    Noise: a stepping particle draws its noise key of the decision from its own generator
+    (none when noise-free), the same draw as ``Integrator.draw_normals`` for one particle in
+    a one-trajectory training episode, so particle i with generator g follows exactly
     ``run_episode(..., n=1, rng=g)`` given the same actions.
     """
 
@@ -47,8 +47,8 @@ class ParticleBatch:
         self.rewards = np.zeros(n)
         self.events = np.zeros(n, np.int8)
         self.end_times = np.zeros(n)
-        # (n, substeps): particle i's normals of one step, contiguous for ``out=``
-        self._noise = np.zeros((n, physics.substeps) if self.integrator.noisy else (0, 0))
+        # particle i's noise key of one step (sabp.physics._advance)
+        self._noise = np.zeros(n if self.integrator.noisy else 0, np.int64)
 
     def reset(self, mask: np.ndarray | None = None) -> None:
         """Put the particles of ``mask`` (all when None) back at S at t = 0."""
@@ -70,7 +70,7 @@ class ParticleBatch:
         p = self.physics
         if integ.noisy:
             for i in np.flatnonzero(stepping):
-                rngs[i].standard_normal(out=self._noise[i])
+                self._noise[i] = integ.draw_normals(rngs[i], 1)[0]
         grid_cx, grid_cy = integ.grid_centers
         _step_batch(self.x, self.y, self.psi, self.steps, np.asarray(actions, np.int64),
                     np.asarray(stepping, np.bool_), self._noise, self.angles, grid_cx, grid_cy,
@@ -111,7 +111,7 @@ def _step_batch(x, y, psi, steps, actions, stepping, noise, angles, grid_cx, gri
     evy = np.zeros(m_max)
     touched = np.zeros(m_max, np.bool_)
     feats = np.empty((m_max, obs.shape[1]), obs.dtype)
-    no_normals = np.zeros((0, 0))
+    keys = np.empty(m_max if noisy else 0, np.int64)
     g = 0
     while g < m_max:
         k = steps[order[g]]
@@ -119,7 +119,6 @@ def _step_batch(x, y, psi, steps, actions, stepping, noise, angles, grid_cx, gri
         while h < m_max and steps[order[h]] == k:
             h += 1
         m = h - g
-        normals = np.empty((substeps, m)) if noisy else no_normals  # contiguous, as drawn
         for j in range(m):
             i = order[g + j]
             xs[j] = x[i]
@@ -129,11 +128,10 @@ def _step_batch(x, y, psi, steps, actions, stepping, noise, angles, grid_cx, gri
             ev[j] = 0
             touched[j] = False
             if noisy:
-                for s in range(substeps):
-                    normals[s, j] = noise[i, s]
+                keys[j] = noise[i]
         t0 = k * decision_dt
         _advance(xs[:m], ys[:m], ps[:m], th[:m], active[:m], t0, grid_cx[k], grid_cy[k],
-                 *before_normals, normals, *after_normals,
+                 *before_normals, keys[:m], *after_normals,
                  ev[:m], evt[:m], evy[:m], touched[:m])
         for j in range(m):
             i = order[g + j]
