@@ -1,13 +1,13 @@
 """The actor-critic network: torch's definition and the compiled forward pass everyone runs.
 
 ``build_network`` (torch) defines the architecture and its initialisation, and is the
-reference the tests compare with. The numba kernels here are the forward pass that runs, built
-from one set of inline pieces (``_dense``, ``_body_and_value``, ``_low_rank_logits``):
-``forward_rows`` and ``forward_rows_low_rank`` (the training episode, which keeps the
-activations for the update, ``sabp.training``) and ``_act_rows`` (``NumpyPolicy.act``, the
-torch-free policy of the simulation stage: ``import torch`` alone costs about a second; it keeps
-no activations and evaluates a low-rank policy layer in factored form). Weights keep torch's
-names and layout.
+reference the tests compare with. The numba kernels here are the forward pass that runs, one row
+function (``_network_row``: two tanh layers ``_layer`` over transposed float32 weights, then
+the output layer) in ``forward_rows`` (the training episode, which keeps the activations for
+the update, ``sabp.training``) and ``_act_rows`` (``NumpyPolicy.act``, the torch-free policy
+of the simulation stage: ``import torch`` alone costs about a second; it keeps no
+activations and evaluates a low-rank policy layer in factored form). Files and the training
+parameters keep torch's names and layout; ``pack_network`` lays them out for the kernels.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from sabp.fastmath import exp_neg_wide, tanh
+from sabp.fastmath import exp_neg_f32, tanh
 from sabp.io import atomic_write
 from sabp.params import STATE_INPUTS, PhysicsParams
 
@@ -94,8 +94,8 @@ class NumpyPolicy:
         self.state_input = state_input
         self.physics = physics
         self.metadata = dict(metadata or {})
-        self._head: tuple[np.ndarray, ...] | None = None  # act's factors (_factored_head)
-        self._head_of: tuple[np.ndarray, np.ndarray] | None = None  # the layer they are of
+        self._packed: tuple[np.ndarray, ...] | None = None  # act's weights (_act_weights)
+        self._packed_of: list[np.ndarray] | None = None  # the weights they are of
 
     # --- evaluation ---------------------------------------------------------------------
     def forward(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
@@ -108,7 +108,8 @@ class NumpyPolicy:
         h2 = np.empty((n, hidden[1]), dtype)
         logits = np.empty((n, self.w[4].shape[0]), dtype)
         values = np.empty(n, dtype)
-        forward_rows(states, *self.w, h1, h2, logits, values)
+        forward_rows(states, *pack_network(*self.w), np.zeros((0, 0), dtype), h1, h2, logits,
+                     values)
         return h1, h2, logits, values
 
     def logits(self, states: np.ndarray) -> np.ndarray:
@@ -136,24 +137,24 @@ class NumpyPolicy:
         uniforms = np.zeros(0) if greedy else np.ascontiguousarray(uniforms, dtype=float)
         if not greedy and uniforms.shape[0] != states.shape[0]:
             raise ValueError(f"{uniforms.shape[0]} uniforms for {states.shape[0]} states")
-        basis, head_w, head_b = self._factored_head()
-        if basis.shape[0] > 0:
-            wp, bp = head_w, head_b
-        else:
-            wp, bp = self.w[4], self.w[5]
-        _act_rows(states, self.w[0], self.w[1], self.w[2], self.w[3], wp, bp, basis,
-                  self.w[6], self.w[7], uniforms, greedy, out)
+        _act_rows(states, *self._act_weights(), uniforms, greedy, out)
         return out
 
-    def _factored_head(self) -> tuple[np.ndarray, ...]:
-        """``low_rank_head`` of the policy layer, recomputed when the layer has changed (a
-        policy over live training weights moves under it); the check costs a few us."""
-        wp, bp = self.w[4], self.w[5]
-        if (self._head is None or not np.array_equal(self._head_of[0], wp)
-                or not np.array_equal(self._head_of[1], bp)):
-            self._head = low_rank_head(wp, bp)
-            self._head_of = (wp.copy(), bp.copy())
-        return self._head
+    def _act_weights(self) -> tuple[np.ndarray, ...]:
+        """``pack_network``'s weights and the basis of act's forward pass: the policy layer
+        in its factored form (``low_rank_head``) when it has one. Recomputed when a weight
+        has changed (a policy over live training weights moves under it); the check costs
+        a few us."""
+        if self._packed is None or not all(
+                np.array_equal(a, b) for a, b in zip(self._packed_of, self.w, strict=True)):
+            wp, bp = self.w[4], self.w[5]
+            basis, head_w, head_b = low_rank_head(wp, bp)
+            if basis.shape[0] > 0:
+                wp, bp = head_w, head_b
+            w = self.w
+            self._packed = (*pack_network(w[0], w[1], w[2], w[3], wp, bp, w[6], w[7]), basis)
+            self._packed_of = [v.copy() for v in w]
+        return self._packed
 
     # --- files --------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
@@ -193,71 +194,100 @@ class NumpyPolicy:
         return cls(weights, angles, meta.pop("state_input"), physics, meta)
 
 
-@nb.njit(inline="always")
-def _dense(x, w, b, out, activate):
-    """out = tanh(w x + b) (activate) or w x + b, for one row x; w is (out, in) as in torch.
+def pack_network(w1: np.ndarray, b1: np.ndarray, w2: np.ndarray, b2: np.ndarray,
+                 wp: np.ndarray, bp: np.ndarray, wv: np.ndarray,
+                 bv: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The weights as the forward pass reads them: (w1t, b1, w2t, b2, wo, bo).
 
-    The dot products first, tanh in a loop of its own: both loops vectorise.
+    The hidden layers transposed to (in, out), so that a row's outputs are contiguous
+    (``_layer``: out += x[k] w_t[k, :], vectorised over the outputs, no horizontal sums);
+    the output layer is the policy layer's rows (the logits, or a low-rank layer's r
+    outputs) with the value's row below them (dot products over the last hidden layer).
     """
-    for j in range(w.shape[0]):
-        acc = b[j]
-        for k in range(w.shape[1]):
-            acc += w[j, k] * x[k]
-        out[j] = acc
-    if activate:
-        for j in range(w.shape[0]):
-            out[j] = tanh(out[j])
+    return (np.ascontiguousarray(w1.T), np.ascontiguousarray(b1), np.ascontiguousarray(w2.T),
+            np.ascontiguousarray(b2), np.ascontiguousarray(np.vstack([wp, wv])),
+            np.ascontiguousarray(np.concatenate([bp, bv])))
 
 
 @nb.njit(inline="always")
-def _body_and_value(state, w1, b1, w2, b2, wv, bv, h1_row, h2_row):
-    """The two tanh layers into h1_row, h2_row; returns the critic's value."""
-    _dense(state, w1, b1, h1_row, True)
-    _dense(h1_row, w2, b2, h2_row, True)
-    acc = bv[0]
-    for k in range(wv.shape[1]):
-        acc += wv[0, k] * h2_row[k]
-    return acc
+def _layer(x, wt, b, out):
+    """out = tanh(x wt + b) for one row x; wt is (in, out), the torch weight transposed.
+
+    Outputs contiguous: out[:] += x[k] wt[k, :], four inputs per pass over out (a load and a
+    store of out per four multiply-adds), in the dtype of the weights (float32: eight lanes
+    per instruction), tanh included.
+    """
+    n_in, n_out = wt.shape
+    for j in range(n_out):
+        out[j] = b[j]
+    k4 = n_in - n_in % 4
+    for k in range(0, k4, 4):
+        x0 = x[k]
+        x1 = x[k + 1]
+        x2 = x[k + 2]
+        x3 = x[k + 3]
+        w0 = wt[k]
+        w1 = wt[k + 1]
+        w2 = wt[k + 2]
+        w3 = wt[k + 3]
+        for j in range(n_out):
+            out[j] = out[j] + x0 * w0[j] + x1 * w1[j] + x2 * w2[j] + x3 * w3[j]
+    for k in range(k4, n_in):
+        xk = x[k]
+        wk = wt[k]
+        for j in range(n_out):
+            out[j] += xk * wk[j]
+    for j in range(n_out):
+        out[j] = tanh(out[j])
+
+
+@nb.njit(inline="always")
+def _network_row(state, w1t, b1, w2t, b2, wo, bo, h1_row, h2_row, out_row):
+    """The network on one row: the two tanh layers into h1_row, h2_row, and the output
+    layer (``pack_network``'s wo, bo: policy outputs, then the value) into out_row."""
+    _layer(state, w1t, b1, h1_row)
+    _layer(h1_row, w2t, b2, h2_row)
+    n_h = h2_row.shape[0]
+    for c in range(wo.shape[0]):
+        acc = bo[c]
+        for k in range(n_h):
+            acc += wo[c, k] * h2_row[k]
+        out_row[c] = acc
+
+
+@nb.njit(inline="always")
+def _logits_row(out_row, basis, logits_row):
+    """The logits from the output layer's policy outputs: themselves (an empty ``basis``),
+    or basis z for a low-rank layer's r outputs z (the von Mises head: r = 2)."""
+    if basis.shape[0] == 0:
+        for k in range(logits_row.shape[0]):
+            logits_row[k] = out_row[k]
+    else:
+        r = basis.shape[1]
+        for k in range(basis.shape[0]):
+            acc = basis[k, 0] * out_row[0]
+            for c in range(1, r):
+                acc += basis[k, c] * out_row[c]
+            logits_row[k] = acc
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
-def forward_rows(states, w1, b1, w2, b2, wp, bp, wv, bv, h1, h2, logits, values):
+def forward_rows(states, w1t, b1, w2t, b2, wo, bo, basis, h1, h2, logits, values):
     """The network on every row of ``states``: hidden layers, policy logits and value.
 
-    The one forward pass of the project: rollouts, the training episodes (whose activations
-    the update then reuses) and the torch twin's test all go through it. ``reassoc`` lets the
-    dot products vectorise (the sums are then taken in a machine-dependent order);
-    ``error_model="numpy"`` drops the zero-division checks that would keep tanh scalar.
+    The one forward pass of the project (``_network_row``): rollouts (``_act_rows``), the
+    training episodes (whose activations the update then reuses) and the torch twin's test
+    all go through it. Weights as ``pack_network`` lays them out; ``basis`` (n_actions, r),
+    or empty when the output layer gives the logits themselves (``_logits_row``).
+    ``reassoc`` lets the output layer's dot products vectorise (their sums are then taken in
+    a machine-dependent order); ``error_model="numpy"`` drops the zero-division checks that
+    would keep tanh scalar.
     """
+    out = np.empty(wo.shape[0], h1.dtype)
     for i in range(states.shape[0]):
-        values[i] = _body_and_value(states[i], w1, b1, w2, b2, wv, bv, h1[i], h2[i])
-        _dense(h2[i], wp, bp, logits[i], False)
-
-
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
-def forward_rows_low_rank(states, w1, b1, w2, b2, head_w, head_b, basis, wv, bv, h1, h2,
-                          logits, values):
-    """``forward_rows`` for a policy layer of low rank, wp = basis head_w, bp = basis head_b:
-    logits = basis (head_w h + head_b), r = 2 outputs and an (n_actions, r) product in place
-    of n_actions dot products (the von Mises head of ``sabp.training``, whose episodes use
-    it). Equal to ``forward_rows`` with the product's wp, bp up to float rounding.
-    """
-    z = np.empty(head_w.shape[0], logits.dtype)
-    for i in range(states.shape[0]):
-        values[i] = _body_and_value(states[i], w1, b1, w2, b2, wv, bv, h1[i], h2[i])
-        _low_rank_logits(h2[i], head_w, head_b, basis, z, logits[i])
-
-
-@nb.njit(inline="always")
-def _low_rank_logits(h2_row, head_w, head_b, basis, z, logits_row):
-    """logits_row = basis (head_w h2_row + head_b), through the r entries of z."""
-    r = head_w.shape[0]
-    _dense(h2_row, head_w, head_b, z, False)
-    for k in range(basis.shape[0]):
-        acc = basis[k, 0] * z[0]
-        for j in range(1, r):
-            acc += basis[k, j] * z[j]
-        logits_row[k] = acc
+        _network_row(states[i], w1t, b1, w2t, b2, wo, bo, h1[i], h2[i], out)
+        _logits_row(out, basis, logits[i])
+        values[i] = out[wo.shape[0] - 1]
 
 
 @nb.njit(inline="always")
@@ -270,7 +300,7 @@ def softmax_weights(logits_row, weights):
         top = max(top, logits_row[j])
     total = 0.0
     for j in range(k):
-        weights[j] = exp_neg_wide(top - logits_row[j])
+        weights[j] = exp_neg_f32(top - logits_row[j])  # float32: relative error below 1e-6
         total += weights[j]
     return total
 
@@ -300,27 +330,23 @@ def argmax_row(logits_row):
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
-def _act_rows(states, w1, b1, w2, b2, wp, bp, basis, wv, bv, uniforms, greedy, actions):
-    """The action of every row of ``states``: the network (``forward_rows``, or its low-rank
-    form when ``basis`` is not empty, as in ``sabp.training._episode``) and the draw
-    (``sample_row`` from ``uniforms``, or ``argmax_row`` when ``greedy``), one row at a time:
-    the activations are not kept, so a rollout's decision step touches no arrays of size
-    (rows, hidden). Compiled with the training episode's flags, so the draw vectorises as
-    there.
+def _act_rows(states, w1t, b1, w2t, b2, wo, bo, basis, uniforms, greedy, actions):
+    """The action of every row of ``states``: the network (``_network_row``, as in
+    ``forward_rows`` and ``sabp.training._episode``) and the draw (``sample_row`` from
+    ``uniforms``, or ``argmax_row`` when ``greedy``), one row at a time: the activations are
+    not kept, so a rollout's decision step touches no arrays of size (rows, hidden).
+    Compiled with the training episode's flags, so the draw gives the same bits as there.
     """
-    dtype = states.dtype
-    h1 = np.empty(w1.shape[0], dtype)
-    h2 = np.empty(w2.shape[0], dtype)
-    low_rank = basis.shape[0] > 0
-    logits = np.empty(basis.shape[0] if low_rank else wp.shape[0], dtype)
-    z = np.empty(wp.shape[0], dtype)
-    weights = np.empty(logits.shape[0])
+    dtype = b1.dtype
+    h1 = np.empty(w1t.shape[1], dtype)
+    h2 = np.empty(w2t.shape[1], dtype)
+    out = np.empty(wo.shape[0], dtype)
+    n_logits = basis.shape[0] if basis.shape[0] > 0 else wo.shape[0] - 1
+    logits = np.empty(n_logits, dtype)
+    weights = np.empty(n_logits)
     for i in range(states.shape[0]):
-        _body_and_value(states[i], w1, b1, w2, b2, wv, bv, h1, h2)
-        if low_rank:
-            _low_rank_logits(h2, wp, bp, basis, z, logits)
-        else:
-            _dense(h2, wp, bp, logits, False)
+        _network_row(states[i], w1t, b1, w2t, b2, wo, bo, h1, h2, out)
+        _logits_row(out, basis, logits)
         if greedy:
             actions[i] = argmax_row(logits)
         else:

@@ -50,9 +50,9 @@ from sabp.policy import (
     argmax_row,
     build_network,
     forward_rows,
-    forward_rows_low_rank,
     n_features,
     numpy_views,
+    pack_network,
     sample_row,
     softmax_weights,
 )
@@ -146,7 +146,7 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
     n_running uniforms for the actions, then the noise (none when noise-free or greedy
     actions draw nothing). With the von Mises ``head`` of ``policy``'s weights (training),
     the weights are the head's trainable ones and the logits come from its two outputs
-    (``forward_rows_low_rank``); ``policy`` gives the angles and the state input.
+    (``forward_rows`` with the head's basis); ``policy`` gives the angles and the state input.
     ``buffers`` (made for the same policy, physics, n and head) are written in place of new
     arrays.
     """
@@ -159,7 +159,7 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
     w = policy.w if head is None else head.trainable.views
     grid_cx, grid_cy = integrator.grid_centers
     m = _episode(
-        n, w[0], w[1], w[2], w[3], w[4], w[5], b.basis, w[6], w[7], policy.angles,
+        n, *pack_network(*w), b.basis, policy.angles,
         STATE_INPUTS.index(policy.state_input),
         1.0 / physics.box_half_width, physics.t_max, integrator.omega, grid_cx, grid_cy,
         integrator.constants_before_normals, integrator.constants_after_normals,
@@ -199,15 +199,16 @@ def step_outcome(event, event_time, steps_done, x, y, decision_dt, max_decisions
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
-def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv_box, t_max,
+def _episode(n, w1t, b1, w2t, b2, wo, bo, basis, angles, feature_mode, inv_box, t_max,
              omega, grid_cx, grid_cy, before_normals, after_normals, noisy, reset_psi, substeps,
              decision_dt, max_decisions, start_x, start_y, reward_target, penalty, greedy, rng,
              states, hidden1, hidden2, logits, weights, values, actions, rewards, traj, outcome,
              end_time, total_reward):
     """The episode loop of ``run_episode``, compiled; returns the number of rows written.
 
-    ``basis`` (n_actions, r) with r > 0: wp, bp are a low-rank policy layer's, logits =
-    basis (wp h + bp); an empty ``basis``: wp, bp are the softmax layer.
+    The weights as ``sabp.policy.pack_network`` lays them out. ``basis`` (n_actions, r) with
+    r > 0: the output layer's policy rows are a low-rank policy layer's, logits = basis
+    (wp h + bp); an empty ``basis``: they are the softmax layer.
     """
     goal_x = after_normals[1]
     goal_y = after_normals[2]
@@ -233,14 +234,9 @@ def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv
         r0 = row
         _features(x[:n_run], y[:n_run], t, feature_mode, inv_box, t_max, omega, goal_x, goal_y,
                   states[r0:r0 + n_run])
-        if basis.shape[0] > 0:
-            forward_rows_low_rank(states[r0:r0 + n_run], w1, b1, w2, b2, wp, bp, basis, wv, bv,
-                                  hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run],
-                                  logits[r0:r0 + n_run], values[r0:r0 + n_run])
-        else:
-            forward_rows(states[r0:r0 + n_run], w1, b1, w2, b2, wp, bp, wv, bv,
-                         hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run],
-                         logits[r0:r0 + n_run], values[r0:r0 + n_run])
+        forward_rows(states[r0:r0 + n_run], w1t, b1, w2t, b2, wo, bo, basis,
+                     hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run], logits[r0:r0 + n_run],
+                     values[r0:r0 + n_run])
         # the softmax's numerators stay in ``weights`` for the update
         if greedy:
             for i in range(n_run):

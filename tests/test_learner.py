@@ -9,7 +9,14 @@ import torch
 from sabp.env import Swarm
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.physics import TARGET
-from sabp.policy import WEIGHT_NAMES, NumpyPolicy, build_network, n_features, state_features
+from sabp.policy import (
+    WEIGHT_NAMES,
+    NumpyPolicy,
+    build_network,
+    low_rank_head,
+    n_features,
+    state_features,
+)
 from sabp.training import (
     Adam,
     VonMisesHead,
@@ -212,7 +219,7 @@ def test_act_draws_from_the_files_softmax(physics, head):
         vm.rescale(40.0)  # concentrated, as trained policies are
         vm.expand()
     policy = NumpyPolicy(params.as_dict(), physics.action_angles(), "xy_phase_goal", physics)
-    basis, head_w, head_b = policy._factored_head()
+    basis, head_w, head_b = low_rank_head(policy.w[4], policy.w[5])
     assert basis.shape == ((64, 2) if head == "von_mises" else (0, 0))
     if head == "von_mises":  # the factors give back the file's layer
         np.testing.assert_allclose(basis @ head_w, policy.w[4], rtol=1e-5, atol=1e-4)
