@@ -134,14 +134,15 @@ _EXP_F32_COEFFS = tuple(_F32(1.0 / math.factorial(k)) for k in range(8))
 def exp_neg_f32(z):
     """exp(-z) in float32 for z >= 0 (z clamped at 87): 2^-n exp(-r), |r| <= ln 2 / 2,
     exp(-r) by its Taylor polynomial to r^7, 2^-n through the exponent bits."""
-    zc = min(_F32(z), _EXP_F32_ZMAX)
-    n = math.floor(zc * _LOG2E_F32 + _F32(0.5))
+    zc = min(max(_F32(z), _F32(0.0)), _EXP_F32_ZMAX)
+    ni = np.int32(zc * _LOG2E_F32 + _F32(0.5))  # rounded (zc >= 0: truncation is floor)
+    n = _F32(ni)
     r = (zc - n * _LN2_HI_F32) - n * _LN2_LO_F32
     w = -r
     p = _EXP_F32_COEFFS[7]
     for k in range(6, -1, -1):
         p = p * w + _EXP_F32_COEFFS[k]
-    scale = _i32_as_f32(np.int32((np.int32(127) - np.int32(n)) << np.int32(23)))
+    scale = _i32_as_f32((np.int32(127) - ni) << np.int32(23))
     return p * scale
 
 
