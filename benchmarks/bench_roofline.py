@@ -4,11 +4,13 @@ For the act (``NumpyPolicy.act``, 10,000 rows, von Mises head of rank 2), the tr
 episode kernel (``run_episode``, N = 10, per decision row), the update (``a2c_update`` on
 that episode, per row) and the integrator without and with noise (Pe = 100, per
 particle-substep), each implementation runs in a fresh process (the earlier commit from a
-git worktree put first on sys.path), alternately, best of ``--repeat`` CPU times per piece.
+git worktree put first on sys.path), alternately; each piece is timed ``--repeat`` times in
+short runs (about a millisecond) and the shortest is kept: on a shared machine, the run that
+nothing interrupted.
 Printed: the work per row (multiply-adds of the network's layers, counted as 2 flops each;
 tanh, exp and the draw are not counted), the CPU time per row before and after, their ratio,
 and the fraction of the core's float32 peak the layers' flops reach. The peak is measured in
-the same child: numpy's single-threaded float32 matmul of 1024 x 1024 matrices (OpenBLAS's
+the same child: numpy's single-threaded float32 matmul of 256 x 256 matrices (OpenBLAS's
 AVX2 kernel, about 3/4 of the FMA units' peak), so "fraction of peak" is relative to what
 BLAS reaches on this core. Asserts nothing (shared machines are noisy: compare ratios).
 
@@ -40,19 +42,22 @@ from sabp.physics import Integrator
 from sabp.policy import NumpyPolicy, n_features, state_features
 from sabp import training as T
 
-def best(f):
+def best(f, reset=None):
+    # the shortest of many short runs: a run the machine did not interrupt
     f()
-    times = []
+    t_min = math.inf
     for _ in range(repeat):
-        t = time.process_time()
+        if reset is not None:
+            reset()
+        t = time.perf_counter()
         f()
-        times.append(time.process_time() - t)
-    return min(times)
+        t_min = min(t_min, time.perf_counter() - t)
+    return t_min
 
 out = {}
-a = np.ones((1024, 1024), np.float32)
-b = np.ones((1024, 1024), np.float32)
-out["peak_gflops"] = 2 * 1024**3 / best(lambda: a @ b) / 1e9
+a = np.ones((256, 256), np.float32)
+b = np.ones((256, 256), np.float32)
+out["peak_gflops"] = 2 * 256**3 / best(lambda: a @ b) / 1e9
 
 physics = PhysicsParams()
 angles = physics.action_angles()
@@ -64,50 +69,54 @@ head.rescale(20.0)  # concentrated, as trained policies are
 head.expand()
 policy = NumpyPolicy(params.as_dict(), angles, tp.state_input, physics)
 rng = np.random.default_rng(1)
-n = 10000
+n = 1000
 feats = state_features(rng.uniform(-26, 26, n), rng.uniform(-26, 26, n), 3.7, physics,
                        tp.state_input, math.pi)
 u = rng.random(n)
 out["act_us"] = best(lambda: policy.act(feats, u)) / n * 1e6
+out["act_greedy_us"] = best(lambda: policy.act(feats, None)) / n * 1e6
 
+# an untrained head (gain 1): episodes run long, as early in training
+params0 = T.initial_parameters(n_features(tp.state_input), tp.hidden, angles.shape[0],
+                               np.random.SeedSequence(0))
+head0 = T.VonMisesHead(params0, angles)
+policy0 = NumpyPolicy(params0.as_dict(), angles, tp.state_input, physics)
 for label, pe in (("episode_free", math.inf), ("episode_noisy", 100.0)):
     integ = T.training_integrator(physics, math.pi, pe, 1.0)
-    buffers = T.EpisodeBuffers(policy, physics, 10, head)
-    rows = [0]
-    def run():
-        r = np.random.default_rng(5)
-        rows[0] = 0
-        for _ in range(20):
-            ep = T.run_episode(policy, integ, 10, r, head=head, buffers=buffers)
-            rows[0] += ep.actions.shape[0]
-    cpu = best(run)
-    out[label + "_us"] = cpu / rows[0] * 1e6
+    buffers = T.EpisodeBuffers(policy0, physics, 10, head0)
+    ep = T.run_episode(policy0, integ, 10, np.random.default_rng(5), head=head0,
+                       buffers=buffers)
+    rows = ep.actions.shape[0]
+    cpu = best(lambda: T.run_episode(policy0, integ, 10, np.random.default_rng(5),
+                                     head=head0, buffers=buffers))
+    out[label + "_us"] = cpu / rows * 1e6
+    out[label + "_rows"] = int(rows)
 
 integ = T.training_integrator(physics, math.pi, math.inf, 1.0)
-ep = T.run_episode(policy, integ, 10, np.random.default_rng(5), head=head)
-grad = params.like(np.float64)
-adam = T.Adam.zeros(head.trainable.flat.shape[0])
-saved = head.trainable.flat.copy()
-def update():
-    for _ in range(20):
-        T.a2c_update(params, grad, adam, ep, tp, 100, None, head)
-    head.trainable.flat[:] = saved
-out["update_us"] = best(update) / (20 * ep.actions.shape[0]) * 1e6
+ep = T.run_episode(policy0, integ, 10, np.random.default_rng(5), head=head0)
+grad = params0.like(np.float64)
+adam = T.Adam.zeros(head0.trainable.flat.shape[0])
+saved = head0.trainable.flat.copy()
+def reset():
+    head0.trainable.flat[:] = saved
+out["update_us"] = best(lambda: T.a2c_update(params0, grad, adam, ep, tp, 100, None, head0),
+                        reset) / ep.actions.shape[0] * 1e6
 out["update_rows"] = int(ep.actions.shape[0])
 
 p = PhysicsParams(v0=0.5)  # slow: the particles stay inside the barrier
-m, dec = 10000, 10
+m = 2000
 x0 = rng.uniform(-5, 5, m); y0 = rng.uniform(-5, 5, m); th = rng.uniform(0, 2 * np.pi, m)
 for label, pe in (("integrator_free", math.inf), ("integrator_noisy", 100.0)):
     ig = Integrator(p, math.pi, 1.0, pe, stop_at_wall=True, stop_at_target=False)
     scratch = (np.zeros(m, np.int8), np.zeros(m), np.zeros(m), np.zeros(m, bool))
     act = np.ones(m, bool)
     r = np.random.default_rng(2)
-    def step():
-        x, y, psi = x0.copy(), y0.copy(), np.zeros(m)
-        for k in range(dec):
-            ig.advance(x, y, psi, th, act, k * p.decision_dt, ig.draw_normals(r, m), *scratch)
-    out[label + "_ns"] = best(step) / (m * dec * p.substeps) * 1e9
+    x, y, psi = x0.copy(), y0.copy(), np.zeros(m)
+    def reset():
+        x[:] = x0
+        y[:] = y0
+    out[label + "_ns"] = best(lambda: ig.advance(x, y, psi, th, act, 0.0, ig.draw_normals(r, m),
+                                                 *scratch), reset) / (m * p.substeps) * 1e9
 h1, h2 = tp.hidden
 out["layer_flops"] = 2 * (n_features(tp.state_input) * h1 + h1 * h2 + 3 * h2)
 out["backward_flops"] = 2 * (n_features(tp.state_input) * h1 + 2 * h1 * h2 + 2 * 3 * h2)
@@ -139,7 +148,8 @@ def main() -> None:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--baseline", default="182987d",
                         help="git revision of the implementation to compare with")
-    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--repeat", type=int, default=300,
+                        help="short runs per piece (the shortest is kept)")
     parser.add_argument("--rounds", type=int, default=2,
                         help="alternating before/after child runs (best of them is kept)")
     args = parser.parse_args()
@@ -160,20 +170,22 @@ def main() -> None:
     b, a = best["before"], best["after"]
     peak = max(b["peak_gflops"], a["peak_gflops"])
     print(f"CPU: {cpu_name()}, one core; 'before' = {args.baseline}, 'after' = this tree; "
-          f"best of {args.repeat} x {args.rounds} runs (CPU time)")
-    print(f"peak (numpy float32 matmul 1024^3, one thread): {peak:.1f} GFLOP/s")
+          f"shortest of {args.repeat} x {args.rounds} "
+          f"short runs per piece (wall time of uninterrupted runs)")
+    print(f"peak (numpy float32 matmul 256^3, one thread): {peak:.1f} GFLOP/s")
     rows = [
-        ("act (per row)", "act_us", "us", b["layer_flops"]),
-        ("episode kernel, Pe = inf (per decision row)", "episode_free_us", "us",
-         b["layer_flops"]),
-        ("episode kernel, Pe = 100 (per decision row)", "episode_noisy_us", "us",
-         b["layer_flops"]),
+        ("act, sampled (per row)", "act_us", "us", b["layer_flops"]),
+        ("act, greedy (per row)", "act_greedy_us", "us", b["layer_flops"]),
+        (f"episode kernel, Pe = inf (per decision row, {a['episode_free_rows']} rows)",
+         "episode_free_us", "us", b["layer_flops"]),
+        (f"episode kernel, Pe = 100 (per decision row, {a['episode_noisy_rows']} rows)",
+         "episode_noisy_us", "us", b["layer_flops"]),
         (f"update (per row, {a['update_rows']} rows)", "update_us", "us", b["backward_flops"]),
         ("integrator, noise-free (per particle-substep)", "integrator_free_ns", "ns", None),
         ("integrator, Pe = 100 (per particle-substep)", "integrator_noisy_ns", "ns", None),
     ]
-    print(f"| piece | work per row | before | after | after / before | peak fraction "
-          f"before / after |")
+    print("| piece | work per row | before | after | after / before | peak fraction "
+          "before / after |")
     print("|---|---|---|---|---|---|")
     for label, key, unit, flops in rows:
         if flops:

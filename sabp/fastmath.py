@@ -84,7 +84,7 @@ def sincos(x):
     Absolute error below 1e-14 for |x| < 1e6 (the heading fluctuation psi is of order
     1 / sqrt(alpha Pe)).
     """
-    k = math.floor(x * _INV_TWO_PI + 0.5)
+    k = np.floor(x * _INV_TWO_PI + 0.5)  # a float: math.floor gives an int64 (scalar code)
     h = ((x - k * _TWO_PI_HI) - k * _TWO_PI_LO) * 0.25
     h2 = h * h
     s = _SIN_COEFFS[7]
@@ -175,10 +175,8 @@ _COS_COEFFS_F32 = tuple(_F32((-1.0) ** k / math.factorial(2 * k)) for k in range
 
 
 @nb.njit(inline="always")
-def sincos_turn_f32(t):
-    """(sin, cos) of 2 pi (t - 1/2) for t in [0, 1), float32: Taylor at a quarter of the
-    angle (|h| <= pi / 4), two double-angle steps. Absolute error below 1e-6."""
-    h = (_F32(t) - _F32(0.5)) * _HALF_PI_F32
+def _sincos_quarter_f32(h):
+    """(sin 4h, cos 4h) for |h| <= pi / 4, float32: Taylor at h, two double-angle steps."""
     h2 = h * h
     s = _SIN_COEFFS_F32[4]
     for i in range(3, -1, -1):
@@ -189,6 +187,21 @@ def sincos_turn_f32(t):
     s *= h
     s, c = _F32(2.0) * s * c, (c - s) * (c + s)
     return _F32(2.0) * s * c, (c - s) * (c + s)
+
+
+@nb.njit(inline="always")
+def sincos_turn_f32(t):
+    """(sin, cos) of 2 pi (t - 1/2) for t in [0, 1], float32. Absolute error below 1e-6."""
+    return _sincos_quarter_f32((_F32(t) - _F32(0.5)) * _HALF_PI_F32)
+
+
+@nb.njit(inline="always")
+def sincos_f32(x):
+    """(sin x, cos x) as float32 for a float64 x (|x| < 1e6): the reduction to [-pi, pi] in
+    float64 as in ``sincos``, the polynomial in float32. Absolute error below 1e-6."""
+    k = np.floor(x * _INV_TWO_PI + 0.5)
+    h = ((x - k * _TWO_PI_HI) - k * _TWO_PI_LO) * 0.25
+    return _sincos_quarter_f32(_F32(h))
 
 
 _U64 = np.uint64

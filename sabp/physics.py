@@ -13,7 +13,7 @@ import math
 import numba as nb
 import numpy as np
 
-from sabp.fastmath import EXP_NEG_ZMAX, exp_neg, mix64, normal_pair, sincos
+from sabp.fastmath import EXP_NEG_ZMAX, exp_neg, mix64, normal_pair, sincos_f32
 from sabp.params import PhysicsParams
 
 # Event codes written by the integrator (per particle, per decision step).
@@ -165,8 +165,9 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
                                  fast_exp)
                 xn[j] = xs[j] + dt * (exs[j] + f * ddx)
                 yn[j] = ys[j] + dt * (eys[j] + f * ddy)
-            # pass 2: heading noise for the next substep (branch-free, polynomial sin/cos so
-            # that it vectorises; finished particles keep their psi)
+            # pass 2: heading noise for the next substep (branch-free, polynomial sin/cos in
+            # float32 so that it vectorises eight lanes wide; psi itself stays float64;
+            # finished particles keep their psi)
             if noisy:
                 if s % 2 == 0:  # the pair of normals of substeps s and s + 1
                     c = s // 2
@@ -175,7 +176,7 @@ def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, ka
                 zs = z_even if s % 2 == 0 else z_odd
                 for j in range(m):
                     p_new = ps[j] * decay + noise_std_exact * np.float64(zs[j])
-                    sin_psi, cos_psi = sincos(p_new)
+                    sin_psi, cos_psi = sincos_f32(p_new)  # float32: 1e-6 of a unit vector
                     live = alive[j]
                     ps[j] = p_new if live else ps[j]
                     exs[j] = v0 * (cths[j] * cos_psi - sths[j] * sin_psi) if live else exs[j]

@@ -16,6 +16,7 @@ from sabp.fastmath import (
     mix64,
     normal_pair,
     sincos,
+    sincos_f32,
     sincos_turn_f32,
     tanh,
 )
@@ -120,3 +121,18 @@ def test_normal_pairs_are_standard_normal_and_reproducible():
     np.testing.assert_array_equal(a, a2)
     _pairs(12346, n, a2, b2)  # another key: another stream
     assert abs(np.corrcoef(a, a2)[0, 1]) < 5 * se * math.sqrt(2.0)
+
+
+@nb.njit(error_model="numpy", fastmath={"contract", "nsz"})  # the flags of sabp.physics._advance
+def _sincos_f32_all(x, s, c):
+    for i in range(x.shape[0]):
+        s[i], c[i] = sincos_f32(x[i])
+
+
+def test_sincos_f32_absolute_error_below_1e_6():
+    x = np.concatenate([np.linspace(-20, 20, 100_001), np.linspace(-1e4, 1e4, 100_001)])
+    s = np.empty(x.shape, np.float32)
+    c = np.empty(x.shape, np.float32)
+    _sincos_f32_all(x, s, c)
+    np.testing.assert_allclose(s, np.sin(x), rtol=0, atol=1e-6)
+    np.testing.assert_allclose(c, np.cos(x), rtol=0, atol=1e-6)
