@@ -11,7 +11,9 @@
 # Bump ROLLOUT_CODE_VERSION after a change of sabp/rollout.py, sabp/env.py or sabp/physics.py
 # that changes results (reruns rollouts, paths and everything downstream, never training).
 # 3: actions from the factored von Mises layer (sabp.policy.low_rank_head), draw vectorised.
-ROLLOUT_CODE_VERSION = 3
+# 4: the float32 forward pass (transposed layers, float32 tanh and exp) and counter-based
+#    float32 normals with a float32 heading sin/cos in the integrator (issue 23).
+ROLLOUT_CODE_VERSION = 4
 # Bump PATHS_CODE_VERSION after a change of workflow/scripts/paths.py (reruns paths onward).
 PATHS_CODE_VERSION = 2
 

@@ -1,7 +1,8 @@
 # Training: one A2C run per (omega, pe_train, seed); torch, one core.
 # Bump TRAIN_CODE_VERSION to retrain everything after a change of sabp/training.py (or the
 # script) that changes results: the workflow does not rerun on code edits (docs/workflow.md).
-TRAIN_CODE_VERSION = 2
+# 3: the float32 forward pass and the counter-based noise of the episodes (issue 23).
+TRAIN_CODE_VERSION = 3
 
 
 rule train:
