@@ -1,12 +1,12 @@
 """The actor-critic network: torch's definition and the compiled forward pass everyone runs.
 
 ``build_network`` (torch) defines the architecture and its initialisation, and is the
-reference the tests compare with. The numba kernels here are the forward pass that runs, one row
-function (``_network_row``: two tanh layers ``_layer`` over transposed float32 weights, then
-the output layer) in ``forward_rows`` (the training episode, which keeps the activations for
-the update, ``sabp.training``) and ``_act_rows`` (``NumpyPolicy.act``, the torch-free policy
-of the simulation stage: ``import torch`` alone costs about a second; it keeps no
-activations and evaluates a low-rank policy layer in factored form). Files and the training
+reference the tests compare with. The numba kernels here are the forward pass that runs, one
+function of two rows (``_network_pair``: two tanh layers ``_layer`` over transposed float32
+weights, then the output layer) in ``forward_rows`` (the training episode, which keeps the
+activations for the update, ``sabp.training``) and ``_act_rows`` (``NumpyPolicy.act``, the
+torch-free policy of the simulation stage: ``import torch`` alone costs about a second; it
+keeps no activations and evaluates a low-rank policy layer in factored form). Files and the training
 parameters keep torch's names and layout; ``pack_network`` lays them out for the kernels.
 """
 
@@ -210,49 +210,66 @@ def pack_network(w1: np.ndarray, b1: np.ndarray, w2: np.ndarray, b2: np.ndarray,
 
 
 @nb.njit(inline="always")
-def _layer(x, wt, b, out):
-    """out = tanh(x wt + b) for one row x; wt is (in, out), the torch weight transposed.
+def _layer(xa, xb, wt, b, outa, outb):
+    """outa = tanh(xa wt + b) and outb = tanh(xb wt + b) for two rows xa, xb; wt is
+    (in, out), the torch weight transposed.
 
-    Outputs contiguous: out[:] += x[k] wt[k, :], four inputs per pass over out (a load and a
-    store of out per four multiply-adds), in the dtype of the weights (float32: eight lanes
-    per instruction), tanh included.
+    Outputs contiguous: out[:] += x[k] wt[k, :], four inputs per pass over out and two rows
+    per pass over wt (six loads and two stores per eight multiply-adds), in the dtype of the
+    weights (float32: eight lanes per instruction), tanh included. Each row's arithmetic is
+    its own: a row's result does not depend on the row beside it (``_network_pair``).
     """
     n_in, n_out = wt.shape
     for j in range(n_out):
-        out[j] = b[j]
+        outa[j] = b[j]
+        outb[j] = b[j]
     k4 = n_in - n_in % 4
     for k in range(0, k4, 4):
-        x0 = x[k]
-        x1 = x[k + 1]
-        x2 = x[k + 2]
-        x3 = x[k + 3]
+        a0 = xa[k]
+        a1 = xa[k + 1]
+        a2 = xa[k + 2]
+        a3 = xa[k + 3]
+        c0 = xb[k]
+        c1 = xb[k + 1]
+        c2 = xb[k + 2]
+        c3 = xb[k + 3]
         w0 = wt[k]
         w1 = wt[k + 1]
         w2 = wt[k + 2]
         w3 = wt[k + 3]
         for j in range(n_out):
-            out[j] = out[j] + x0 * w0[j] + x1 * w1[j] + x2 * w2[j] + x3 * w3[j]
+            outa[j] = outa[j] + a0 * w0[j] + a1 * w1[j] + a2 * w2[j] + a3 * w3[j]
+            outb[j] = outb[j] + c0 * w0[j] + c1 * w1[j] + c2 * w2[j] + c3 * w3[j]
     for k in range(k4, n_in):
-        xk = x[k]
+        ak = xa[k]
+        ck = xb[k]
         wk = wt[k]
         for j in range(n_out):
-            out[j] += xk * wk[j]
+            outa[j] += ak * wk[j]
+            outb[j] += ck * wk[j]
     for j in range(n_out):
-        out[j] = tanh(out[j])
+        outa[j] = tanh(outa[j])
+        outb[j] = tanh(outb[j])
 
 
 @nb.njit(inline="always")
-def _network_row(state, w1t, b1, w2t, b2, wo, bo, h1_row, h2_row, out_row):
-    """The network on one row: the two tanh layers into h1_row, h2_row, and the output
-    layer (``pack_network``'s wo, bo: policy outputs, then the value) into out_row."""
-    _layer(state, w1t, b1, h1_row)
-    _layer(h1_row, w2t, b2, h2_row)
-    n_h = h2_row.shape[0]
+def _output_layer(h2_row, wo, bo, out_row):
     for c in range(wo.shape[0]):
         acc = bo[c]
-        for k in range(n_h):
+        for k in range(h2_row.shape[0]):
             acc += wo[c, k] * h2_row[k]
         out_row[c] = acc
+
+
+@nb.njit(inline="always")
+def _network_pair(sa, sb, w1t, b1, w2t, b2, wo, bo, h1a, h1b, h2a, h2b, outa, outb):
+    """The network on two rows (sa, sb; an odd row last is paired with itself): the two
+    tanh layers into h1, h2, and the output layer (``pack_network``'s wo, bo: policy
+    outputs, then the value) into out."""
+    _layer(sa, sb, w1t, b1, h1a, h1b)
+    _layer(h1a, h1b, w2t, b2, h2a, h2b)
+    _output_layer(h2a, wo, bo, outa)
+    _output_layer(h2b, wo, bo, outb)
 
 
 @nb.njit(inline="always")
@@ -275,7 +292,7 @@ def _logits_row(out_row, basis, logits_row):
 def forward_rows(states, w1t, b1, w2t, b2, wo, bo, basis, h1, h2, logits, values):
     """The network on every row of ``states``: hidden layers, policy logits and value.
 
-    The one forward pass of the project (``_network_row``): rollouts (``_act_rows``), the
+    The one forward pass of the project (``_network_pair``): rollouts (``_act_rows``), the
     training episodes (whose activations the update then reuses) and the torch twin's test
     all go through it. Weights as ``pack_network`` lays them out; ``basis`` (n_actions, r),
     or empty when the output layer gives the logits themselves (``_logits_row``).
@@ -283,11 +300,23 @@ def forward_rows(states, w1t, b1, w2t, b2, wo, bo, basis, h1, h2, logits, values
     a machine-dependent order); ``error_model="numpy"`` drops the zero-division checks that
     would keep tanh scalar.
     """
-    out = np.empty(wo.shape[0], h1.dtype)
-    for i in range(states.shape[0]):
-        _network_row(states[i], w1t, b1, w2t, b2, wo, bo, h1[i], h2[i], out)
-        _logits_row(out, basis, logits[i])
-        values[i] = out[wo.shape[0] - 1]
+    dtype = h1.dtype
+    n = states.shape[0]
+    outa = np.empty(wo.shape[0], dtype)
+    outb = np.empty(wo.shape[0], dtype)
+    h1_spare = np.empty(h1.shape[1], dtype)  # the partner of an odd row last
+    h2_spare = np.empty(h2.shape[1], dtype)
+    for i in range(0, n, 2):
+        ib = i + 1 if i + 1 < n else i
+        h1b = h1[ib] if ib != i else h1_spare
+        h2b = h2[ib] if ib != i else h2_spare
+        _network_pair(states[i], states[ib], w1t, b1, w2t, b2, wo, bo, h1[i], h1b, h2[i], h2b,
+                      outa, outb)
+        _logits_row(outa, basis, logits[i])
+        values[i] = outa[wo.shape[0] - 1]
+        if ib != i:
+            _logits_row(outb, basis, logits[ib])
+            values[ib] = outb[wo.shape[0] - 1]
 
 
 @nb.njit(inline="always")
@@ -331,26 +360,33 @@ def argmax_row(logits_row):
 
 @nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"reassoc", "contract"})
 def _act_rows(states, w1t, b1, w2t, b2, wo, bo, basis, uniforms, greedy, actions):
-    """The action of every row of ``states``: the network (``_network_row``, as in
+    """The action of every row of ``states``: the network (``_network_pair``, as in
     ``forward_rows`` and ``sabp.training._episode``) and the draw (``sample_row`` from
-    ``uniforms``, or ``argmax_row`` when ``greedy``), one row at a time: the activations are
+    ``uniforms``, or ``argmax_row`` when ``greedy``), two rows at a time: the activations are
     not kept, so a rollout's decision step touches no arrays of size (rows, hidden).
     Compiled with the training episode's flags, so the draw gives the same bits as there.
     """
     dtype = b1.dtype
-    h1 = np.empty(w1t.shape[1], dtype)
-    h2 = np.empty(w2t.shape[1], dtype)
-    out = np.empty(wo.shape[0], dtype)
+    n = states.shape[0]
+    h1a = np.empty(w1t.shape[1], dtype)
+    h1b = np.empty(w1t.shape[1], dtype)
+    h2a = np.empty(w2t.shape[1], dtype)
+    h2b = np.empty(w2t.shape[1], dtype)
+    outa = np.empty(wo.shape[0], dtype)
+    outb = np.empty(wo.shape[0], dtype)
     n_logits = basis.shape[0] if basis.shape[0] > 0 else wo.shape[0] - 1
     logits = np.empty(n_logits, dtype)
     weights = np.empty(n_logits)
-    for i in range(states.shape[0]):
-        _network_row(states[i], w1t, b1, w2t, b2, wo, bo, h1, h2, out)
-        _logits_row(out, basis, logits)
-        if greedy:
-            actions[i] = argmax_row(logits)
-        else:
-            actions[i] = sample_row(logits, uniforms[i], weights)
+    for i in range(0, n, 2):
+        ib = i + 1 if i + 1 < n else i
+        _network_pair(states[i], states[ib], w1t, b1, w2t, b2, wo, bo, h1a, h1b, h2a, h2b,
+                      outa, outb)
+        for r in range(2 if ib != i else 1):
+            _logits_row(outa if r == 0 else outb, basis, logits)
+            if greedy:
+                actions[i + r] = argmax_row(logits)
+            else:
+                actions[i + r] = sample_row(logits, uniforms[i + r], weights)
 
 
 LOW_RANK_RTOL = 1e-5  # singular values below this fraction of the largest are rounding
