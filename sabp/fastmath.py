@@ -3,8 +3,9 @@
 libm's exp and tanh are scalar calls that stop the compiler from vectorising a loop; these
 are pure arithmetic. Accuracy: ``exp_neg`` relative error below 5e-15 on [0, 8];
 ``exp_neg_wide`` below 5e-14 on [0, 64] (and exp(-64) beyond, where any caller's result no
-longer changes); ``tanh`` below 3e-7 (absolute; the network it serves is float32, and a
-float32 argument is evaluated in float32 throughout); ``exp_neg_f32`` (float32, the
+longer changes); ``tanh`` below 3e-7 for a float64 argument and 4e-7 for a float32 one
+(absolute; six float32 ulps near 1, 3e-7 where the compiler contracts to FMAs), which is
+evaluated in float32 throughout (the network it serves is float32); ``exp_neg_f32`` (float32, the
 softmax's numerators) relative error below 1e-6 on [0, 87]; ``normal_pair`` two standard
 normals from a 64-bit key and a counter (SplitMix64 and Box-Muller in float32; the tail is
 cut at 6.6 sigma, a probability of 4e-11 per draw).
@@ -57,7 +58,8 @@ def exp_neg_wide(z):
 
 @nb.njit(inline="always")
 def tanh(x):
-    """tanh(x) for the float32 network: absolute error below 3e-7 (a few float32 ulps)."""
+    """tanh(x) for the float32 network: absolute error below 3e-7 (float64 x) or 4e-7
+    (float32 x, evaluated in float32: a few float32 ulps)."""
     c = min(max(x, -_TANH_CLAMP), _TANH_CLAMP)
     c2 = c * c
     p = _TANH_P[6]

@@ -42,13 +42,15 @@ def _sincos_all(x, s, c):
         s[i], c[i] = sincos(x[i])
 
 
-@pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_tanh_within_3e_7_for_float32_and_float64_arguments(dtype):
+@pytest.mark.parametrize(("dtype", "atol"), [(np.float32, 4e-7), (np.float64, 3e-7)])
+def test_tanh_within_4e_7_for_float32_and_3e_7_for_float64_arguments(dtype, atol):
+    """A float32 argument is evaluated in float32: 3e-7 with FMAs, 3.3e-7 measured without
+    (NUMBA_CPU_NAME=generic)."""
     x = np.concatenate([np.linspace(-12, 12, 400_001), [0.0, 1e-30, -1e-30, 50.0, -50.0]])
     x = x.astype(dtype)
     out = np.empty_like(x)
     _tanh_all(x, out)
-    np.testing.assert_allclose(out, np.tanh(x.astype(np.float64)), rtol=0, atol=3e-7)
+    np.testing.assert_allclose(out, np.tanh(x.astype(np.float64)), rtol=0, atol=atol)
     assert np.all(np.abs(out) <= 1.0)
     np.testing.assert_array_equal(np.sign(out), np.sign(x))  # odd, 0 at 0
 
