@@ -104,9 +104,11 @@ out["update_us"] = best(lambda: T.a2c_update(params0, grad, adam, ep, tp, 100, N
 out["update_rows"] = int(ep.actions.shape[0])
 
 p = PhysicsParams(v0=0.5)  # slow: the particles stay inside the barrier
-m = 2000
-x0 = rng.uniform(-5, 5, m); y0 = rng.uniform(-5, 5, m); th = rng.uniform(0, 2 * np.pi, m)
-for label, pe in (("integrator_free", math.inf), ("integrator_noisy", 100.0)):
+cases = []
+for m, tag in ((2000, ""), (10, "10")):  # a rollout's batch, a training episode's
+    cases += [(m, f"integrator{tag}_free", math.inf), (m, f"integrator{tag}_noisy", 100.0)]
+for m, label, pe in cases:
+    x0 = rng.uniform(-5, 5, m); y0 = rng.uniform(-5, 5, m); th = rng.uniform(0, 2 * np.pi, m)
     ig = Integrator(p, math.pi, 1.0, pe, stop_at_wall=True, stop_at_target=False)
     scratch = (np.zeros(m, np.int8), np.zeros(m), np.zeros(m), np.zeros(m, bool))
     act = np.ones(m, bool)
@@ -181,8 +183,14 @@ def main() -> None:
         (f"episode kernel, Pe = 100 (per decision row, {a['episode_noisy_rows']} rows)",
          "episode_noisy_us", "us", b["layer_flops"]),
         (f"update (per row, {a['update_rows']} rows)", "update_us", "us", b["backward_flops"]),
-        ("integrator, noise-free (per particle-substep)", "integrator_free_ns", "ns", None),
-        ("integrator, Pe = 100 (per particle-substep)", "integrator_noisy_ns", "ns", None),
+        ("integrator, 2000 particles, noise-free (per particle-substep)",
+         "integrator_free_ns", "ns", None),
+        ("integrator, 2000 particles, Pe = 100 (per particle-substep)",
+         "integrator_noisy_ns", "ns", None),
+        ("integrator, 10 particles (an episode's), noise-free (per particle-substep)",
+         "integrator10_free_ns", "ns", None),
+        ("integrator, 10 particles (an episode's), Pe = 100 (per particle-substep)",
+         "integrator10_noisy_ns", "ns", None),
     ]
     print("| piece | work per row | before | after | after / before | peak fraction "
           "before / after |")
@@ -199,7 +207,8 @@ def main() -> None:
               f"{a[key] / b[key]:.2f} | {frac} |")
     for impl, r in (("before", b), ("after", a)):
         print(f"{impl}: noisy / noise-free integrator substep "
-              f"{r['integrator_noisy_ns'] / r['integrator_free_ns']:.2f}x (target <= 1.5x); "
+              f"{r['integrator_noisy_ns'] / r['integrator_free_ns']:.2f}x (target <= 1.5x; "
+              f"10 particles: {r['integrator10_noisy_ns'] / r['integrator10_free_ns']:.2f}x); "
               f"training decision step (episode Pe = inf + update) "
               f"{r['episode_free_us'] + r['update_us']:.3f} us")
     print(f"training decision step after / before: "
