@@ -10,7 +10,7 @@ of the combined standard error. The streams differ (another generator), so the t
 only statistically: |z| of order 1. Asserts nothing.
 
     python benchmarks/noise_float32_check.py [--policy policy.npz] [--baseline 182987d]
-        [--n 20000] [--seeds 2]
+        [--n 20000] [--seeds 2] [--first-seed 0]
 
 Without ``--policy``, a policy is trained first (w = pi, Pe = inf, 1,500 episodes).
 """
@@ -76,6 +76,7 @@ def main() -> None:
     parser.add_argument("--baseline", default="182987d")
     parser.add_argument("--n", type=int, default=20000)
     parser.add_argument("--seeds", type=int, default=2)
+    parser.add_argument("--first-seed", type=int, default=0)
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="sabp-noise-check-"))
     base = tmp / "tree"
@@ -91,7 +92,7 @@ def main() -> None:
                            math.pi, math.inf, 0, tmp / "train").policy_npz
         runs: dict[str, list[dict]] = {"before (float64 normals)": [],
                                        "after (float32 counter-based)": []}
-        for seed in range(args.seeds):
+        for seed in range(args.first_seed, args.first_seed + args.seeds):
             runs["before (float64 normals)"].append(run_child(base, policy, args.n, seed))
             runs["after (float32 counter-based)"].append(run_child(REPO, policy, args.n, seed))
     finally:
