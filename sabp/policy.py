@@ -1,13 +1,13 @@
 """The actor-critic network: torch's definition and the compiled forward pass everyone runs.
 
 ``build_network`` (torch) defines the architecture and its initialisation, and is the
-reference the tests compare with. The numba kernels here are the forward pass that runs, built
-from one set of inline pieces (``_dense``, ``_body_and_value``, ``_low_rank_logits``):
-``forward_rows`` and ``forward_rows_low_rank`` (the training episode, which keeps the
+reference the tests compare with. The numba kernels here are the forward pass that runs, one
+function of two rows (``_network_pair``: two tanh layers ``_layer`` over transposed float32
+weights, then the output layer) in ``forward_rows`` (the training episode, which keeps the
 activations for the update, ``sabp.training``) and ``_act_rows`` (``NumpyPolicy.act``, the
-torch-free policy of the simulation stage: ``import torch`` alone costs about a second; it keeps
-no activations and evaluates a low-rank policy layer in factored form). Weights keep torch's
-names and layout.
+torch-free policy of the simulation stage: ``import torch`` alone costs about a second; it
+keeps no activations and evaluates a low-rank policy layer in factored form). Files and the training
+parameters keep torch's names and layout; ``pack_network`` lays them out for the kernels.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from sabp.fastmath import NETWORK_FLAGS, exp_neg_wide, tanh
+from sabp.fastmath import NETWORK_FLAGS, exp_neg_f32, tanh
 from sabp.io import atomic_write
 from sabp.params import STATE_INPUTS, PhysicsParams
 
@@ -94,8 +94,8 @@ class NumpyPolicy:
         self.state_input = state_input
         self.physics = physics
         self.metadata = dict(metadata or {})
-        self._head: tuple[np.ndarray, ...] | None = None  # act's factors (_factored_head)
-        self._head_of: tuple[np.ndarray, np.ndarray] | None = None  # the layer they are of
+        self._packed: tuple[np.ndarray, ...] | None = None  # act's weights (_act_weights)
+        self._packed_of: list[np.ndarray] | None = None  # the weights they are of
 
     # --- evaluation ---------------------------------------------------------------------
     def forward(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
@@ -108,7 +108,8 @@ class NumpyPolicy:
         h2 = np.empty((n, hidden[1]), dtype)
         logits = np.empty((n, self.w[4].shape[0]), dtype)
         values = np.empty(n, dtype)
-        forward_rows(states, *self.w, h1, h2, logits, values)
+        forward_rows(states, *pack_network(*self.w), np.zeros((0, 0), dtype), h1, h2, logits,
+                     values)
         return h1, h2, logits, values
 
     def logits(self, states: np.ndarray) -> np.ndarray:
@@ -136,24 +137,24 @@ class NumpyPolicy:
         uniforms = np.zeros(0) if greedy else np.ascontiguousarray(uniforms, dtype=float)
         if not greedy and uniforms.shape[0] != states.shape[0]:
             raise ValueError(f"{uniforms.shape[0]} uniforms for {states.shape[0]} states")
-        basis, head_w, head_b = self._factored_head()
-        if basis.shape[0] > 0:
-            wp, bp = head_w, head_b
-        else:
-            wp, bp = self.w[4], self.w[5]
-        _act_rows(states, self.w[0], self.w[1], self.w[2], self.w[3], wp, bp, basis,
-                  self.w[6], self.w[7], uniforms, greedy, out)
+        _act_rows(states, *self._act_weights(), uniforms, greedy, out)
         return out
 
-    def _factored_head(self) -> tuple[np.ndarray, ...]:
-        """``low_rank_head`` of the policy layer, recomputed when the layer has changed (a
-        policy over live training weights moves under it); the check costs a few us."""
-        wp, bp = self.w[4], self.w[5]
-        if (self._head is None or not np.array_equal(self._head_of[0], wp)
-                or not np.array_equal(self._head_of[1], bp)):
-            self._head = low_rank_head(wp, bp)
-            self._head_of = (wp.copy(), bp.copy())
-        return self._head
+    def _act_weights(self) -> tuple[np.ndarray, ...]:
+        """``pack_network``'s weights and the basis of act's forward pass: the policy layer
+        in its factored form (``low_rank_head``) when it has one. Recomputed when a weight
+        has changed (a policy over live training weights moves under it); the check costs
+        a few us."""
+        if self._packed is None or not all(
+                np.array_equal(a, b) for a, b in zip(self._packed_of, self.w, strict=True)):
+            wp, bp = self.w[4], self.w[5]
+            basis, head_w, head_b = low_rank_head(wp, bp)
+            if basis.shape[0] > 0:
+                wp, bp = head_w, head_b
+            w = self.w
+            self._packed = (*pack_network(w[0], w[1], w[2], w[3], wp, bp, w[6], w[7]), basis)
+            self._packed_of = [v.copy() for v in w]
+        return self._packed
 
     # --- files --------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
@@ -193,71 +194,129 @@ class NumpyPolicy:
         return cls(weights, angles, meta.pop("state_input"), physics, meta)
 
 
-@nb.njit(inline="always")
-def _dense(x, w, b, out, activate):
-    """out = tanh(w x + b) (activate) or w x + b, for one row x; w is (out, in) as in torch.
+def pack_network(w1: np.ndarray, b1: np.ndarray, w2: np.ndarray, b2: np.ndarray,
+                 wp: np.ndarray, bp: np.ndarray, wv: np.ndarray,
+                 bv: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The weights as the forward pass reads them: (w1t, b1, w2t, b2, wo, bo).
 
-    The dot products first, tanh in a loop of its own: both loops vectorise.
+    The hidden layers transposed to (in, out), so that a row's outputs are contiguous
+    (``_layer``: out += x[k] w_t[k, :], vectorised over the outputs, no horizontal sums);
+    the output layer is the policy layer's rows (the logits, or a low-rank layer's r
+    outputs) with the value's row below them (dot products over the last hidden layer).
     """
-    for j in range(w.shape[0]):
-        acc = b[j]
-        for k in range(w.shape[1]):
-            acc += w[j, k] * x[k]
-        out[j] = acc
-    if activate:
-        for j in range(w.shape[0]):
-            out[j] = tanh(out[j])
+    return (np.ascontiguousarray(w1.T), np.ascontiguousarray(b1), np.ascontiguousarray(w2.T),
+            np.ascontiguousarray(b2), np.ascontiguousarray(np.vstack([wp, wv])),
+            np.ascontiguousarray(np.concatenate([bp, bv])))
 
 
 @nb.njit(inline="always")
-def _body_and_value(state, w1, b1, w2, b2, wv, bv, h1_row, h2_row):
-    """The two tanh layers into h1_row, h2_row; returns the critic's value."""
-    _dense(state, w1, b1, h1_row, True)
-    _dense(h1_row, w2, b2, h2_row, True)
-    acc = bv[0]
-    for k in range(wv.shape[1]):
-        acc += wv[0, k] * h2_row[k]
-    return acc
+def _layer(xa, xb, wt, b, outa, outb):
+    """outa = tanh(xa wt + b) and outb = tanh(xb wt + b) for two rows xa, xb; wt is
+    (in, out), the torch weight transposed.
+
+    Outputs contiguous: out[:] += x[k] wt[k, :], four inputs per pass over out and two rows
+    per pass over wt (six loads and two stores per eight multiply-adds), in the dtype of the
+    weights (float32: eight lanes per instruction), tanh included. Each row's arithmetic is
+    its own: a row's result does not depend on the row beside it (``_network_pair``).
+    """
+    n_in, n_out = wt.shape
+    for j in range(n_out):
+        outa[j] = b[j]
+        outb[j] = b[j]
+    k4 = n_in - n_in % 4
+    for k in range(0, k4, 4):
+        a0 = xa[k]
+        a1 = xa[k + 1]
+        a2 = xa[k + 2]
+        a3 = xa[k + 3]
+        c0 = xb[k]
+        c1 = xb[k + 1]
+        c2 = xb[k + 2]
+        c3 = xb[k + 3]
+        w0 = wt[k]
+        w1 = wt[k + 1]
+        w2 = wt[k + 2]
+        w3 = wt[k + 3]
+        for j in range(n_out):
+            outa[j] = outa[j] + a0 * w0[j] + a1 * w1[j] + a2 * w2[j] + a3 * w3[j]
+            outb[j] = outb[j] + c0 * w0[j] + c1 * w1[j] + c2 * w2[j] + c3 * w3[j]
+    for k in range(k4, n_in):
+        ak = xa[k]
+        ck = xb[k]
+        wk = wt[k]
+        for j in range(n_out):
+            outa[j] += ak * wk[j]
+            outb[j] += ck * wk[j]
+    for j in range(n_out):
+        outa[j] = tanh(outa[j])
+        outb[j] = tanh(outb[j])
+
+
+@nb.njit(inline="always")
+def _output_layer(h2_row, wo, bo, out_row):
+    for c in range(wo.shape[0]):
+        acc = bo[c]
+        for k in range(h2_row.shape[0]):
+            acc += wo[c, k] * h2_row[k]
+        out_row[c] = acc
+
+
+@nb.njit(inline="always")
+def _network_pair(sa, sb, w1t, b1, w2t, b2, wo, bo, h1a, h1b, h2a, h2b, outa, outb):
+    """The network on two rows (sa, sb; an odd row last is paired with itself): the two
+    tanh layers into h1, h2, and the output layer (``pack_network``'s wo, bo: policy
+    outputs, then the value) into out."""
+    _layer(sa, sb, w1t, b1, h1a, h1b)
+    _layer(h1a, h1b, w2t, b2, h2a, h2b)
+    _output_layer(h2a, wo, bo, outa)
+    _output_layer(h2b, wo, bo, outb)
+
+
+@nb.njit(inline="always")
+def _logits_row(out_row, basis, logits_row):
+    """The logits from the output layer's policy outputs: themselves (an empty ``basis``),
+    or basis z for a low-rank layer's r outputs z (the von Mises head: r = 2)."""
+    if basis.shape[0] == 0:
+        for k in range(logits_row.shape[0]):
+            logits_row[k] = out_row[k]
+    else:
+        r = basis.shape[1]
+        for k in range(basis.shape[0]):
+            acc = basis[k, 0] * out_row[0]
+            for c in range(1, r):
+                acc += basis[k, c] * out_row[c]
+            logits_row[k] = acc
 
 
 @nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
-def forward_rows(states, w1, b1, w2, b2, wp, bp, wv, bv, h1, h2, logits, values):
+def forward_rows(states, w1t, b1, w2t, b2, wo, bo, basis, h1, h2, logits, values):
     """The network on every row of ``states``: hidden layers, policy logits and value.
 
-    The one forward pass of the project: rollouts, the training episodes (whose activations
-    the update then reuses) and the torch twin's test all go through it. ``reassoc`` lets the
-    dot products vectorise (the sums are then taken in a machine-dependent order);
-    ``error_model="numpy"`` drops the zero-division checks that would keep tanh scalar.
+    The one forward pass of the project (``_network_pair``): rollouts (``_act_rows``), the
+    training episodes (whose activations the update then reuses) and the torch twin's test
+    all go through it. Weights as ``pack_network`` lays them out; ``basis`` (n_actions, r),
+    or empty when the output layer gives the logits themselves (``_logits_row``).
+    ``reassoc`` lets the output layer's dot products vectorise (their sums are then taken in
+    a machine-dependent order); ``error_model="numpy"`` drops the zero-division checks that
+    would keep tanh scalar.
     """
-    for i in range(states.shape[0]):
-        values[i] = _body_and_value(states[i], w1, b1, w2, b2, wv, bv, h1[i], h2[i])
-        _dense(h2[i], wp, bp, logits[i], False)
-
-
-@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
-def forward_rows_low_rank(states, w1, b1, w2, b2, head_w, head_b, basis, wv, bv, h1, h2,
-                          logits, values):
-    """``forward_rows`` for a policy layer of low rank, wp = basis head_w, bp = basis head_b:
-    logits = basis (head_w h + head_b), r = 2 outputs and an (n_actions, r) product in place
-    of n_actions dot products (the von Mises head of ``sabp.training``, whose episodes use
-    it). Equal to ``forward_rows`` with the product's wp, bp up to float rounding.
-    """
-    z = np.empty(head_w.shape[0], logits.dtype)
-    for i in range(states.shape[0]):
-        values[i] = _body_and_value(states[i], w1, b1, w2, b2, wv, bv, h1[i], h2[i])
-        _low_rank_logits(h2[i], head_w, head_b, basis, z, logits[i])
-
-
-@nb.njit(inline="always")
-def _low_rank_logits(h2_row, head_w, head_b, basis, z, logits_row):
-    """logits_row = basis (head_w h2_row + head_b), through the r entries of z."""
-    r = head_w.shape[0]
-    _dense(h2_row, head_w, head_b, z, False)
-    for k in range(basis.shape[0]):
-        acc = basis[k, 0] * z[0]
-        for j in range(1, r):
-            acc += basis[k, j] * z[j]
-        logits_row[k] = acc
+    dtype = h1.dtype
+    n = states.shape[0]
+    outa = np.empty(wo.shape[0], dtype)
+    outb = np.empty(wo.shape[0], dtype)
+    h1_spare = np.empty(h1.shape[1], dtype)  # the partner of an odd row last
+    h2_spare = np.empty(h2.shape[1], dtype)
+    for i in range(0, n, 2):
+        ib = i + 1 if i + 1 < n else i
+        h1b = h1[ib] if ib != i else h1_spare
+        h2b = h2[ib] if ib != i else h2_spare
+        _network_pair(states[i], states[ib], w1t, b1, w2t, b2, wo, bo, h1[i], h1b, h2[i], h2b,
+                      outa, outb)
+        _logits_row(outa, basis, logits[i])
+        values[i] = outa[wo.shape[0] - 1]
+        if ib != i:
+            _logits_row(outb, basis, logits[ib])
+            values[ib] = outb[wo.shape[0] - 1]
 
 
 @nb.njit(inline="always")
@@ -270,7 +329,7 @@ def softmax_weights(logits_row, weights):
         top = max(top, logits_row[j])
     total = 0.0
     for j in range(k):
-        weights[j] = exp_neg_wide(top - logits_row[j])
+        weights[j] = exp_neg_f32(top - logits_row[j])  # float32: relative error below 1e-6
         total += weights[j]
     return total
 
@@ -300,31 +359,34 @@ def argmax_row(logits_row):
 
 
 @nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
-def _act_rows(states, w1, b1, w2, b2, wp, bp, basis, wv, bv, uniforms, greedy, actions):
-    """The action of every row of ``states``: the network (``forward_rows``, or its low-rank
-    form when ``basis`` is not empty, as in ``sabp.training._episode``) and the draw
-    (``sample_row`` from ``uniforms``, or ``argmax_row`` when ``greedy``), one row at a time:
-    the activations are not kept, so a rollout's decision step touches no arrays of size
-    (rows, hidden). Compiled with the training episode's flags, so the draw vectorises as
-    there.
+def _act_rows(states, w1t, b1, w2t, b2, wo, bo, basis, uniforms, greedy, actions):
+    """The action of every row of ``states``: the network (``_network_pair``, as in
+    ``forward_rows`` and ``sabp.training._episode``) and the draw (``sample_row`` from
+    ``uniforms``, or ``argmax_row`` when ``greedy``), two rows at a time: the activations are
+    not kept, so a rollout's decision step touches no arrays of size (rows, hidden).
+    Compiled with the training episode's flags, so the draw gives the same bits as there.
     """
-    dtype = states.dtype
-    h1 = np.empty(w1.shape[0], dtype)
-    h2 = np.empty(w2.shape[0], dtype)
-    low_rank = basis.shape[0] > 0
-    logits = np.empty(basis.shape[0] if low_rank else wp.shape[0], dtype)
-    z = np.empty(wp.shape[0], dtype)
-    weights = np.empty(logits.shape[0])
-    for i in range(states.shape[0]):
-        _body_and_value(states[i], w1, b1, w2, b2, wv, bv, h1, h2)
-        if low_rank:
-            _low_rank_logits(h2, wp, bp, basis, z, logits)
-        else:
-            _dense(h2, wp, bp, logits, False)
-        if greedy:
-            actions[i] = argmax_row(logits)
-        else:
-            actions[i] = sample_row(logits, uniforms[i], weights)
+    dtype = b1.dtype
+    n = states.shape[0]
+    h1a = np.empty(w1t.shape[1], dtype)
+    h1b = np.empty(w1t.shape[1], dtype)
+    h2a = np.empty(w2t.shape[1], dtype)
+    h2b = np.empty(w2t.shape[1], dtype)
+    outa = np.empty(wo.shape[0], dtype)
+    outb = np.empty(wo.shape[0], dtype)
+    n_logits = basis.shape[0] if basis.shape[0] > 0 else wo.shape[0] - 1
+    logits = np.empty(n_logits, dtype)
+    weights = np.empty(n_logits)
+    for i in range(0, n, 2):
+        ib = i + 1 if i + 1 < n else i
+        _network_pair(states[i], states[ib], w1t, b1, w2t, b2, wo, bo, h1a, h1b, h2a, h2b,
+                      outa, outb)
+        for r in range(2 if ib != i else 1):
+            _logits_row(outa if r == 0 else outb, basis, logits)
+            if greedy:
+                actions[i + r] = argmax_row(logits)
+            else:
+                actions[i + r] = sample_row(logits, uniforms[i + r], weights)
 
 
 LOW_RANK_RTOL = 1e-5  # singular values below this fraction of the largest are rounding

@@ -35,7 +35,15 @@ from sabp.fastmath import NETWORK_FLAGS
 from sabp.io import atomic_write, write_parquet
 from sabp.io import provenance as make_provenance
 from sabp.params import STATE_INPUTS, PhysicsParams, TrainingParams, format_key, omega_key
-from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, TIME_LIMIT, Integrator, _advance
+from sabp.physics import (
+    NOISE_KEY_END,
+    OUTSIDE_BOX,
+    RUNNING,
+    TARGET,
+    TIME_LIMIT,
+    Integrator,
+    _advance,
+)
 from sabp.policy import (
     WEIGHT_NAMES,
     NumpyPolicy,
@@ -43,9 +51,9 @@ from sabp.policy import (
     argmax_row,
     build_network,
     forward_rows,
-    forward_rows_low_rank,
     n_features,
     numpy_views,
+    pack_network,
     sample_row,
     softmax_weights,
     weight_shapes,
@@ -160,7 +168,7 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
     n_running uniforms for the actions, then the noise (none when noise-free or greedy
     actions draw nothing). With the von Mises ``head`` of ``policy``'s weights (training),
     the weights are the head's trainable ones and the logits come from its two outputs
-    (``forward_rows_low_rank``); ``policy`` gives the angles and the state input.
+    (``forward_rows`` with the head's basis); ``policy`` gives the angles and the state input.
     ``buffers`` (made for the same policy, physics, n and head) are written in place of new
     arrays.
     """
@@ -173,7 +181,7 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
     w = policy.w if head is None else head.trainable.views
     grid_cx, grid_cy = integrator.grid_centers
     m = _episode(
-        n, w[0], w[1], w[2], w[3], w[4], w[5], b.basis, w[6], w[7], policy.angles,
+        n, *pack_network(*w), b.basis, policy.angles,
         STATE_INPUTS.index(policy.state_input),
         1.0 / physics.box_half_width, physics.t_max, integrator.omega, grid_cx, grid_cy,
         integrator.constants_before_normals, integrator.constants_after_normals,
@@ -213,15 +221,16 @@ def step_outcome(event, event_time, steps_done, x, y, decision_dt, max_decisions
 
 
 @nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
-def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv_box, t_max,
+def _episode(n, w1t, b1, w2t, b2, wo, bo, basis, angles, feature_mode, inv_box, t_max,
              omega, grid_cx, grid_cy, before_normals, after_normals, noisy, reset_psi, substeps,
              decision_dt, max_decisions, start_x, start_y, reward_target, penalty, greedy, rng,
              states, hidden1, hidden2, logits, weights, values, actions, rewards, traj, outcome,
              end_time, total_reward):
     """The episode loop of ``run_episode``, compiled; returns the number of rows written.
 
-    ``basis`` (n_actions, r) with r > 0: wp, bp are a low-rank policy layer's, logits =
-    basis (wp h + bp); an empty ``basis``: wp, bp are the softmax layer.
+    The weights as ``sabp.policy.pack_network`` lays them out. ``basis`` (n_actions, r) with
+    r > 0: the output layer's policy rows are a low-rank policy layer's, logits = basis
+    (wp h + bp); an empty ``basis``: they are the softmax layer.
     """
     # the Integrator's constants_after_normals, by name (their order is _advance's)
     _wall_x, goal_x, goal_y, _target_r2, _box_half, _stop_wall, _stop_target = after_normals
@@ -238,7 +247,7 @@ def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv
     event_y = np.zeros(n)
     touched = np.zeros(n, np.bool_)
     total_reward[:] = 0.0
-    no_normals = np.zeros((0, 0))
+    no_normals = np.zeros(0, np.int64)
     n_run = n
     row = 0
     step = 0
@@ -247,14 +256,9 @@ def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv
         r0 = row
         _features(x[:n_run], y[:n_run], t, feature_mode, inv_box, t_max, omega, goal_x, goal_y,
                   states[r0:r0 + n_run])
-        if basis.shape[0] > 0:
-            forward_rows_low_rank(states[r0:r0 + n_run], w1, b1, w2, b2, wp, bp, basis, wv, bv,
-                                  hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run],
-                                  logits[r0:r0 + n_run], values[r0:r0 + n_run])
-        else:
-            forward_rows(states[r0:r0 + n_run], w1, b1, w2, b2, wp, bp, wv, bv,
-                         hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run],
-                         logits[r0:r0 + n_run], values[r0:r0 + n_run])
+        forward_rows(states[r0:r0 + n_run], w1t, b1, w2t, b2, wo, bo, basis,
+                     hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run], logits[r0:r0 + n_run],
+                     values[r0:r0 + n_run])
         # the softmax's numerators stay in ``weights`` for the update
         if greedy:
             for i in range(n_run):
@@ -266,7 +270,7 @@ def _episode(n, w1, b1, w2, b2, wp, bp, basis, wv, bv, angles, feature_mode, inv
                 actions[r0 + i] = sample_row(logits[r0 + i], u[i], weights[r0 + i])
         for i in range(n_run):
             theta[i] = angles[actions[r0 + i]]
-        normals = rng.standard_normal((substeps, n_run)) if noisy else no_normals
+        normals = rng.integers(0, NOISE_KEY_END, size=n_run) if noisy else no_normals
         if reset_psi:
             psi[:n_run] = 0.0
         event[:n_run] = 0

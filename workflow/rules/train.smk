@@ -3,7 +3,8 @@
 # Bump TRAIN_CODE_VERSION to retrain everything after a change of sabp/training.py (or the
 # script) that changes results, a learner's code_version (sabp/learners.py) to retrain its
 # runs: the workflow does not rerun on code edits (docs/workflow.md).
-TRAIN_CODE_VERSION = 2
+# 3: the float32 forward pass and the counter-based noise of the episodes (issue 23).
+TRAIN_CODE_VERSION = 3
 
 
 rule train:
