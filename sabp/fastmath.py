@@ -79,7 +79,15 @@ def tanh(x):
     return c * p / q
 
 
-_TWO_PI_HI = 6.283185307179586  # 2 pi split in two (Cody-Waite) for the range reduction
+# 2 pi in three parts (Cody-Waite) for sincos's range reduction: the first two have 32
+# significant bits, so k times them is exact for |k| < 2^21 (|x| < 1.3e7) with or without
+# FMAs, and the reduction's error stays near 1e-16 under either rounding
+_TWO_PI_1 = 6.2831853069365025  # 0x1.921fb544p+2
+_TWO_PI_2 = 2.4308402025215864e-10  # 0x1.0b4611a6p-32
+_TWO_PI_3 = 8.089064995183803e-21
+# 2 pi in two parts (sincos_f32's float64 reduction): k _TWO_PI_HI is rounded without FMAs,
+# an error of |k| 4e-16, far below float32's
+_TWO_PI_HI = 6.283185307179586
 _TWO_PI_LO = 2.4492935982947064e-16
 _INV_TWO_PI = 0.15915494309189535
 # Taylor coefficients of sin (odd, to h^15) and cos (even, to h^14) for |h| <= pi / 4
@@ -95,7 +103,7 @@ def sincos(x):
     1 / sqrt(alpha Pe)).
     """
     k = np.floor(x * _INV_TWO_PI + 0.5)  # a float: math.floor gives an int64 (scalar code)
-    h = ((x - k * _TWO_PI_HI) - k * _TWO_PI_LO) * 0.25
+    h = (((x - k * _TWO_PI_1) - k * _TWO_PI_2) - k * _TWO_PI_3) * 0.25
     h2 = h * h
     s = _SIN_COEFFS[7]
     c = _COS_COEFFS[7]
@@ -208,7 +216,7 @@ def sincos_turn_f32(t):
 @nb.njit(inline="always")
 def sincos_f32(x):
     """(sin x, cos x) as float32 for a float64 x (|x| < 1e6): the reduction to [-pi, pi] in
-    float64 as in ``sincos``, the polynomial in float32. Absolute error below 1e-6."""
+    float64 (2 pi in two parts), the polynomial in float32. Absolute error below 1e-6."""
     k = np.floor(x * _INV_TWO_PI + 0.5)
     h = ((x - k * _TWO_PI_HI) - k * _TWO_PI_LO) * 0.25
     return _sincos_quarter_f32(_F32(h))
