@@ -149,6 +149,7 @@ for cmd in "snakemake --cores 2" \
   "snakemake --cores 2 --config 'seeds=[0,1,2,3,4]'" \
   "snakemake --cores 2 --configfile config/phase-diagram.yaml" \
   "snakemake --cores 2 --configfile config/readings.yaml" \
+  "snakemake --cores 2 --configfile config/learners.yaml" \
   "snakemake --cores 1 --configfile config/noise-optimum.yaml"; do
   step "$cmd" -n
 done
