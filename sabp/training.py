@@ -329,7 +329,8 @@ class Progress:
     """A run's progress rows and wall-clock budget (``training.eval_every_steps``,
     ``wall_budget_s``), the same for every learner: after each log row, ``after`` counts the
     row's decision steps; at every ``eval_every_steps`` it measures the greedy policy's time
-    to the target and the training wall time (summed over resumes), and says whether the
+    to the target and the training wall time (summed over resumes, from each process's
+    first row on), and says whether the
     run stops there: its wall time reached the budget, or it diverged (non-finite weights
     or loss) or collapsed (entropy below ``COLLAPSED_ENTROPY`` nats while most trajectories
     miss the target). Without ``eval_every_steps`` only the budget is checked, at every
@@ -351,6 +352,9 @@ class Progress:
         self.next_eval = int(state.get("next_eval", self.every or 0))
         self.wall_before = float(state.get("wall_time_s", 0.0))
         self.started = time.perf_counter()
+        # the clock runs from the end of the process's first row: the compilation of the
+        # kernels (about 18 s on a cold numba cache, 1 s warm) is not training
+        self.clock_started = False
 
     @property
     def active(self) -> bool:
@@ -370,6 +374,9 @@ class Progress:
         """The row's (greedy_target_time, wall_time_s, stop); ``policy`` and ``weights``
         give the current policy and its flat weights (called only at a progress row)."""
         self.steps += int(decision_steps)
+        if not self.clock_started:
+            self.clock_started = True
+            self.started = time.perf_counter()
         due = self.every is not None and self.steps >= self.next_eval
         if not (due or (self.every is None and self.budget is not None)):
             return math.nan, math.nan, ""
