@@ -432,7 +432,6 @@ def train_sb3(learner: Learner | str, physics: PhysicsParams, training: Training
                                   total_timesteps)
     model = build_model(learner, physics, training, sb3, omega, pe_train, seed, axes)
     env = model.get_env()
-    kwargs = sb3_settings(learner, training, sb3)
 
     def save(finished: bool) -> None:
         buf = io.BytesIO()
@@ -443,9 +442,10 @@ def train_sb3(learner: Learner | str, physics: PhysicsParams, training: Training
             "torch_rng": torch.get_rng_state(), "numpy_rng": np.random.get_state(),
             "recorder": recorder.get_state()}, keep=training.keep_checkpoints)
 
-    # an algorithm without a coefficient (TRPO has no ent_coef): NaN in the log
-    recorder = Recorder(total_timesteps, training.trajectories_per_episode,
-                        (kwargs.get("vf_coef", math.nan), kwargs.get("ent_coef", math.nan)),
+    # the model's own coefficients (SB3's defaults where none were passed); an algorithm
+    # without one (TRPO has no ent_coef): NaN in the log
+    coefs = tuple(float(getattr(model, k, math.nan)) for k in ("vf_coef", "ent_coef"))
+    recorder = Recorder(total_timesteps, training.trajectories_per_episode, coefs,
                         training.checkpoint_every, save,
                         Progress(training, physics, omega), physics, training.state_input)
     state = load_newest_valid(ckdir, fingerprint)

@@ -186,7 +186,7 @@ def test_progress_rows_and_the_wall_budget_as_ours(tmp_path, algorithm, capfd):
     assert log.decision_steps.sum() < 2000 and "(wall_budget)" in capfd.readouterr().err
 
 
-def test_sb3_defaults_pass_only_what_is_set():
+def test_sb3_defaults_pass_only_what_is_set(tmp_path):
     """defaults = "sb3": the algorithm's own defaults (learning rate, RMSprop, n_steps, ...)
     but our network and discount, and what training.sb3 sets."""
     from sabp.sb3 import sb3_defaults_settings
@@ -208,3 +208,10 @@ def test_sb3_defaults_pass_only_what_is_set():
     assert (ppo.learning_rate, ppo.n_steps, ppo.ent_coef, ppo.gae_lambda) == (3e-4, 64, 0.0, 0.95)
     # ours' settings are unchanged by the new field: the same fingerprint
     assert "defaults" not in SB3.to_dict()
+    # the log's coefficients are the model's own (SB3's defaults: ent_coef 0, vf_coef 0.5)
+    log = pd.read_parquet(train_sb3("sb3_a2c_defaults", PHYSICS, TRAINING, SB3Params(n_envs=4),
+                                    math.pi, math.inf, 0, tmp_path / "d", 400).train_log)
+    assert (log["entropy_weight"] == 0.0).all() and log["total_loss"].notna().any()
+    updated = log.dropna(subset=["policy_loss"])
+    np.testing.assert_allclose(updated["total_loss"],
+                               updated["policy_loss"] + 0.5 * updated["value_loss"])
