@@ -8,7 +8,7 @@
 #   checkpoints keep it over a resume), or the run's own end: ours its 20,000 episodes, SB3
 #   the decision steps of our run with the same keys (~7.2e6). Every 50,000 decision steps a
 #   progress row logs the greedy T_DRL (T_A* from the astar rule) and the wall time.
-#   15 runs, about 65 CPU minutes: about 35 min on 2 cores (README).
+#   15 runs: 32 min on the idle 2-core machine (80a1ce7; README).
 # Run: snakemake --cores 2 --configfile config/learners.yaml
 #   (results/figures/learners.png, results/tables/learners.csv)
 physics: {}
