@@ -216,12 +216,8 @@ class Recorder(BaseCallback):
             float(times[success].mean()) if success.any() else math.nan,
             float(success.mean()) if ret.size else math.nan, *self.losses, self.steps,
             self.ent_coef)
-        if self.progress is not None and self.progress.active:
-            row = row._replace(**dict(zip(
-                ("greedy_target_time", "wall_time_s", "stop"),
-                self.progress.after(row.decision_steps, self._policy, self._weights,
-                                    row.total_loss, row.entropy, row.success_rate),
-                strict=True)))
+        if self.progress is not None:
+            row = self.progress.record(row, self._policy, self._weights)
             self.stopped = self.stopped or bool(row.stop)
         self.rows.append(row)
         self.steps = 0

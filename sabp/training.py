@@ -330,11 +330,11 @@ class Progress:
     ``wall_budget_s``), the same for every learner: after each log row, ``after`` counts the
     row's decision steps; at every ``eval_every_steps`` it measures the greedy policy's time
     to the target and the training wall time (summed over resumes, from each process's
-    first row on), and says whether the
-    run stops there: its wall time reached the budget, or it diverged (non-finite weights
-    or loss) or collapsed (entropy below ``COLLAPSED_ENTROPY`` nats while most trajectories
-    miss the target). Without ``eval_every_steps`` only the budget is checked, at every
-    row. Where the run stops depends on the machine's speed; the rows before it do not."""
+    first row on), and says whether the run stops there: its wall time reached the budget,
+    or it diverged (non-finite weights, or an infinite loss) or collapsed (entropy below
+    ``COLLAPSED_ENTROPY`` nats while most trajectories miss the target). Without
+    ``eval_every_steps`` only the budget is checked, at every row. Where the run stops
+    depends on the machine's speed; the rows before it do not."""
 
     STOPS = ("wall_budget", "diverged", "entropy_collapse")
     COLLAPSED_ENTROPY = 1e-3
@@ -396,6 +396,15 @@ class Progress:
         if not stop and self.budget is not None and wall >= self.budget:
             stop = "wall_budget"
         return greedy, wall, stop
+
+    def record(self, row: LogRow, policy: Callable[[], NumpyPolicy],
+               weights: Callable[[], np.ndarray]) -> LogRow:
+        """``row`` with its progress fields (``after``); unchanged when neither setting is."""
+        if not self.active:
+            return row
+        greedy, wall, stop = self.after(row.decision_steps, policy, weights, row.total_loss,
+                                        row.entropy, row.success_rate)
+        return row._replace(greedy_target_time=greedy, wall_time_s=wall, stop=stop)
 
 
 def report_stop(outdir: str | os.PathLike, row: LogRow) -> None:
@@ -857,11 +866,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
                                                           adapted_entropy_weight, losses[2])
         row = LogRow(episode, *_episode_statistics(ep.total_reward, ep.outcome, ep.end_time),
                      *losses, int(ep.rewards.shape[0]), entropy_weight)
-        if progress.active:
-            row = row._replace(**dict(zip(
-                ("greedy_target_time", "wall_time_s", "stop"),
-                progress.after(row.decision_steps, greedy_policy, lambda: trainable.flat,
-                               row.total_loss, row.entropy, row.success_rate), strict=True)))
+        row = progress.record(row, greedy_policy, lambda: trainable.flat)
         log.append(row)
         done = episode + 1
         if done % training.checkpoint_every == 0 or done == training.episodes or row.stop:
