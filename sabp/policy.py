@@ -33,6 +33,27 @@ WEIGHT_NAMES = ("body.0.weight", "body.0.bias", "body.2.weight", "body.2.bias",
 
 
 
+ALIGN = 64  # bytes: a cache line, so that a row of 64 float32 is whole lines
+
+
+def aligned_empty(shape: int | tuple[int, ...], dtype=np.float32) -> np.ndarray:
+    """``np.empty`` whose first element is on an ALIGN-byte boundary. numpy's own arrays are
+    16-byte aligned: the kernels' 8-lane float32 loads of a row then straddle cache lines,
+    which costs the backward pass's row-streaming loops a third of their time."""
+    dtype = np.dtype(dtype)
+    n = int(np.prod(shape)) * dtype.itemsize
+    raw = np.empty(n + ALIGN, np.uint8)
+    start = -raw.ctypes.data % ALIGN
+    return raw[start:start + n].view(dtype).reshape(shape)
+
+
+def aligned_copy(a: np.ndarray) -> np.ndarray:
+    """A C-contiguous, ALIGN-aligned copy of ``a`` (``aligned_empty``)."""
+    out = aligned_empty(a.shape, a.dtype)
+    out[...] = a
+    return out
+
+
 def n_features(state_input: str) -> int:
     return {"xyt": 3, "xy": 2, "xyt_phase": 5, "xy_phase": 4, "xy_phase_goal": 6}[state_input]
 
@@ -204,25 +225,25 @@ def pack_network(w1: np.ndarray, b1: np.ndarray, w2: np.ndarray, b2: np.ndarray,
     the output layer is the policy layer's rows (the logits, or a low-rank layer's r
     outputs) with the value's row below them (dot products over the last hidden layer).
     """
-    return (np.ascontiguousarray(w1.T), np.ascontiguousarray(b1), np.ascontiguousarray(w2.T),
-            np.ascontiguousarray(b2), np.ascontiguousarray(np.vstack([wp, wv])),
-            np.ascontiguousarray(np.concatenate([bp, bv])))
+    return (aligned_copy(w1.T), aligned_copy(b1), aligned_copy(w2.T), aligned_copy(b2),
+            aligned_copy(np.vstack([wp, wv])), aligned_copy(np.concatenate([bp, bv])))
 
 
 @nb.njit(inline="always")
-def _layer(xa, xb, wt, b, outa, outb):
-    """outa = tanh(xa wt + b) and outb = tanh(xb wt + b) for two rows xa, xb; wt is
-    (in, out), the torch weight transposed.
+def _accumulate_pair(xa, xb, wt, outa, outb):
+    """outa += xa wt and outb += xb wt for two rows xa, xb; wt is (in, out), so that the
+    outputs are contiguous.
 
-    Outputs contiguous: out[:] += x[k] wt[k, :], four inputs per pass over out and two rows
-    per pass over wt (six loads and two stores per eight multiply-adds), in the dtype of the
-    weights (float32: eight lanes per instruction), tanh included. Each row's arithmetic is
-    its own: a row's result does not depend on the row beside it (``_network_pair``).
+    out[:] += x[k] wt[k, :], four inputs per pass over out and two rows per pass over wt (six
+    loads and two stores per eight multiply-adds: the weights are read once for both rows),
+    vectorised over the outputs with no
+    horizontal sums, in the dtype of the arrays (float32: eight lanes per instruction). Each
+    row's arithmetic is its own: a row's result does not depend on the row beside it. The
+    forward pass's layers (``_layer``, wt the torch weight transposed) and the update's
+    backward pass through them (``sabp.training._gradient``, wt the torch weight itself: the
+    gradient at a layer's input is d W) are this loop.
     """
     n_in, n_out = wt.shape
-    for j in range(n_out):
-        outa[j] = b[j]
-        outb[j] = b[j]
     k4 = n_in - n_in % 4
     for k in range(0, k4, 4):
         a0 = xa[k]
@@ -238,16 +259,33 @@ def _layer(xa, xb, wt, b, outa, outb):
         w2 = wt[k + 2]
         w3 = wt[k + 3]
         for j in range(n_out):
-            outa[j] = outa[j] + a0 * w0[j] + a1 * w1[j] + a2 * w2[j] + a3 * w3[j]
-            outb[j] = outb[j] + c0 * w0[j] + c1 * w1[j] + c2 * w2[j] + c3 * w3[j]
+            # the weights read once for both rows (the store to outa could alias them)
+            u0 = w0[j]
+            u1 = w1[j]
+            u2 = w2[j]
+            u3 = w3[j]
+            outa[j] = outa[j] + a0 * u0 + a1 * u1 + a2 * u2 + a3 * u3
+            outb[j] = outb[j] + c0 * u0 + c1 * u1 + c2 * u2 + c3 * u3
     for k in range(k4, n_in):
         ak = xa[k]
         ck = xb[k]
         wk = wt[k]
         for j in range(n_out):
-            outa[j] += ak * wk[j]
-            outb[j] += ck * wk[j]
-    for j in range(n_out):
+            u = wk[j]
+            outa[j] += ak * u
+            outb[j] += ck * u
+
+
+@nb.njit(inline="always")
+def _layer(xa, xb, wt, b, outa, outb):
+    """outa = tanh(xa wt + b) and outb = tanh(xb wt + b) for two rows xa, xb; wt is
+    (in, out), the torch weight transposed (``_accumulate_pair``), tanh in the weights'
+    dtype (float32)."""
+    for j in range(wt.shape[1]):
+        outa[j] = b[j]
+        outb[j] = b[j]
+    _accumulate_pair(xa, xb, wt, outa, outb)
+    for j in range(wt.shape[1]):
         outa[j] = tanh(outa[j])
         outb[j] = tanh(outb[j])
 

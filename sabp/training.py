@@ -47,7 +47,9 @@ from sabp.physics import (
 from sabp.policy import (
     WEIGHT_NAMES,
     NumpyPolicy,
+    _accumulate_pair,
     _features,
+    aligned_empty,
     argmax_row,
     build_network,
     forward_rows,
@@ -62,6 +64,7 @@ from sabp.seeding import seed_sequence
 
 REWARD_TARGET = 100.0  # +100 for reaching the target domain
 PENALTY_PER_DISTANCE = 100.0  # -100 R_g for leaving the box or running out of time
+BACKWARD_ROWS = 8  # rows per block of the update's backward pass (even: _through_layer's pairs)
 
 
 class LogRow(NamedTuple):
@@ -104,6 +107,7 @@ class Episode:
     hidden2: np.ndarray  # (m, h2)
     logits: np.ndarray  # (m, n_actions)
     weights: np.ndarray  # (m, n_actions) softmax numerators exp(logit - max logit) per row
+    #                      (float32 values, in the network's dtype)
     values: np.ndarray  # (m,) V(s) of the critic
     total_reward: np.ndarray  # (N,) undiscounted return per trajectory
     outcome: np.ndarray  # (N,) event codes
@@ -130,12 +134,13 @@ class EpisodeBuffers:
         dtype = w[0].dtype
         cap = n * physics.max_decisions
         self.n = n
-        self.states = np.empty((cap, n_features(policy.state_input)), dtype)
-        self.hidden1 = np.empty((cap, w[0].shape[0]), dtype)
-        self.hidden2 = np.empty((cap, w[2].shape[0]), dtype)
-        self.logits = np.empty((cap, policy.angles.shape[0]), dtype)
-        self.weights = np.empty(self.logits.shape)
-        self.values = np.empty(cap, dtype)
+        # the network's rows on cache-line boundaries (aligned_empty)
+        self.states = aligned_empty((cap, n_features(policy.state_input)), dtype)
+        self.hidden1 = aligned_empty((cap, w[0].shape[0]), dtype)
+        self.hidden2 = aligned_empty((cap, w[2].shape[0]), dtype)
+        self.logits = aligned_empty((cap, policy.angles.shape[0]), dtype)
+        self.weights = aligned_empty(self.logits.shape, dtype)
+        self.values = aligned_empty(cap, dtype)
         self.actions = np.empty(cap, np.int64)
         self.rewards = np.empty(cap)
         self.traj = np.empty(cap, np.int64)
@@ -428,13 +433,15 @@ class Parameters:
     def __init__(self, shapes: list[tuple[int, ...]], dtype=np.float32):
         self.shapes = [tuple(s) for s in shapes]
         sizes = [int(np.prod(s)) for s in self.shapes]
-        self.flat = np.zeros(sum(sizes), dtype)
+        self.flat = aligned_empty(sum(sizes), dtype)  # the tensors' rows on cache lines
+        self.flat[:] = 0
         offsets = np.cumsum([0, *sizes])
         self.views = [self.flat[o:o + n].reshape(s)
                       for o, n, s in zip(offsets[:-1], sizes, self.shapes, strict=True)]
 
-    def like(self, dtype=np.float64) -> Parameters:
-        return Parameters(self.shapes, dtype)
+    def like(self, dtype=None) -> Parameters:
+        """Zeros of the same shapes, in ``dtype`` (None: this vector's)."""
+        return Parameters(self.shapes, self.flat.dtype if dtype is None else dtype)
 
     def as_dict(self) -> dict[str, np.ndarray]:
         return dict(zip(WEIGHT_NAMES, self.views, strict=True))
@@ -477,7 +484,7 @@ class VonMisesHead:
         shapes = list(network.shapes)
         shapes[4], shapes[5] = (2, shapes[4][1]), (2,)
         self.trainable = Parameters(shapes, network.flat.dtype)
-        self.grad = self.trainable.like(np.float64)
+        self.grad = self.trainable.like()
         for i in _SHARED_TENSORS:
             self.trainable.views[i][...] = network.views[i]
         # two rows of torch's Linear(h, n_actions) initialisation: torch's Linear(h, 2)'s law
@@ -517,7 +524,8 @@ def concentration_gain_at(training: TrainingParams, episode: int) -> float:
 
 @dataclass
 class Adam:
-    """torch.optim.Adam (no weight decay, no amsgrad), on flat vectors."""
+    """torch.optim.Adam (no weight decay, no amsgrad), on flat vectors; the moments in the
+    weights' dtype (float32, as torch keeps them for float32 weights)."""
 
     m: np.ndarray
     v: np.ndarray
@@ -527,24 +535,45 @@ class Adam:
     eps: float = 1e-8
 
     @classmethod
-    def zeros(cls, n: int) -> Adam:
-        return cls(np.zeros(n), np.zeros(n))
+    def zeros(cls, n: int, dtype=np.float32) -> Adam:
+        return cls(np.zeros(n, dtype), np.zeros(n, dtype))
 
-    def update(self, params: np.ndarray, grad: np.ndarray, lr: float) -> None:
+    def update(self, params: np.ndarray, grad: np.ndarray, lr: float,
+               clip: float = 0.0) -> None:
+        """One step on ``grad`` clipped to the global norm ``clip`` (0: not clipped), as
+        torch's ``clip_grad_norm_`` then ``Adam.step``; ``grad`` itself is left as it is.
+        (``a2c_update`` takes this step inside its one compiled call.)"""
         self.step += 1
         _adam_step(params, grad, self.m, self.v, self.step, lr, self.beta1, self.beta2,
-                   self.eps)
+                   self.eps, clip)
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy")
-def _adam_step(params, grad, m, v, step, lr, beta1, beta2, eps):
-    # torch's formulation: step_size = lr / bc1, denominator sqrt(v) / sqrt(bc2) + eps
-    step_size = lr / (1.0 - beta1**step)
-    sqrt_bc2 = math.sqrt(1.0 - beta2**step)
+@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
+def _adam_step(params, grad, m, v, step, lr, beta1, beta2, eps, clip):
+    """Adam's step on the gradient clipped to global norm ``clip`` (if > 0): torch's
+    formulation (step_size = lr / bc1, denominator sqrt(v) / sqrt(bc2) + eps) and torch's
+    clipping (the gradient times clip / (norm + 1e-6) when its norm exceeds clip), the scale
+    applied in the step's own pass. The norm is summed in float64, the step is taken in the
+    moments' dtype (float32: eight lanes per instruction)."""
+    f = m.dtype.type
+    sq = 0.0
+    if clip > 0:
+        for i in range(grad.shape[0]):
+            sq += grad[i] * grad[i]
+    norm = math.sqrt(sq)
+    scale = f(clip / (norm + 1e-6) if clip > 0 and norm > clip else 1.0)
+    b1 = f(beta1)
+    b2 = f(beta2)
+    c1 = f(1.0 - beta1)
+    c2 = f(1.0 - beta2)
+    step_size = f(lr / (1.0 - beta1**step))
+    inv_sqrt_bc2 = f(1.0 / math.sqrt(1.0 - beta2**step))
+    e = f(eps)
     for i in range(params.shape[0]):
-        m[i] = beta1 * m[i] + (1.0 - beta1) * grad[i]
-        v[i] = beta2 * v[i] + (1.0 - beta2) * grad[i] * grad[i]
-        params[i] -= step_size * m[i] / (math.sqrt(v[i]) / sqrt_bc2 + eps)
+        g = scale * grad[i]
+        m[i] = b1 * m[i] + c1 * g
+        v[i] = b2 * v[i] + c2 * g * g
+        params[i] -= step_size * m[i] / (math.sqrt(v[i]) * inv_sqrt_bc2 + e)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -567,131 +596,218 @@ def gae_advantages(traj, rewards, values, gamma, lam, n):
     return adv
 
 
-@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
-def _output_gradients(logits, weights, values, actions, adv_policy, value_target, coef_policy,
-                      coef_value, coef_entropy, basis_t, d_head, d_values):
-    """Mean losses over the rows, and the gradient of
-    coef_policy L_pi + coef_value L_V - coef_entropy H with respect to the network's outputs:
-    L_pi = -mean(ln pi(a|s) A), L_V = mean((target - V)^2), H = mean entropy of pi(.|s).
-    d/dz_j: coef_policy A (p_j - [j = a]) + coef_entropy p_j (ln p_j + H_s), over m rows.
-    ``weights``: the episode's softmax numerators of the logits (``Episode.weights``).
+@nb.njit(inline="always")
+def _tensors(flat, n_in, n_h1, n_h2, r):
+    """The eight tensors of a ``Parameters`` flat vector as views (WEIGHT_NAMES' order, torch's
+    (out, in) shapes, r policy outputs)."""
+    o1 = n_h1 * n_in
+    o2 = o1 + n_h1
+    o3 = o2 + n_h2 * n_h1
+    o4 = o3 + n_h2
+    o5 = o4 + r * n_h2
+    o6 = o5 + r
+    o7 = o6 + n_h2
+    return (flat[:o1].reshape((n_h1, n_in)), flat[o1:o2], flat[o2:o3].reshape((n_h2, n_h1)),
+            flat[o3:o4], flat[o4:o5].reshape((r, n_h2)), flat[o5:o6],
+            flat[o6:o7].reshape((1, n_h2)), flat[o7:o7 + 1])
 
-    ``d_head`` (m, r) receives the gradient of the policy layer's outputs: the logits' own
-    (r = n_actions) for an empty ``basis_t``, else that of a low-rank layer's r outputs,
-    d_logits basis, where ``basis_t`` is the (r, n_actions) transpose of its basis, without
-    an (m, n_actions) array (the von Mises head: r = 2).
+
+@nb.njit(inline="always")
+def _outer_block(x, y, g):
+    """g += x^T y for a block of rows (g[j, :] += sum_r x[r, j] y[r, :]): a weight
+    gradient's share of BACKWARD_ROWS rows, as rank-1 updates over g's contiguous rows, the
+    block's rows summed in registers (one load and store of g per BACKWARD_ROWS multiply-adds,
+    no horizontal sums)."""
+    for j in range(g.shape[0]):
+        gj = g[j]
+        for k in range(g.shape[1]):
+            acc = gj[k]
+            for r in range(BACKWARD_ROWS):
+                acc += x[r, j] * y[r, k]
+            gj[k] = acc
+
+
+@nb.njit(inline="always")
+def _through_tanh(h, d, g_bias):
+    """d (a block's gradients at a tanh layer's outputs h) becomes that at its input,
+    times 1 - h^2; the layer's bias gradient g_bias gathers it."""
+    one = h.dtype.type(1.0)
+    for r in range(h.shape[0]):
+        for k in range(h.shape[1]):
+            d[r, k] *= one - h[r, k] * h[r, k]
+            g_bias[k] += d[r, k]
+
+
+@nb.njit(inline="always")
+def _through_layer(d_out, wt, d_in):
+    """d_in = d_out wt for a block of rows (``_accumulate_pair``, two rows per pass over
+    wt's contiguous rows; wt is a torch weight (out, in): for the backward pass it is the
+    forward pass's transposed layout)."""
+    d_in[...] = 0.0
+    for r in range(0, d_out.shape[0], 2):
+        _accumulate_pair(d_out[r], d_out[r + 1], wt, d_in[r], d_in[r + 1])
+
+
+@nb.njit(inline="always")
+def _rows(a, i, pad):
+    """Rows i to i + BACKWARD_ROWS of ``a``: a view, or past its end ``pad`` with a's last
+    rows and zeros below them."""
+    if i + BACKWARD_ROWS <= a.shape[0]:
+        return a[i:i + BACKWARD_ROWS]
+    pad[...] = 0.0
+    for r in range(a.shape[0] - i):
+        for k in range(a.shape[1]):
+            pad[r, k] = a[i + r, k]
+    return pad
+
+
+@nb.njit(inline="always")
+def _policy_output_gradient(logit_row, weight_row, action, adv, coef_policy, coef_entropy,
+                            scale, basis_t, d_out):
+    """One row's gradient of coef_policy (-ln pi(a|s) A) - coef_entropy H(s), times
+    ``scale``, with respect to the policy outputs, into ``d_out``; returns the row's
+    (ln pi(a|s), H(s)).
+
+    d/dz_j = coef_policy A (p_j - [j = a]) + coef_entropy p_j (ln p_j + H) for the logits
+    z (an empty ``basis_t``), or that times the (r, n_actions) ``basis_t`` for a low-rank
+    layer's r outputs (the von Mises head: r = 2), summed as it is formed. ``weight_row``:
+    the episode's softmax numerators exp(z - max z). All in the logits' dtype (float32),
+    each loop one vectorised pass over the row.
     """
-    m, n_act = logits.shape
-    low_rank = basis_t.shape[0] > 0
+    f = logit_row.dtype.type
+    n_act = logit_row.shape[0]
+    top = logit_row[0]
+    for j in range(1, n_act):
+        top = max(top, logit_row[j])
+    total = f(0.0)
+    for j in range(n_act):
+        total += weight_row[j]
+    log_z = top + math.log(total)
+    inv_total = f(1.0) / total
+    h = f(0.0)
+    for j in range(n_act):
+        h -= weight_row[j] * inv_total * (logit_row[j] - log_z)
+    ca = f(coef_policy * adv)
+    ce = f(coef_entropy)
+    shift = h - log_z  # ln p_j + H = z_j + shift
+    if basis_t.shape[0] == 0:
+        for j in range(n_act):
+            d_out[j] = scale * weight_row[j] * inv_total * (ca + ce * (logit_row[j] + shift))
+        d_out[action] -= scale * ca
+    else:
+        for c in range(basis_t.shape[0]):
+            bc = basis_t[c]
+            acc = f(0.0)
+            for j in range(n_act):
+                acc += weight_row[j] * (ca + ce * (logit_row[j] + shift)) * bc[j]
+            d_out[c] = scale * (acc * inv_total - ca * bc[action])
+    return logit_row[action] - log_z, h
+
+
+@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
+def _gradient(states, hidden1, hidden2, logits, weights, values, actions, adv_policy,
+              value_target, coef_policy, coef_value, coef_entropy, basis_t, theta, grad):
+    """Mean losses over the m rows and the gradient ``grad`` (flat, ``Parameters``' layout,
+    of the weights ``theta``) of coef_policy L_pi + coef_value L_V - coef_entropy H:
+    L_pi = -mean(ln pi(a|s) A), L_V = mean((target - V)^2), H = mean entropy of pi(.|s).
+
+    The backward pass through the episode's own activations in one pass over the rows,
+    BACKWARD_ROWS rows at a time (the last block padded with rows of zero gradient), in the
+    network's dtype (float32): the block's gradients at the outputs
+    (``_policy_output_gradient``, the value's), then at each layer's input, d W
+    (``_through_layer``: the forward pass's loop, over W's contiguous rows), and through tanh
+    (``_through_tanh``), while each weight gradient dW = d^T h gathers the block's rank-1
+    updates over its contiguous rows (``_outer_block``; the first layer's gathered
+    transposed, (inputs, h1), and written back at the end). ``basis_t`` (r, n_actions)
+    non-empty: the policy layer is a low-rank layer's r outputs (the von Mises head's U, c,
+    whose gradient is formed in place of the softmax layer's).
+    """
+    m, n_in = states.shape
+    n_h1 = hidden1.shape[1]
+    n_h2 = hidden2.shape[1]
+    n_act = logits.shape[1]
+    r = basis_t.shape[0] if basis_t.shape[0] > 0 else n_act
+    f = theta.dtype.type
+    dtype = theta.dtype
+    _w1, _b1, w2, _b2, wp, _bp, wv, _bv = _tensors(theta, n_in, n_h1, n_h2, r)
+    grad[:] = 0.0
+    g1, gb1, g2, gb2, gp, gbp, gv, gbv = _tensors(grad, n_in, n_h1, n_h2, r)
+    g1t = np.zeros((n_in, n_h1), dtype)
+    block = BACKWARD_ROWS
+    pad_x = np.empty((block, n_in), dtype)  # the last block's rows, padded
+    pad_h1 = np.empty((block, n_h1), dtype)
+    pad_h2 = np.empty((block, n_h2), dtype)
+    d_p = np.empty((block, r), dtype)  # the block's gradients at the policy outputs,
+    d_v = np.empty((block, 1), dtype)  # at the value,
+    d_h2 = np.empty((block, n_h2), dtype)  # at the hidden layers' outputs, then inputs
+    d_h1 = np.empty((block, n_h1), dtype)
     inv_m = 1.0 / m
-    logp = np.empty(n_act)
-    prob = np.empty(n_act)
-    d_logit = np.empty(n_act)  # the row's gradient of the logits, times m
+    scale = f(inv_m)
     policy_loss = 0.0
     value_loss = 0.0
     entropy = 0.0
-    for s in range(m):
-        top = logits[s, 0]
-        for j in range(1, n_act):
-            top = max(top, logits[s, j])
-        total = 0.0
-        for j in range(n_act):
-            total += weights[s, j]
-        inv_total = 1.0 / total
-        log_z = top + math.log(total)
-        h = 0.0
-        for j in range(n_act):
-            prob[j] = weights[s, j] * inv_total
-            logp[j] = logits[s, j] - log_z
-            h -= prob[j] * logp[j]
-        a = actions[s]
-        adv = adv_policy[s]
-        resid = value_target[s] - values[s]
-        policy_loss -= logp[a] * adv
-        value_loss += resid * resid
-        entropy += h
-        for j in range(n_act):
-            d_logit[j] = prob[j] * (coef_policy * adv + coef_entropy * (logp[j] + h))
-        d_logit[a] -= coef_policy * adv
-        if low_rank:
-            for c in range(d_head.shape[1]):
-                acc = 0.0
-                for j in range(n_act):
-                    acc += d_logit[j] * basis_t[c, j]
-                d_head[s, c] = inv_m * acc
-        else:
-            for j in range(n_act):
-                d_head[s, j] = inv_m * d_logit[j]
-        d_values[s] = -2.0 * inv_m * coef_value * resid
+    for i in range(0, m, block):
+        for s in range(block):
+            row = i + s
+            if row >= m:
+                d_p[s] = 0.0
+                d_v[s, 0] = 0.0
+                continue
+            logp_a, h = _policy_output_gradient(logits[row], weights[row], actions[row],
+                                                adv_policy[row], coef_policy, coef_entropy,
+                                                scale, basis_t, d_p[s])
+            resid = value_target[row] - values[row]
+            d_v[s, 0] = f(-2.0 * inv_m * coef_value * resid)
+            policy_loss -= logp_a * adv_policy[row]
+            value_loss += resid * resid
+            entropy += h
+        x = _rows(states, i, pad_x)
+        h1 = _rows(hidden1, i, pad_h1)
+        h2 = _rows(hidden2, i, pad_h2)
+        # the output layer (policy rows, value row)
+        _through_layer(d_p, wp, d_h2)
+        for s in range(block):
+            for k in range(n_h2):
+                d_h2[s, k] += d_v[s, 0] * wv[0, k]
+            for c in range(r):
+                gbp[c] += d_p[s, c]
+            gbv[0] += d_v[s, 0]
+        _outer_block(d_p, h2, gp)
+        _outer_block(d_v, h2, gv)
+        # the hidden layers
+        _through_tanh(h2, d_h2, gb2)
+        _outer_block(d_h2, h1, g2)
+        _through_layer(d_h2, w2, d_h1)
+        _through_tanh(h1, d_h1, gb1)
+        _outer_block(x, d_h1, g1t)
+    for k in range(n_in):
+        for j in range(n_h1):
+            g1[j, k] = g1t[k, j]
     return policy_loss * inv_m, value_loss * inv_m, entropy * inv_m
 
 
 @nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
-def _head_backward(h2, d_head, d_values, head_weight, wv, gp, gbp, gv, gbv, d_h2):
-    """The policy and value layers' gradients (gp, gbp, gv, gbv: zeroed here) and the
-    gradient at the second hidden layer's input, d_h2 = (d_head W_pi + d_V w_V) (1 - h2^2)."""
-    m, n_h = h2.shape
-    r = d_head.shape[1]
-    gp[...] = 0.0
-    gbp[...] = 0.0
-    gv[...] = 0.0
-    gbv[...] = 0.0
-    for s in range(m):
-        dv = d_values[s]
-        gbv[0] += dv
-        for k in range(n_h):
-            d_h2[s, k] = dv * wv[0, k]
-            gv[0, k] += dv * h2[s, k]
-        for j in range(r):
-            dj = d_head[s, j]
-            gbp[j] += dj
-            for k in range(n_h):
-                gp[j, k] += dj * h2[s, k]
-                d_h2[s, k] += dj * head_weight[j, k]
-        for k in range(n_h):
-            d_h2[s, k] *= 1.0 - h2[s, k] * h2[s, k]
-
-
-@nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
-def _body_backward(h1, d_h2, d_h1, gb1, gb2):
-    """d_h1 = d_h2 W_2 (BLAS, before this call) becomes the gradient at the first layer's
-    input, d_h1 (1 - h1^2), in place; the two layers' bias gradients gb1, gb2 are the sums
-    over the rows."""
-    gb1[...] = 0.0
-    gb2[...] = 0.0
-    for s in range(h1.shape[0]):
-        for k in range(d_h2.shape[1]):
-            gb2[k] += d_h2[s, k]
-        for k in range(h1.shape[1]):
-            d_h1[s, k] *= 1.0 - h1[s, k] * h1[s, k]
-            gb1[k] += d_h1[s, k]
-
-
-def _backpropagate(ep: Episode, params: Parameters, d_head: np.ndarray, d_values: np.ndarray,
-                   grad: Parameters, head: VonMisesHead | None = None) -> Parameters:
-    """Gradient of the weights from the output gradients, through the two tanh layers, from
-    the episode's activations. The products over the rows' hidden units (the two layers'
-    weight gradients, the backward pass through the second) go to BLAS, the rest to two
-    compiled loops.
-
-    ``d_head`` is the gradient of the policy layer's outputs (``_output_gradients``). With
-    a von Mises ``head`` it is that of the head's two outputs, and the gradient formed is
-    that of the head's trainable weights (U, c in place of the softmax layer), written to
-    ``head.grad``; the softmax layer's gradient is never formed. Returns the gradient
-    written.
-    """
-    if head is not None:
-        params, grad = head.trainable, head.grad
-    w1, b1, w2, b2, wp, bp, wv, bv = params.views
-    g1, gb1, g2, gb2, gp, gbp, gv, gbv = grad.views
-    h1, h2 = ep.hidden1, ep.hidden2
-    d_h2 = np.empty_like(h2)
-    _head_backward(h2, d_head, d_values, wp, wv, gp, gbp, gv, gbv, d_h2)
-    g2[...] = d_h2.T @ h1
-    d_h1 = d_h2 @ w2
-    _body_backward(h1, d_h2, d_h1, gb1, gb2)
-    g1[...] = d_h1.T @ ep.states
-    return grad
+def _a2c_step(states, hidden1, hidden2, logits, weights, values, actions, rewards, traj, n,
+              reward_scale, gamma, gae_lambda, normalize, coef_policy, coef_value,
+              coef_entropy, basis_t, theta, grad, clip, m, v, step, lr, beta1, beta2, eps):
+    """The whole update of ``a2c_update`` in one compiled call: advantages (GAE on the
+    scaled rewards, float64), the policy's advantage normalised if asked, the losses and
+    gradient (``_gradient``), and Adam's step on the clipped gradient (``_adam_step``).
+    Returns the (policy, value, entropy) losses."""
+    rows = rewards.shape[0]
+    scaled = np.empty(rows)
+    for i in range(rows):
+        scaled[i] = rewards[i] * reward_scale
+    adv = gae_advantages(traj, scaled, values, gamma, gae_lambda, n)
+    value_target = adv + values
+    adv_policy = adv
+    if normalize and rows > 1:
+        adv_policy = (adv - adv.mean()) / (adv.std() + 1e-8)
+    losses = _gradient(states, hidden1, hidden2, logits, weights, values, actions, adv_policy,
+                       value_target, coef_policy, coef_value, coef_entropy, basis_t, theta,
+                       grad)
+    _adam_step(theta, grad, m, v, step, lr, beta1, beta2, eps, clip)
+    return losses
 
 
 def schedule(start: float, final: float | None, episode: int, anneal_episodes: int) -> float:
@@ -732,43 +848,32 @@ def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
        A = G_t - V(s_t), the paper's Appendix A); the critic's target is A + V;
     2. the policy's advantage, optionally normalised over the batch (mean 0, std 1);
     3. losses and gradient of w_pi L_pi + w_V L_V - w_H H (w_H: ``entropy_weight``, else
-       the entropy weight's schedule);
-    4. with a von Mises ``head``, the gradient of its trainable weights, which Adam updates
-       (the network's weights, ``params``, follow them at ``head.expand()``: the training
-       loop calls it before writing the policy);
-    5. gradient clipping by global norm (if ``grad_clip`` > 0);
+       the entropy weight's schedule), into ``grad``;
+    4. with a von Mises ``head``, the gradient of its trainable weights, into ``head.grad``
+       (``grad`` is then not written), which Adam updates (the network's weights,
+       ``params``, follow them at ``head.expand()``: the training loop calls it before
+       writing the policy);
+    5. gradient clipping by global norm (if ``grad_clip`` > 0; the gradient arrays keep
+       the unclipped gradient);
     6. Adam with the learning rate on its schedule.
+
+    All of it is one compiled call (``_a2c_step``), on the episode's own activations.
     """
-    n = ep.total_reward.shape[0]
-    values = ep.values.astype(np.float64)
-    adv = gae_advantages(ep.traj, ep.rewards * training.reward_scale, values, training.gamma,
-                         training.gae_lambda, n)
-    value_target = adv + values
-    adv_policy = adv
-    if training.normalize_advantage and adv.shape[0] > 1:
-        adv_policy = (adv - adv.mean()) / (adv.std() + 1e-8)
     if entropy_weight is None:
         entropy_weight = entropy_weight_at(training, episode, training.entropy_weight)
     if head is None:  # the softmax layer: the gradient of the logits themselves
-        basis = np.zeros((0, 0), ep.logits.dtype)
-        d_head = np.empty_like(ep.logits)
+        trainable, basis = params, np.zeros((0, 0), ep.logits.dtype)
     else:
-        basis = head.basis_t
-        d_head = np.empty((ep.logits.shape[0], basis.shape[0]), ep.logits.dtype)
-    d_values = np.empty_like(ep.values)
-    policy_loss, value_loss, entropy = _output_gradients(
-        ep.logits, ep.weights, ep.values, ep.actions, adv_policy, value_target,
-        training.policy_loss_weight, training.value_loss_weight, entropy_weight, basis,
-        d_head, d_values)
-    grad = _backpropagate(ep, params, d_head, d_values, grad, head)
-    trainable = params if head is None else head.trainable
-    if training.grad_clip > 0:
-        norm = float(np.sqrt(np.dot(grad.flat, grad.flat)))
-        if norm > training.grad_clip:
-            grad.flat *= training.grad_clip / (norm + 1e-6)  # as torch's clip_grad_norm_
-    adam.update(trainable.flat, grad.flat,
-                schedule(training.learning_rate, training.learning_rate_final, episode,
-                         training.anneal_until))
+        trainable, grad, basis = head.trainable, head.grad, head.basis_t
+    adam.step += 1
+    lr = schedule(training.learning_rate, training.learning_rate_final, episode,
+                  training.anneal_until)
+    policy_loss, value_loss, entropy = _a2c_step(
+        ep.states, ep.hidden1, ep.hidden2, ep.logits, ep.weights, ep.values, ep.actions,
+        ep.rewards, ep.traj, ep.total_reward.shape[0], training.reward_scale, training.gamma,
+        training.gae_lambda, training.normalize_advantage, training.policy_loss_weight,
+        training.value_loss_weight, entropy_weight, basis, trainable.flat, grad.flat,
+        training.grad_clip, adam.m, adam.v, adam.step, lr, adam.beta1, adam.beta2, adam.eps)
     total = (training.policy_loss_weight * policy_loss + training.value_loss_weight * value_loss
              - entropy_weight * entropy)
     return policy_loss, value_loss, entropy, total
@@ -819,10 +924,10 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     angles = physics.action_angles()
     params = initial_parameters(n_features(training.state_input), training.hidden,
                                 angles.shape[0], torch_seed_seq)
-    grad = params.like(np.float64)
+    grad = params.like()
     head = policy_head(training, params, angles)
     trainable = head.trainable if head is not None else params  # what Adam and checkpoints hold
-    adam = Adam.zeros(trainable.flat.shape[0])
+    adam = Adam.zeros(trainable.flat.shape[0], trainable.flat.dtype)
     rng = np.random.Generator(np.random.PCG64(episode_seq))
     log: list[LogRow] = []
     adapted_entropy_weight = training.entropy_weight  # the controller's state (entropy_target)
@@ -835,7 +940,8 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
         trainable.flat[:] = state["params"]
         if head is not None:
             head.expand()
-        adam = Adam(state["adam_m"].copy(), state["adam_v"].copy(), int(state["adam_step"]))
+        adam = Adam(state["adam_m"].astype(adam.m.dtype), state["adam_v"].astype(adam.v.dtype),
+                    int(state["adam_step"]))
         rng.bit_generator.state = state["numpy_rng"]
         log = [LogRow(*row) for row in state["log"]]
         adapted_entropy_weight = float(state["entropy_weight"])

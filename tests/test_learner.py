@@ -22,8 +22,6 @@ from sabp.policy import (
 from sabp.training import (
     Adam,
     VonMisesHead,
-    _backpropagate,
-    _output_gradients,
     a2c_update,
     adapt_entropy_weight,
     concentration_gain_at,
@@ -89,19 +87,16 @@ def test_gradient_matches_torch_autograd(physics, normalize):
     ep = _episode_batch(physics, params)
     training = TrainingParams(entropy_weight=0.05, value_loss_weight=0.5, gae_lambda=0.9,
                               normalize_advantage=normalize, hidden=(16, 16))
-    # the update's own inputs, then torch's autograd on the same loss
+    # the update's gradient (``grad``: unclipped, before Adam's step), then torch's autograd
+    # on the same loss, with the update's advantages
+    grad = params.like()
+    losses = a2c_update(params, grad, Adam.zeros(params.flat.shape[0]), ep, training, 0,
+                        entropy_weight=0.05)[:3]
     values = ep.values.astype(np.float64)
     adv = gae_advantages(ep.traj, ep.rewards * training.reward_scale, values, training.gamma,
                          training.gae_lambda, 6)
     target = adv + values
     adv_pi = (adv - adv.mean()) / (adv.std() + 1e-8) if normalize else adv
-    d_logits = np.empty_like(ep.logits)
-    d_values = np.empty_like(ep.values)
-    grad = params.like()
-    losses = _output_gradients(ep.logits, ep.weights, ep.values, ep.actions, adv_pi, target,
-                               1.0, 0.5, 0.05, np.zeros((0, 0), np.float32), d_logits,
-                               d_values)
-    _backpropagate(ep, params, d_logits, d_values, grad)
 
     logits, v = net(torch.from_numpy(ep.states))
     logp = torch.log_softmax(logits, 1)
@@ -140,11 +135,10 @@ def test_von_mises_head_gradient_matches_torch_autograd(physics, gain):
     values = ep.values.astype(np.float64)
     adv = gae_advantages(ep.traj, ep.rewards * training.reward_scale, values, training.gamma,
                          training.gae_lambda, 6)
-    d_ab, d_values = np.empty((len(ep.actions), 2), np.float32), np.empty_like(ep.values)
-    _output_gradients(ep.logits, ep.weights, ep.values, ep.actions, adv, adv + values, 1.0,
-                      0.5, 0.05, head.basis_t, d_ab, d_values)
-    ours = _backpropagate(ep, params, d_ab, d_values, params.like(), head)
-    assert ours is head.grad
+    # the update: the gradient of U, c (head.grad, unclipped) and Adam's step on them
+    a2c_update(params, params.like(), Adam.zeros(head.trainable.flat.shape[0]), ep, training,
+               0, entropy_weight=0.05, head=head)
+    ours = head.grad
 
     # reference: torch, the body and value head from the network, a Linear(h, 2) head, B fixed
     net = build_network(n_features("xyt"), (16, 16), 2)
@@ -164,9 +158,7 @@ def test_von_mises_head_gradient_matches_torch_autograd(physics, gain):
         ref = torch_grads[name].grad.numpy()
         np.testing.assert_allclose(g, ref, rtol=1e-4, atol=1e-6 * np.abs(ref).max(),
                                    err_msg=name)
-    # one update: Adam moves U and c, and the network's layer follows as B U, B c
-    a2c_update(params, params.like(), Adam.zeros(head.trainable.flat.shape[0]), ep, training,
-               0, head=head)
+    # Adam moved U and c, and the network's layer follows as B U, B c
     assert not np.array_equal(head.trainable.views[4], u)
     np.testing.assert_array_equal(params.views[4], (basis @ u).astype(np.float32))  # until expand
     head.expand()
@@ -246,17 +238,24 @@ def test_act_draws_from_the_files_softmax(physics, head):
     assert (policy.act(feats, None) == moved.argmax(axis=1)).mean() > 0.998
 
 
-def test_adam_matches_torch():
+@pytest.mark.parametrize("clip", [0.0, 1.0])
+def test_adam_matches_torch(clip):
+    """Adam's step, and with ``clip`` torch's clip_grad_norm_ before it (gradients of norm
+    about 7 and 0.35: clipped and not)."""
     rng = np.random.default_rng(0)
     p0 = rng.standard_normal(50).astype(np.float32)
     ours = p0.copy()
     adam = Adam.zeros(50)
     theirs = torch.nn.Parameter(torch.from_numpy(p0.copy()))
     opt = torch.optim.Adam([theirs], lr=3e-3)
-    for _ in range(30):
-        g = rng.standard_normal(50)
-        adam.update(ours, g, 3e-3)
-        theirs.grad = torch.from_numpy(g.astype(np.float32))
+    for step in range(30):
+        g = (rng.standard_normal(50) * (0.05 if step % 3 == 0 else 1.0)).astype(np.float32)
+        before = g.copy()
+        adam.update(ours, g, 3e-3, clip)
+        np.testing.assert_array_equal(g, before)  # the gradient itself is left unclipped
+        theirs.grad = torch.from_numpy(g.copy())
+        if clip > 0:
+            torch.nn.utils.clip_grad_norm_([theirs], clip)
         opt.step()
     np.testing.assert_allclose(ours, theirs.detach().numpy(), rtol=1e-5, atol=1e-6)
 
