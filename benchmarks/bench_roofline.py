@@ -1,20 +1,30 @@
-"""Roofline of the core kernels: this tree against an earlier commit, side by side in one run.
+"""Roofline of the core kernels: this tree against earlier commits, side by side in one run.
 
-For the act (``NumpyPolicy.act``, 10,000 rows, von Mises head of rank 2), the training
-episode kernel (``run_episode``, N = 10, per decision row), the update (``a2c_update`` on
-that episode, per row) and the integrator without and with noise (Pe = 100, per
-particle-substep), each implementation runs in a fresh process (the earlier commit from a
-git worktree put first on sys.path), alternately; each piece is timed ``--repeat`` times in
-short runs (about a millisecond) and the shortest is kept: on a shared machine, the run that
-nothing interrupted.
+For the act (``NumpyPolicy.act``, 1,000 rows, von Mises head of rank 2), a training decision
+step and the integrator without and with noise (Pe = 100, per particle-substep), each
+implementation runs in a fresh process (an earlier commit from a git worktree put first on
+sys.path), alternately; each piece is timed ``--repeat`` times in short runs (about a
+millisecond) and the shortest is kept: on a shared machine, the run that nothing interrupted.
+
+The training decision step is measured on a training's own episode: the default learner
+(w = pi) trains ``SPLIT_EPISODES`` episodes, at Pe = inf and at Pe = 1e3, and its last
+episode (N = 10, about 360 rows: the full run's mean is 364) and that episode's update are
+then timed per row, with the split of the update: output gradients, head (output layer)
+backward, body (two tanh layers) backward, Adam with the clipping, GAE, and the rest (Python
+and numpy in ``a2c_update``). For the earlier kernels (``_output_gradients``,
+``_head_backward``, ``_body_backward`` and numpy's BLAS in ``_backpropagate``) the pieces
+are their own calls; the fused update (one compiled call, ``_a2c_step``) is split by timing
+its parts alone: the output gradients and the head's part as loops over the same
+primitives, the body as the rest of ``_gradient``.
+
 Printed: the work per row (multiply-adds of the network's layers, counted as 2 flops each;
-tanh, exp and the draw are not counted), the CPU time per row before and after, their ratio,
-and the fraction of the core's float32 peak the layers' flops reach. The peak is measured in
-the same child: numpy's single-threaded float32 matmul of 256 x 256 matrices (OpenBLAS's
-AVX2 kernel, about 3/4 of the FMA units' peak), so "fraction of peak" is relative to what
-BLAS reaches on this core. Asserts nothing (shared machines are noisy: compare ratios).
+tanh, exp and the draw are not counted), the CPU time per row of each tree, the ratios to
+the first baseline, and the fraction of the core's float32 peak the layers' flops reach. The
+peak is measured in the same child: numpy's single-threaded float32 matmul of 256 x 256
+matrices (OpenBLAS's AVX2 kernel), so "fraction of peak" is relative to what BLAS reaches on
+this core. Asserts nothing (shared machines are noisy: compare ratios).
 
-    python benchmarks/bench_roofline.py [--baseline 182987d] [--repeat 7]
+    python benchmarks/bench_roofline.py [--baseline 8f49a4e [--baseline a8cc7c8]] [--repeat 300]
 """
 
 from __future__ import annotations
@@ -29,10 +39,11 @@ import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+SPLIT_EPISODES = 1000
 
 _CHILD = r"""
-import json, math, sys, time
-root, repeat = sys.argv[1], int(sys.argv[2])
+import json, math, sys, tempfile, time
+root, repeat, split_episodes = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 sys.path.insert(0, root)
 import numpy as np
 import sabp
@@ -76,32 +87,132 @@ u = rng.random(n)
 out["act_us"] = best(lambda: policy.act(feats, u)) / n * 1e6
 out["act_greedy_us"] = best(lambda: policy.act(feats, None)) / n * 1e6
 
-# an untrained head (gain 1): episodes run long, as early in training
-params0 = T.initial_parameters(n_features(tp.state_input), tp.hidden, angles.shape[0],
-                               np.random.SeedSequence(0))
-head0 = T.VonMisesHead(params0, angles)
-policy0 = NumpyPolicy(params0.as_dict(), angles, tp.state_input, physics)
-for label, pe in (("episode_free", math.inf), ("episode_noisy", 100.0)):
-    integ = T.training_integrator(physics, math.pi, pe, 1.0)
-    buffers = T.EpisodeBuffers(policy0, physics, 10, head0)
-    ep = T.run_episode(policy0, integ, 10, np.random.default_rng(5), head=head0,
-                       buffers=buffers)
-    rows = ep.actions.shape[0]
-    cpu = best(lambda: T.run_episode(policy0, integ, 10, np.random.default_rng(5),
-                                     head=head0, buffers=buffers))
-    out[label + "_us"] = cpu / rows * 1e6
-    out[label + "_rows"] = int(rows)
+# --- a training decision step: a training's last episode and its update ---
+PIECES = ("output gradients", "head backward", "body backward", "Adam + clipping", "GAE")
+WRAPPED = ("_episode", "gae_advantages", "_output_gradients", "_head_backward",
+           "_body_backward", "_backpropagate", "_adam_step", "_a2c_step")
+calls = {}
+def timed(name, f):
+    def g(*a, **k):
+        t = time.perf_counter()
+        res = f(*a, **k)
+        calls[name] = calls.get(name, 0.0) + time.perf_counter() - t
+        return res
+    return g
 
-integ = T.training_integrator(physics, math.pi, math.inf, 1.0)
-ep = T.run_episode(policy0, integ, 10, np.random.default_rng(5), head=head0)
-grad = params0.like(np.float64)
-adam = T.Adam.zeros(head0.trainable.flat.shape[0])
-saved = head0.trainable.flat.copy()
-def reset():
-    head0.trainable.flat[:] = saved
-out["update_us"] = best(lambda: T.a2c_update(params0, grad, adam, ep, tp, 100, None, head0),
-                        reset) / ep.actions.shape[0] * 1e6
-out["update_rows"] = int(ep.actions.shape[0])
+def best_calls(f, reset=None):
+    # (time, the wrapped calls' times) of the shortest run
+    f()
+    top = (math.inf, {})
+    for _ in range(repeat):
+        if reset is not None:
+            reset()
+        calls.clear()
+        t = time.perf_counter()
+        f()
+        t = time.perf_counter() - t
+        if t < top[0]:
+            top = (t, dict(calls))
+    return top
+
+def last_episode_of_training(pe):
+    # the arguments of the last run_episode and a2c_update of a short training
+    got = {}
+    real_run, real_update = T.run_episode, T.a2c_update
+    def run(*a, **k):
+        got["run"] = (a, k)
+        return real_run(*a, **k)
+    def update(*a, **k):
+        got["update"] = a
+        return real_update(*a, **k)
+    T.run_episode, T.a2c_update = run, update
+    try:
+        T.train(physics, TrainingParams(episodes=split_episodes, checkpoint_every=10**9),
+                math.pi, pe, 0, tempfile.mkdtemp())
+    finally:
+        T.run_episode, T.a2c_update = real_run, real_update
+    return got
+
+fused = hasattr(T, "_a2c_step")
+if fused:  # the fused update's parts, alone, on the same primitives
+    import numba as nb
+    from sabp.fastmath import NETWORK_FLAGS
+    BLOCK = T.BACKWARD_ROWS
+
+    @nb.njit(**NETWORK_FLAGS)
+    def output_part(logits, weights, actions, adv, basis_t, d_p, scale):
+        s = 0.0
+        for i in range(logits.shape[0]):
+            lp, h = T._policy_output_gradient(logits[i], weights[i], actions[i], adv[i], 1.0,
+                                              1e-3, scale, basis_t, d_p[i % BLOCK])
+            s += lp + h
+        return s
+
+    @nb.njit(**NETWORK_FLAGS)
+    def head_part(h2, d_p, wp, gp):
+        d_h2 = np.empty((BLOCK, h2.shape[1]), h2.dtype)
+        for i in range(0, h2.shape[0] - BLOCK + 1, BLOCK):
+            T._through_layer(d_p, wp, d_h2)
+            T._outer_block(d_p, h2[i:i + BLOCK], gp)
+        return d_h2
+
+originals = {k: getattr(T, k) for k in WRAPPED if hasattr(T, k)}
+for k, f in originals.items():
+    setattr(T, k, timed(k, f))
+for label, pe in (("free", math.inf), ("noisy", 1e3)):
+    got = last_episode_of_training(pe)
+    (params_t, grad_t, adam_t, ep, training, episode, weight, head_t) = got["update"]
+    (policy_t, integ, n_traj, _), _ = got["run"]
+    rows = ep.actions.shape[0]
+    buffers = T.EpisodeBuffers(policy_t, physics, n_traj, head_t)
+    t_ep, c_ep = best_calls(lambda: T.run_episode(policy_t, integ, n_traj,
+                                                  np.random.default_rng(11), head=head_t,
+                                                  buffers=buffers))
+    ep_rows = T.run_episode(policy_t, integ, n_traj, np.random.default_rng(11), head=head_t,
+                            buffers=buffers).actions.shape[0]
+    saved = (head_t.trainable.flat.copy(), adam_t.m.copy(), adam_t.v.copy(), adam_t.step)
+    def reset():
+        head_t.trainable.flat[:] = saved[0]
+        adam_t.m[:] = saved[1]
+        adam_t.v[:] = saved[2]
+        adam_t.step = saved[3]
+    t_up, c_up = best_calls(lambda: T.a2c_update(params_t, grad_t, adam_t, ep, training,
+                                                 episode, weight, head_t), reset)
+    values = ep.values.astype(np.float64)
+    adv = originals["gae_advantages"](ep.traj, ep.rewards * training.reward_scale, values,
+                                      training.gamma, training.gae_lambda, n_traj)
+    if fused:
+        tr, g = head_t.trainable, head_t.grad
+        d_p = np.ones((BLOCK, 2), np.float32)
+        scale = np.float32(1.0 / rows)
+        t_grad = best(lambda: T._gradient(
+            ep.states, ep.hidden1, ep.hidden2, ep.logits, ep.weights, ep.values, ep.actions,
+            adv, adv + values, 1.0, 0.5, weight, head_t.basis_t, tr.flat, g.flat), reset)
+        t_out = best(lambda: output_part(ep.logits, ep.weights, ep.actions, adv,
+                                         head_t.basis_t, d_p, scale))
+        gp = g.views[4].copy()
+        t_head = best(lambda: head_part(ep.hidden2, d_p, tr.views[4], gp))
+        pieces = {"output gradients": t_out, "head backward": t_head,
+                  "body backward": t_grad - t_out - t_head,
+                  "Adam + clipping": best(lambda: originals["_adam_step"](
+                      tr.flat, g.flat, adam_t.m, adam_t.v, 100, 1e-3, 0.9, 0.999, 1e-8, 1.0),
+                      reset),
+                  "GAE": best(lambda: originals["gae_advantages"](
+                      ep.traj, ep.rewards * training.reward_scale, values, training.gamma,
+                      training.gae_lambda, n_traj))}
+    else:
+        pieces = {"output gradients": c_up["_output_gradients"],
+                  "head backward": c_up["_head_backward"],
+                  "body backward": c_up["_backpropagate"] - c_up["_head_backward"],
+                  "Adam + clipping": c_up["_adam_step"], "GAE": c_up["gae_advantages"]}
+    split = {"rows": int(rows), "episode_rows": int(ep_rows),
+             "episode": t_ep / ep_rows * 1e6, "episode kernel": c_ep["_episode"] / ep_rows * 1e6,
+             "update": t_up / rows * 1e6,
+             **{k: v / rows * 1e6 for k, v in pieces.items()}}
+    split["rest of the update"] = split["update"] - sum(split[k] for k in PIECES)
+    out["split_" + label] = split
+for k, f in originals.items():
+    setattr(T, k, f)
 
 p = PhysicsParams(v0=0.5)  # slow: the particles stay inside the barrier
 cases = []
@@ -125,12 +236,16 @@ out["backward_flops"] = 2 * (n_features(tp.state_input) * h1 + 2 * h1 * h2 + 2 *
 print(json.dumps(out))
 """
 
+SPLIT_ROWS = ("episode", "episode kernel", "update", "output gradients", "head backward",
+              "body backward", "Adam + clipping", "GAE", "rest of the update")
+
 
 def run_child(root: Path, repeat: int) -> dict:
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
            "MKL_NUM_THREADS": "1", "PYTHONPATH": str(root)}
-    res = subprocess.run([sys.executable, "-c", _CHILD, str(root), str(repeat)], check=True,
-                         capture_output=True, text=True, env=env, cwd=root)
+    res = subprocess.run([sys.executable, "-c", _CHILD, str(root), str(repeat),
+                          str(SPLIT_EPISODES)], check=True, capture_output=True, text=True,
+                         env=env, cwd=root)
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
@@ -145,76 +260,96 @@ def cpu_name() -> str:
     return "unknown CPU"
 
 
+def shortest(runs: list[dict]) -> dict:
+    """Each number's best over the rounds (the peak's largest, every time's shortest)."""
+    out = {}
+    for k, v in runs[0].items():
+        if isinstance(v, dict):
+            out[k] = shortest([r[k] for r in runs])
+        else:
+            out[k] = (max if k == "peak_gflops" else min)(r[k] for r in runs)
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--baseline", default="182987d",
-                        help="git revision of the implementation to compare with")
+    parser.add_argument("--baseline", action="append",
+                        help="git revision of an implementation to compare with (repeatable; "
+                             "default 8f49a4e, main before issue 23's kernels)")
     parser.add_argument("--repeat", type=int, default=300,
                         help="short runs per piece (the shortest is kept)")
     parser.add_argument("--rounds", type=int, default=2,
-                        help="alternating before/after child runs (best of them is kept)")
+                        help="alternating child runs per tree (best of them is kept)")
     args = parser.parse_args()
-    base = Path(tempfile.mkdtemp(prefix="sabp-baseline-")) / "tree"
-    subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(base),
-                    args.baseline], check=True, capture_output=True)
+    baselines = args.baseline or ["8f49a4e"]
+    tmp = Path(tempfile.mkdtemp(prefix="sabp-baseline-"))
+    trees = {}
+    for rev in baselines:
+        trees[rev] = tmp / rev
+        subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(trees[rev]),
+                        rev], check=True, capture_output=True)
+    trees["this tree"] = REPO
     try:
-        results: dict[str, list[dict]] = {"before": [], "after": []}
+        results: dict[str, list[dict]] = {name: [] for name in trees}
         for _ in range(args.rounds):
-            results["before"].append(run_child(base, args.repeat))
-            results["after"].append(run_child(REPO, args.repeat))
+            for name, root in trees.items():
+                results[name].append(run_child(root, args.repeat))
     finally:
-        subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(base)],
-                       check=False, capture_output=True)
-        shutil.rmtree(base.parent, ignore_errors=True)
-    best = {impl: {k: (max if k == "peak_gflops" else min)(r[k] for r in rs)
-                   for k in rs[0]} for impl, rs in results.items()}
-    b, a = best["before"], best["after"]
-    peak = max(b["peak_gflops"], a["peak_gflops"])
-    print(f"CPU: {cpu_name()}, one core; 'before' = {args.baseline}, 'after' = this tree; "
-          f"shortest of {args.repeat} x {args.rounds} "
-          f"short runs per piece (wall time of uninterrupted runs)")
+        for rev in baselines:
+            subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force",
+                            str(trees[rev])], check=False, capture_output=True)
+        shutil.rmtree(tmp, ignore_errors=True)
+    best = {name: shortest(rs) for name, rs in results.items()}
+    names = list(trees)
+    this, first = best["this tree"], best[names[0]]
+    peak = max(r["peak_gflops"] for r in best.values())
+    print(f"CPU: {cpu_name()}, one core; trees: {', '.join(names)}; shortest of {args.repeat} "
+          f"x {args.rounds} short runs per piece (wall time of uninterrupted runs)")
     print(f"peak (numpy float32 matmul 256^3, one thread): {peak:.1f} GFLOP/s")
-    rows = [
-        ("act, sampled (per row)", "act_us", "us", b["layer_flops"]),
-        ("act, greedy (per row)", "act_greedy_us", "us", b["layer_flops"]),
-        (f"episode kernel, Pe = inf (per decision row, {a['episode_free_rows']} rows)",
-         "episode_free_us", "us", b["layer_flops"]),
-        (f"episode kernel, Pe = 100 (per decision row, {a['episode_noisy_rows']} rows)",
-         "episode_noisy_us", "us", b["layer_flops"]),
-        (f"update (per row, {a['update_rows']} rows)", "update_us", "us", b["backward_flops"]),
-        ("integrator, 2000 particles, noise-free (per particle-substep)",
-         "integrator_free_ns", "ns", None),
-        ("integrator, 2000 particles, Pe = 100 (per particle-substep)",
-         "integrator_noisy_ns", "ns", None),
-        ("integrator, 10 particles (an episode's), noise-free (per particle-substep)",
-         "integrator10_free_ns", "ns", None),
-        ("integrator, 10 particles (an episode's), Pe = 100 (per particle-substep)",
-         "integrator10_noisy_ns", "ns", None),
-    ]
-    print("| piece | work per row | before | after | after / before | peak fraction "
-          "before / after |")
-    print("|---|---|---|---|---|---|")
-    for label, key, unit, flops in rows:
-        if flops:
-            scale = 1e-6
-            frac = (f"{flops / (b[key] * scale) / 1e9 / peak:.2f} / "
-                    f"{flops / (a[key] * scale) / 1e9 / peak:.2f}")
-            work = f"{flops} flop"
-        else:
-            frac, work = "-", "1 particle-substep"
-        print(f"| {label} | {work} | {b[key]:.3f} {unit} | {a[key]:.3f} {unit} | "
-              f"{a[key] / b[key]:.2f} | {frac} |")
-    for impl, r in (("before", b), ("after", a)):
-        print(f"{impl}: noisy / noise-free integrator substep "
+    flops = {"act_us": first["layer_flops"], "act_greedy_us": first["layer_flops"]}
+    rows = [("act, sampled (per row)", "act_us", "us"),
+            ("act, greedy (per row)", "act_greedy_us", "us"),
+            ("integrator, 2000 particles, noise-free (per particle-substep)",
+             "integrator_free_ns", "ns"),
+            ("integrator, 2000 particles, Pe = 100 (per particle-substep)",
+             "integrator_noisy_ns", "ns"),
+            ("integrator, 10 particles (an episode's), noise-free (per particle-substep)",
+             "integrator10_free_ns", "ns"),
+            ("integrator, 10 particles (an episode's), Pe = 100 (per particle-substep)",
+             "integrator10_noisy_ns", "ns")]
+    print("| piece | " + " | ".join(names) + " | this / " + names[0] + " | peak fraction, "
+          + " / ".join(names) + " |")
+    print("|---|" + "---|" * (len(names) + 2))
+    for label, key, unit in rows:
+        frac = (" / ".join(f"{flops[key] / (best[n][key] * 1e3) / peak:.2f}" for n in names)
+                if key in flops else "-")
+        print(f"| {label} | " + " | ".join(f"{best[n][key]:.3f} {unit}" for n in names)
+              + f" | {this[key] / first[key]:.2f} | {frac} |")
+    for label, case in (("w = pi, Pe = inf", "split_free"), ("w = pi, Pe = 1e3", "split_noisy")):
+        s = {n: best[n][case] for n in names}
+        print(f"\ntraining decision step, {label}: the default learner's episode "
+              f"{SPLIT_EPISODES} (" + ", ".join(f"{n}: {s[n]['rows']} rows" for n in names)
+              + "), us per decision row")
+        print("| piece | " + " | ".join(names) + " | this / " + names[0] + " |")
+        print("|---|" + "---|" * (len(names) + 1))
+        for key in SPLIT_ROWS:
+            print(f"| {key} | " + " | ".join(f"{s[n][key]:.3f}" for n in names)
+                  + f" | {s['this tree'][key] / s[names[0]][key]:.2f} |")
+        step = {n: s[n]["episode"] + s[n]["update"] for n in names}
+        print("| **decision step (episode + update)** | "
+              + " | ".join(f"{step[n]:.3f}" for n in names)
+              + f" | **{step['this tree'] / step[names[0]]:.2f}** |")
+        print("update's flops (backward and head, " + f"{first['backward_flops']} per row) at "
+              + ", ".join(f"{n}: {first['backward_flops'] / (s[n]['update'] * 1e3) / peak:.2f}"
+                          for n in names) + " of the peak")
+    for n in names:
+        r = best[n]
+        print(f"{n}: noisy / noise-free integrator substep "
               f"{r['integrator_noisy_ns'] / r['integrator_free_ns']:.2f}x (target <= 1.5x; "
-              f"10 particles: {r['integrator10_noisy_ns'] / r['integrator10_free_ns']:.2f}x); "
-              f"training decision step (episode Pe = inf + update) "
-              f"{r['episode_free_us'] + r['update_us']:.3f} us")
-    print(f"training decision step after / before: "
-          f"{(a['episode_free_us'] + a['update_us']) / (b['episode_free_us'] + b['update_us']):.2f}"
-          f" (target <= 0.5); act after / before: {a['act_us'] / b['act_us']:.2f} "
-          f"(target <= 0.33)")
+              f"10 particles: {r['integrator10_noisy_ns'] / r['integrator10_free_ns']:.2f}x)")
+    print(f"act, this / {names[0]}: {this['act_us'] / first['act_us']:.2f} (target <= 0.33); "
+          f"a training decision step, this / {names[0]}: at most 0.5 is the target")
 
 
 if __name__ == "__main__":

@@ -47,13 +47,6 @@ def aligned_empty(shape: int | tuple[int, ...], dtype=np.float32) -> np.ndarray:
     return raw[start:start + n].view(dtype).reshape(shape)
 
 
-def aligned_copy(a: np.ndarray) -> np.ndarray:
-    """A C-contiguous, ALIGN-aligned copy of ``a`` (``aligned_empty``)."""
-    out = aligned_empty(a.shape, a.dtype)
-    out[...] = a
-    return out
-
-
 def n_features(state_input: str) -> int:
     return {"xyt": 3, "xy": 2, "xyt_phase": 5, "xy_phase": 4, "xy_phase_goal": 6}[state_input]
 
@@ -224,9 +217,23 @@ def pack_network(w1: np.ndarray, b1: np.ndarray, w2: np.ndarray, b2: np.ndarray,
     (``_layer``: out += x[k] w_t[k, :], vectorised over the outputs, no horizontal sums);
     the output layer is the policy layer's rows (the logits, or a low-rank layer's r
     outputs) with the value's row below them (dot products over the last hidden layer).
+    New arrays, 32-byte aligned (numba's), in one compiled call (``_pack``: a training
+    episode packs its weights anew).
     """
-    return (aligned_copy(w1.T), aligned_copy(b1), aligned_copy(w2.T), aligned_copy(b2),
-            aligned_copy(np.vstack([wp, wv])), aligned_copy(np.concatenate([bp, bv])))
+    return _pack(w1, b1, w2, b2, wp, bp, wv, bv)
+
+
+@nb.njit(cache=True, nogil=True)
+def _pack(w1, b1, w2, b2, wp, bp, wv, bv):
+    n_p = wp.shape[0]
+    wo = np.empty((n_p + 1, wp.shape[1]), wp.dtype)
+    wo[:n_p] = wp
+    wo[n_p] = wv[0]
+    bo = np.empty(n_p + 1, bp.dtype)
+    bo[:n_p] = bp
+    bo[n_p] = bv[0]
+    return (np.ascontiguousarray(w1.T), b1.copy(), np.ascontiguousarray(w2.T), b2.copy(), wo,
+            bo)
 
 
 @nb.njit(inline="always")
