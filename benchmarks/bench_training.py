@@ -1,18 +1,21 @@
-"""Training speed: this tree against an earlier commit, measured side by side in one run.
+"""Training speed: this tree against earlier commits, measured side by side in one run.
 
-For each case (w = pi and w = 0 noise-free, w = pi at Pe_train = 1e3) both implementations
-train the same number of episodes with their default settings, alternately, each in a fresh
-process (the earlier commit is checked out in a temporary git worktree and put first on
-sys.path). Printed per implementation: episodes per CPU second, decision steps (rows of the
+For each case (w = pi and w = 0 noise-free, w = pi at Pe_train = 1e3) every implementation
+(this tree and each ``--baseline``) trains the same number of episodes with its default
+settings, alternately, each in a fresh process (an earlier commit is checked out in a
+temporary git worktree and put first on sys.path); with ``--rounds`` > 1 this is repeated
+and each tree's fastest round is kept (a shared machine's other jobs only slow a run down).
+Printed per implementation: episodes per CPU second, decision steps (rows of the
 episode batches) per CPU second, and the projected CPU time of the paper's budget (20,000
 episodes x 10 trajectories). The projection from the first episodes is an upper bound: early
 episodes are the longest (an untrained policy runs to the time limit). ``--full`` also trains
-the full budget with both implementations, one after the other, and prints the measured
-times (the two learn different paths, so their decision steps differ too). Rates are per CPU
+the full budget with every implementation, one after the other, and prints the measured
+times (they learn different paths, so their decision steps differ too). Rates are per CPU
 second of the child (JIT compilation excluded: a two-episode warm-up run first); compare
 ratios, not absolutes.
 
-    python benchmarks/bench_training.py [--baseline 925cc29] [--episodes 2000] [--full]
+    python benchmarks/bench_training.py [--baseline 8f49a4e [--baseline a8cc7c8]]
+        [--episodes 2000] [--rounds 1] [--full]
 """
 
 from __future__ import annotations
@@ -68,51 +71,67 @@ def run_child(root: Path, omega_pi: float, pe: str, episodes: int) -> dict:
 def report(label: str, r: dict) -> str:
     eps_rate = r["episodes"] / r["cpu"]
     return (f"  {label:<10} {eps_rate:8.0f} episodes/CPU s  {r['rows'] / r['cpu']:10.3g} "
-            f"decision steps/CPU s  projected {PAPER_EPISODES / eps_rate:7.0f} CPU s "
-            f"({r['episodes']} episodes in {r['cpu']:.1f} s)")
+            f"decision steps/CPU s ({r['cpu'] / r['rows'] * 1e6:.2f} us each)  projected "
+            f"{PAPER_EPISODES / eps_rate:7.0f} CPU s ({r['episodes']} episodes in "
+            f"{r['cpu']:.1f} s)")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--baseline", default="d350597",
-                        help="git revision of the implementation to compare with")
+    parser.add_argument("--baseline", action="append",
+                        help="git revision of an implementation to compare with (repeatable; "
+                             "default 8f49a4e)")
     parser.add_argument("--episodes", type=int, default=2000)
+    parser.add_argument("--rounds", type=int, default=1,
+                        help="runs per tree and case, alternating (the fastest is kept)")
     parser.add_argument("--full", action="store_true",
-                        help="also train the full paper budget per case, both trees")
+                        help="also train the full paper budget per case, every tree")
     args = parser.parse_args()
-    base = Path(tempfile.mkdtemp(prefix="sabp-baseline-")) / "tree"
-    subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(base),
-                    args.baseline], check=True, capture_output=True)
+    baselines = args.baseline or ["8f49a4e"]
+    tmp = Path(tempfile.mkdtemp(prefix="sabp-baseline-"))
+    trees = {}
+    for rev in baselines:
+        trees[rev] = tmp / rev
+        subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(trees[rev]),
+                        rev], check=True, capture_output=True)
+    trees["this tree"] = REPO
+    first = baselines[0]
     try:
-        print(f"training speed, {args.episodes} episodes per case; 'before' = {args.baseline}, "
-              f"'after' = this tree")
+        print(f"training speed, {args.episodes} episodes per case, fastest of {args.rounds} "
+              f"round(s); trees: {', '.join(trees)}")
         per_step = {}  # CPU s per decision step, (implementation, case)
         for label, omega_pi, pe in CASES:
-            before = run_child(base, omega_pi, pe, args.episodes)
-            after = run_child(REPO, omega_pi, pe, args.episodes)
-            per_step["before", label] = before["cpu"] / before["rows"]
-            per_step["after", label] = after["cpu"] / after["rows"]
+            runs = {name: [] for name in trees}
+            for _ in range(args.rounds):
+                for name, root in trees.items():
+                    runs[name].append(run_child(root, omega_pi, pe, args.episodes))
             print(label)
-            print(report("before", before))
-            print(report("after", after))
-            speedup = (after["rows"] / after["cpu"]) / (before["rows"] / before["cpu"])
-            print(f"  speed-up per decision step: {speedup:.2f}x")
+            for name in trees:
+                fastest = min(runs[name], key=lambda r: r["cpu"] / r["rows"])
+                per_step[name, label] = fastest["cpu"] / fastest["rows"]
+                print(report(name, fastest))
+            print(f"  a decision step, this tree / {first}: "
+                  f"{per_step['this tree', label] / per_step[first, label]:.2f}"
+                  + "".join(f", this tree / {rev}: "
+                            f"{per_step['this tree', label] / per_step[rev, label]:.2f}"
+                            for rev in baselines[1:]))
             if args.full:
-                for impl, root in (("before", base), ("after", REPO)):
+                for name, root in trees.items():
                     full = run_child(root, omega_pi, pe, PAPER_EPISODES)
-                    print(f"  {impl}, full budget: {full['cpu']:.1f} CPU s for "
+                    print(f"  {name}, full budget: {full['cpu']:.1f} CPU s for "
                           f"{PAPER_EPISODES} episodes ({full['rows']} decision steps, "
                           f"{full['rows'] / full['cpu']:.3g} per CPU s)")
         noisy, free = CASES[2][0], CASES[0][0]
-        for impl in ("before", "after"):
-            print(f"{impl}: a noisy decision step ({noisy}) costs "
-                  f"{per_step[impl, noisy] / per_step[impl, free]:.2f}x a noise-free one "
+        for name in trees:
+            print(f"{name}: a noisy decision step ({noisy}) costs "
+                  f"{per_step[name, noisy] / per_step[name, free]:.2f}x a noise-free one "
                   f"({free}; goal <= 2x)")
     finally:
-        subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(base)],
-                       check=False, capture_output=True)
-        shutil.rmtree(base.parent, ignore_errors=True)
+        for rev in baselines:
+            subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force",
+                            str(trees[rev])], check=False, capture_output=True)
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 if __name__ == "__main__":
