@@ -32,13 +32,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+from worktrees import baseline_trees
+
 SPLIT_EPISODES = 1000
 
 _CHILD = r"""
@@ -283,23 +282,11 @@ def main() -> None:
                         help="alternating child runs per tree (best of them is kept)")
     args = parser.parse_args()
     baselines = args.baseline or ["8f49a4e"]
-    tmp = Path(tempfile.mkdtemp(prefix="sabp-baseline-"))
-    trees = {}
-    for rev in baselines:
-        trees[rev] = tmp / rev
-        subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(trees[rev]),
-                        rev], check=True, capture_output=True)
-    trees["this tree"] = REPO
-    try:
+    with baseline_trees(baselines) as trees:
         results: dict[str, list[dict]] = {name: [] for name in trees}
         for _ in range(args.rounds):
             for name, root in trees.items():
                 results[name].append(run_child(root, args.repeat))
-    finally:
-        for rev in baselines:
-            subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force",
-                            str(trees[rev])], check=False, capture_output=True)
-        shutil.rmtree(tmp, ignore_errors=True)
     best = {name: shortest(rs) for name, rs in results.items()}
     names = list(trees)
     this, first = best["this tree"], best[names[0]]

@@ -23,13 +23,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+from worktrees import baseline_trees
+
 PAPER_EPISODES = 20000
 CASES = (("w = pi, Pe = inf", 1.0, "inf"), ("w = 0, Pe = inf", 0.0, "inf"),
          ("w = pi, Pe = 1e3", 1.0, "1000"))
@@ -89,15 +88,8 @@ def main() -> None:
                         help="also train the full paper budget per case, every tree")
     args = parser.parse_args()
     baselines = args.baseline or ["8f49a4e"]
-    tmp = Path(tempfile.mkdtemp(prefix="sabp-baseline-"))
-    trees = {}
-    for rev in baselines:
-        trees[rev] = tmp / rev
-        subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(trees[rev]),
-                        rev], check=True, capture_output=True)
-    trees["this tree"] = REPO
     first = baselines[0]
-    try:
+    with baseline_trees(baselines) as trees:
         print(f"training speed, {args.episodes} episodes per case, fastest of {args.rounds} "
               f"round(s); trees: {', '.join(trees)}")
         per_step = {}  # CPU s per decision step, (implementation, case)
@@ -127,11 +119,6 @@ def main() -> None:
             print(f"{name}: a noisy decision step ({noisy}) costs "
                   f"{per_step[name, noisy] / per_step[name, free]:.2f}x a noise-free one "
                   f"({free}; goal <= 2x)")
-    finally:
-        for rev in baselines:
-            subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force",
-                            str(trees[rev])], check=False, capture_output=True)
-        shutil.rmtree(tmp, ignore_errors=True)
 
 
 if __name__ == "__main__":
