@@ -243,12 +243,11 @@ def _accumulate_pair(xa, xb, wt, outa, outb):
 
     out[:] += x[k] wt[k, :], four inputs per pass over out and two rows per pass over wt (six
     loads and two stores per eight multiply-adds: the weights are read once for both rows),
-    vectorised over the outputs with no
-    horizontal sums, in the dtype of the arrays (float32: eight lanes per instruction). Each
-    row's arithmetic is its own: a row's result does not depend on the row beside it. The
-    forward pass's layers (``_layer``, wt the torch weight transposed) and the update's
-    backward pass through them (``sabp.training._gradient``, wt the torch weight itself: the
-    gradient at a layer's input is d W) are this loop.
+    vectorised over the outputs with no horizontal sums, in the dtype of the arrays (float32:
+    eight lanes per instruction). Each row's arithmetic is its own: a row's result does not
+    depend on the row beside it. The forward pass's layers (``_layer``, wt the torch weight
+    transposed) and the update's backward pass through them (``sabp.training._gradient``, wt
+    the torch weight itself: the gradient at a layer's input is d W) are this loop.
     """
     n_in, n_out = wt.shape
     k4 = n_in - n_in % 4

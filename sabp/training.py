@@ -106,8 +106,7 @@ class Episode:
     hidden1: np.ndarray  # (m, h1) activations of the forward pass
     hidden2: np.ndarray  # (m, h2)
     logits: np.ndarray  # (m, n_actions)
-    weights: np.ndarray  # (m, n_actions) softmax numerators exp(logit - max logit) per row
-    #                      (float32 values, in the network's dtype)
+    weights: np.ndarray  # (m, n_actions) softmax numerators exp(logit - max logit), float32
     values: np.ndarray  # (m,) V(s) of the critic
     total_reward: np.ndarray  # (N,) undiscounted return per trajectory
     outcome: np.ndarray  # (N,) event codes
