@@ -425,7 +425,7 @@ def aggregate_over_seeds(
 
 # --- optimality of the noise-free trainings ------------------------------------------------
 OPTIMALITY_COLUMNS = ("omega", "pe_train", "seed", "goal", "T_DRL", "reached_target", "T_w",
-                      "Y_w", "T_astar", "ratio", "bar", "converged")
+                      "Y_w", "T_astar", "ratio", "bar", "converged", "extra_decisions")
 
 
 def optimality_table(greedy: Sequence[dict], goal: str, tolerance_rotating: float = 0.02,
@@ -440,6 +440,13 @@ def optimality_table(greedy: Sequence[dict], goal: str, tolerance_rotating: floa
     ``T_astar``, the time of the run's A* search. Like with like: A*'s goal is the target
     disc or the wall. ``converged``: ratio <= bar = 1 + tolerance, the static barrier
     (omega = 0) with its own tolerance.
+
+    ``extra_decisions``: the decisions the greedy path takes beyond ceil(T_A* / Delta t),
+    the fewest with which A*'s time can be reached (``decision_dt`` of each dict, Delta t).
+    The paper's reward (-Delta t per decision) sees this count, not the time within the
+    last decision: where the bar is narrower than one decision (w = pi: 0.02 T_A* = 0.035
+    < 0.05), a path one decision late passes or misses the bar by where in that decision it
+    reaches the goal (docs/physics.md, "Without the goal direction at w = pi").
     """
     from sabp.workflow_grid import AXES
 
@@ -451,11 +458,16 @@ def optimality_table(greedy: Sequence[dict], goal: str, tolerance_rotating: floa
         ta = float(g["T_astar"])
         ratio = t_drl / ta if ta > 0 else math.nan
         bar = 1.0 + (tolerance_static if g["omega"] == 0 else tolerance_rotating)
+        dt = float(g["decision_dt"])
+        # 1e-9: a time a whole number of decisions long, up to rounding, takes that many
+        extra = (math.ceil(t_drl / dt - 1e-9) - math.ceil(ta / dt - 1e-9)
+                 if math.isfinite(t_drl) else None)
         rows.append({"omega": g["omega"], "pe_train": g["pe_train"], "seed": g["seed"],
                      **{a: g.get(a) for a in axes},
                      "goal": goal, "T_DRL": t_drl, "reached_target": g["reached_target"],
                      "T_w": g["T_w"], "Y_w": g["Y_w"], "T_astar": ta, "ratio": ratio,
-                     "bar": bar, "converged": bool(ratio <= bar)})
+                     "bar": bar, "converged": bool(ratio <= bar),
+                     "extra_decisions": extra})
     columns = [*OPTIMALITY_COLUMNS[:3], *axes, *OPTIMALITY_COLUMNS[3:]]
     table = pd.DataFrame(rows, columns=columns)
     keys = ["omega", "pe_train", "seed", *axes]

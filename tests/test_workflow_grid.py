@@ -4,6 +4,7 @@ import math
 import re
 from pathlib import Path
 
+import pandas as pd
 import pytest
 import yaml
 
@@ -365,11 +366,31 @@ def test_optimality_table_has_a_column_per_axis():
 
     greedy = [{"omega": 1.0, "pe_train": math.inf, "seed": 0, "barrier_strength": lam,
                "T_target": t, "T_w": t, "Y_w": 0.0, "reached_wall": True,
-               "reached_target": True, "T_astar": 2.0} for lam, t in ((0.7, 2.1), (0.5, 2.02))]
+               "reached_target": True, "T_astar": 2.0, "decision_dt": 0.05}
+              for lam, t in ((0.7, 2.1), (0.5, 2.02))]
     table = optimality_table(greedy, "target")
     assert list(table.columns[:4]) == ["omega", "pe_train", "seed", "barrier_strength"]
     assert table["barrier_strength"].tolist() == [0.5, 0.7]
     assert table["converged"].tolist() == [True, False]
+    # 2.02 is the 41st decision, A*'s 2.0 (a whole number of decisions, up to rounding) the 40th
+    assert table["extra_decisions"].tolist() == [1, 2]
+
+
+def test_optimality_extra_decisions_tell_apart_paths_the_bar_cannot():
+    """At w = pi (T_A* = 1.741, 35 decisions) the bar 1.02 T_A* = 1.776 lies inside the 36th
+    decision: a path one decision late passes or misses it by where in that decision it
+    arrives, which the per-decision reward does not see; ``extra_decisions`` counts it."""
+    from sabp.metrics import optimality_table
+
+    greedy = [{"omega": 1.0, "pe_train": math.inf, "seed": s, "T_target": t, "T_w": t,
+               "Y_w": 0.0, "reached_wall": True, "reached_target": True, "T_astar": 1.741,
+               "decision_dt": 0.05} for s, t in enumerate((1.745, 1.752, 1.776, 1.80))]
+    table = optimality_table(greedy, "target")
+    assert table["converged"].tolist() == [True, True, False, False]
+    assert table["extra_decisions"].tolist() == [0, 1, 1, 1]
+    missed = optimality_table([{**greedy[0], "T_target": math.inf, "reached_target": False}],
+                              "target")
+    assert not missed["converged"][0] and pd.isna(missed["extra_decisions"][0])
 
 
 def test_apply_seeds_sets_every_studys_seeds_and_names_a_bad_value():

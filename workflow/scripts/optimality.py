@@ -2,6 +2,7 @@
 
 from sabp.io import atomic_write_text, read_provenance
 from sabp.metrics import optimality_table
+from sabp.params import PhysicsParams
 from sabp.workflow_grid import astar_from_path, key_columns, run_from_path, script_log
 
 snakemake = globals()["snakemake"]
@@ -10,8 +11,9 @@ script_log(snakemake.log[0])
 t_astar = {astar_from_path(p): float(read_provenance(p)["T_astar"])
            for p in snakemake.input.astar}
 # each run against the search of its omega and physics
-greedy = [{**key_columns(p), **read_provenance(p)["greedy"],
-           "T_astar": t_astar[run_from_path(p).astar]} for p in snakemake.input.paths]
+greedy = [{**key_columns(p), **prov["greedy"], "T_astar": t_astar[run_from_path(p).astar],
+           "decision_dt": PhysicsParams.from_dict(prov["physics"]).decision_dt}
+          for p in snakemake.input.paths for prov in [read_provenance(p)]]
 tol = snakemake.params.tolerance
 table = optimality_table(greedy, snakemake.params.goal, tol["rotating"], tol["static"])
 atomic_write_text(snakemake.output[0], table.to_csv(index=False))
