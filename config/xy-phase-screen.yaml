@@ -36,6 +36,7 @@ studies:
       - {entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
       # Session 13: at 60,000 episodes 7 of 10 readings runs took a second route (a deeper dip
       # below the peak, 1.011-1.020), at the bar. Which change finds the direct one every time?
-      - {policy_head: softmax, concentration_gain_final: 1.0, entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
+      # (the softmax head stopped after 3 seeds: two of them missed, 1.049 and the target)
+      - {policy_head: softmax, concentration_gain_final: 1.0, entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, seeds: [0, 1, 6]}
       - {entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, trajectories_per_episode: 20, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
       - {entropy_weight: 3.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}

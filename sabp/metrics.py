@@ -442,7 +442,8 @@ def optimality_table(greedy: Sequence[dict], goal: str, tolerance_rotating: floa
     (omega = 0) with its own tolerance.
 
     ``extra_decisions``: the decisions the greedy path takes beyond ceil(T_A* / Delta t),
-    the fewest with which A*'s time can be reached (``decision_dt`` of each dict, Delta t).
+    the fewest with which A*'s time can be reached (``Delta_t`` of each dict: the run's
+    physics.decision_dt; not named so, since decision_dt may be an axis of the run's keys).
     The paper's reward (-Delta t per decision) sees this count, not the time within the
     last decision: where the bar is narrower than one decision (w = pi: 0.02 T_A* = 0.035
     < 0.05), a path one decision late passes or misses the bar by where in that decision it
@@ -458,7 +459,7 @@ def optimality_table(greedy: Sequence[dict], goal: str, tolerance_rotating: floa
         ta = float(g["T_astar"])
         ratio = t_drl / ta if ta > 0 else math.nan
         bar = 1.0 + (tolerance_static if g["omega"] == 0 else tolerance_rotating)
-        dt = float(g["decision_dt"])
+        dt = float(g["Delta_t"])
         # 1e-9: a time a whole number of decisions long, up to rounding, takes that many
         extra = (math.ceil(t_drl / dt - 1e-9) - math.ceil(ta / dt - 1e-9)
                  if math.isfinite(t_drl) else None)

@@ -366,7 +366,7 @@ def test_optimality_table_has_a_column_per_axis():
 
     greedy = [{"omega": 1.0, "pe_train": math.inf, "seed": 0, "barrier_strength": lam,
                "T_target": t, "T_w": t, "Y_w": 0.0, "reached_wall": True,
-               "reached_target": True, "T_astar": 2.0, "decision_dt": 0.05}
+               "reached_target": True, "T_astar": 2.0, "Delta_t": 0.05}
               for lam, t in ((0.7, 2.1), (0.5, 2.02))]
     table = optimality_table(greedy, "target")
     assert list(table.columns[:4]) == ["omega", "pe_train", "seed", "barrier_strength"]
@@ -380,14 +380,17 @@ def test_optimality_extra_decisions_tell_apart_paths_the_bar_cannot():
     """At w = pi (T_A* = 1.741, 35 decisions) the bar 1.02 T_A* = 1.776 lies inside the 36th
     decision: a path one decision late passes or misses it by where in that decision it
     arrives, which the per-decision reward does not see; ``extra_decisions`` counts it."""
+    from sabp import metrics
     from sabp.metrics import optimality_table
 
     greedy = [{"omega": 1.0, "pe_train": math.inf, "seed": s, "T_target": t, "T_w": t,
                "Y_w": 0.0, "reached_wall": True, "reached_target": True, "T_astar": 1.741,
-               "decision_dt": 0.05} for s, t in enumerate((1.745, 1.752, 1.776, 1.80))]
+               "Delta_t": 0.05} for s, t in enumerate((1.745, 1.752, 1.776, 1.80))]
     table = optimality_table(greedy, "target")
     assert table["converged"].tolist() == [True, True, False, False]
     assert table["extra_decisions"].tolist() == [0, 1, 1, 1]
+    # the run's Delta t is no axis column: the claims select a reading's rows by those
+    assert list(table.columns) == list(metrics.OPTIMALITY_COLUMNS)
     missed = optimality_table([{**greedy[0], "T_target": math.inf, "reached_target": False}],
                               "target")
     assert not missed["converged"][0] and pd.isna(missed["extra_decisions"][0])

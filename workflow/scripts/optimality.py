@@ -12,7 +12,7 @@ t_astar = {astar_from_path(p): float(read_provenance(p)["T_astar"])
            for p in snakemake.input.astar}
 # each run against the search of its omega and physics
 greedy = [{**key_columns(p), **prov["greedy"], "T_astar": t_astar[run_from_path(p).astar],
-           "decision_dt": PhysicsParams.from_dict(prov["physics"]).decision_dt}
+           "Delta_t": PhysicsParams.from_dict(prov["physics"]).decision_dt}
           for p in snakemake.input.paths for prov in [read_provenance(p)]]
 tol = snakemake.params.tolerance
 table = optimality_table(greedy, snakemake.params.goal, tol["rotating"], tol["static"])
