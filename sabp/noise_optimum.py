@@ -46,7 +46,7 @@ from sabp.astar import max_speed
 from sabp.fastmath import INTEGRATOR_FLAGS
 from sabp.io import atomic_write
 from sabp.params import PhysicsParams, TrainingParams, omega_key
-from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, Integrator
+from sabp.physics import OUTSIDE_BOX, TARGET, Integrator
 from sabp.training import PENALTY_PER_DISTANCE, REWARD_TARGET
 
 CONTROLLERS = ("observe_psi", "qmdp")
@@ -72,13 +72,21 @@ class NoiseOptimumSettings:
     fit_headings: int = 16  # integrated headings per (node, phase) for the fit
     segment_hit_test: bool = True  # exact segment-disc test (else: the end point in the disc)
     stored_decisions: int | None = 200  # V kept for the policy (None: all max_decisions)
+    # psi's fluctuation within a decision (docs/noise_optimum.md, "psi within a decision"): the
+    # lateral scatter of the end point on ``lateral_points`` Gauss-Hermite points, its
+    # correlation with the next psi, the forward shortening. False: the model of code version
+    # 1 (the heading held at psi's conditional mean over the step, nothing else); the files
+    # written before this key existed are read back as False (``NoiseOptimum.load``).
+    within_step: bool = True
+    lateral_points: int = 3  # Gauss-Hermite points of the lateral scatter (odd)
 
     def __post_init__(self) -> None:
         if not (isinstance(self.spacing, (int, float)) and self.spacing > 0
                 and math.isfinite(self.spacing)):
             raise ValueError(f"noise_optimum.spacing must be a number > 0, got "
                              f"{self.spacing!r}")
-        for name, low in (("psi_nodes", 1), ("harmonics", 1), ("fit_headings", 4)):
+        for name, low in (("psi_nodes", 1), ("harmonics", 1), ("fit_headings", 4),
+                          ("lateral_points", 1)):
             v = getattr(self, name)
             if isinstance(v, bool) or int(v) != v or v < low:
                 raise ValueError(f"noise_optimum.{name} must be an integer >= {low}, got {v!r}")
@@ -86,6 +94,9 @@ class NoiseOptimumSettings:
         if self.psi_nodes % 2 == 0:
             raise ValueError(f"noise_optimum.psi_nodes must be odd (psi = 0, where every "
                              f"trajectory starts, is then a node), got {self.psi_nodes}")
+        if self.lateral_points % 2 == 0:
+            raise ValueError(f"noise_optimum.lateral_points must be odd (the mean end point, "
+                             f"its centre, is then one), got {self.lateral_points}")
         if self.fit_headings < 2 * self.harmonics + 2:
             raise ValueError(f"noise_optimum.fit_headings ({self.fit_headings}) must be at "
                              f"least 2 harmonics + 2 = {2 * self.harmonics + 2}")
@@ -98,6 +109,7 @@ class NoiseOptimumSettings:
                 object.__setattr__(self, name, int(v))
         object.__setattr__(self, "spacing", float(self.spacing))
         object.__setattr__(self, "segment_hit_test", bool(self.segment_hit_test))
+        object.__setattr__(self, "within_step", bool(self.within_step))
 
     @classmethod
     def from_dict(cls, d: dict[str, Any] | None) -> NoiseOptimumSettings:
@@ -134,8 +146,74 @@ def rouwenhorst(n: int, rho: float) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class StepMoments:
+    """psi over one decision of the integrator given psi_0 = psi at its start (its substep
+    update psi_{s+1} = d psi_s + q eta_s, d = e^{-alpha dt}, and the heading theta + psi_s on
+    substep s = 0..N-1; docs/noise_optimum.md, "psi within a decision"). I = dt sum_s psi_s
+    is the integral of psi over the step, psi_1 = psi_N the value at its end (rho = d^N)."""
+
+    mean_factor: float  # c: E[I | psi_0] = c psi_0 Delta t
+    integral_var: float  # Var(I | psi_0) (rad^2 time^2)
+    end_cov: float  # Cov(I, psi_1 | psi_0) (rad^2 time)
+    end_var: float  # Var(psi_1 | psi_0) = sigma^2 (1 - rho^2)
+    forward_var: float  # dt sum_s Var(psi_s | psi_0) (rad^2 time)
+    forward_mean_sq: float  # dt sum_s (d^s - c)^2 (time): the psi_0^2 part of the same
+
+    @property
+    def bridge_slope(self) -> float:
+        """beta: E[I | psi_0, psi_1] = c psi_0 Delta t + beta (psi_1 - rho psi_0)."""
+        return self.end_cov / self.end_var if self.end_var > 0 else 0.0
+
+    @property
+    def bridge_var(self) -> float:
+        """Var(I | psi_0, psi_1): the bridge's (Gaussian conditioning)."""
+        return max(self.integral_var - self.bridge_slope * self.end_cov, 0.0)
+
+
+def step_moments(alpha: float, variance: float, decision_dt: float,
+                 substeps: int) -> StepMoments:
+    """The exact moments of psi over one decision of ``substeps`` substeps of the integrator
+    (its left sum: substep s moves with psi_s), for the OU of rate ``alpha`` and stationary
+    variance ``variance``. With eta_r (r = 0..N-1) the substep noises,
+    I - c psi_0 Delta t = sum_r a_r eta_r, psi_1 - rho psi_0 = sum_r b_r eta_r with
+    a_r = q dt (1 - d^{N-1-r}) / (1 - d), b_r = q d^{N-1-r}, q^2 = variance (1 - d^2).
+    (Their limits as dt -> 0 are the continuous OU's, docs/noise_optimum.md.)"""
+    n = int(substeps)
+    dt = decision_dt / n
+    one_minus_d = -math.expm1(-alpha * dt)
+    d = 1.0 - one_minus_d
+    powers = d ** np.arange(n)  # d^s, s = 0..N-1
+    c = float(powers.sum()) / n
+    q2 = variance * (1.0 - d * d)
+    tail = powers[::-1]  # d^{N-1-r}
+    a = dt * (1.0 - tail) / one_minus_d
+    return StepMoments(
+        mean_factor=c, integral_var=float(q2 * np.sum(a * a)),
+        end_cov=float(q2 * np.sum(a * tail)), end_var=float(q2 * np.sum(tail * tail)),
+        forward_var=float(dt * variance * np.sum(1.0 - powers**2)),
+        forward_mean_sq=float(dt * np.sum((powers - c) ** 2)))
+
+
+def ou_step_moments(alpha: float, variance: float, decision_dt: float) -> dict[str, float]:
+    """The continuous OU's limits of ``step_moments`` (docs/noise_optimum.md): with
+    x = alpha Delta t, u = e^{-x}: c = (1 - u) / x; Var(I | psi_0) = variance / alpha^2
+    (2 x - 3 + 4 u - u^2); Cov(I, psi_1 | psi_0) = variance / alpha (1 - u)^2;
+    Var(psi_1 | psi_0) = variance (1 - u^2); beta = tanh(x / 2) / alpha; the bridge's
+    Var(I | psi_0, psi_1) = variance / alpha^2 (2 x - 4 tanh(x / 2))."""
+    x = alpha * decision_dt
+    u = math.exp(-x)
+    return {"mean_factor": (1.0 - u) / x,
+            "integral_var": variance / alpha**2 * (2 * x - 3 + 4 * u - u * u),
+            "end_cov": variance / alpha * (1 - u) ** 2, "end_var": variance * (1 - u * u),
+            "bridge_slope": math.tanh(x / 2) / alpha,
+            "bridge_var": variance / alpha**2 * (2 * x - 4 * math.tanh(x / 2)),
+            "forward_var": variance * (decision_dt + math.expm1(-2 * x) / (2 * alpha))}
+
+
+@dataclass(frozen=True)
 class PsiChain:
-    """psi's nodes (rad), its transition matrix over a decision and its laws per decision."""
+    """psi's nodes (rad), its transition matrix over a decision and its laws per decision;
+    with ``within_step`` its moments inside a decision (zero: the model without them)."""
 
     nodes: np.ndarray  # (n,)
     transition: np.ndarray  # (n, n), rows sum to 1
@@ -144,6 +222,41 @@ class PsiChain:
     stationary_std: float
     alpha: float
     pe: float
+    rho: float = 1.0  # e^{-alpha Delta t}: E[psi_1 | psi_0] = rho psi_0
+    integral_std: float = 0.0  # sqrt Var(I | psi_0): the lateral scatter is v0 times it
+    # beta: E[I | psi_0, psi_1] - c psi_0 Delta t = beta (psi_1 - rho psi_0)
+    bridge_slope: float = 0.0
+    # the forward shortening is v0 / 2 (forward_var + forward_mean_sq psi_0^2)
+    forward_var: float = 0.0
+    forward_mean_sq: float = 0.0
+
+    def lateral_offsets(self, v0: float, points: int) -> tuple[np.ndarray, np.ndarray]:
+        """(offsets, weights) of the lateral scatter v0 (I - c psi_0 Delta t) ~
+        N(0, (v0 integral_std)^2): ``points`` Gauss-Hermite points (one, at 0, without it)."""
+        if self.integral_std == 0.0 or points == 1:
+            return np.zeros(1), np.ones(1)
+        xi, w = np.polynomial.hermite_e.hermegauss(points)
+        return v0 * self.integral_std * xi, w / w.sum()
+
+    def forward_shortening(self, v0: float, psi: np.ndarray) -> np.ndarray:
+        """The mean shortening of the step along its heading theta + c psi_0, v0 dt / 2
+        sum_s E[(psi_s - c psi_0)^2 | psi_0] (second order in psi's deviation)."""
+        return 0.5 * v0 * (self.forward_var + self.forward_mean_sq * np.asarray(psi) ** 2)
+
+    def covariance_weights(self, v0: float) -> np.ndarray:
+        """(n, n): P[j, m] v0 beta (psi_m - rho psi_j), the weights of the next psi's law
+        times the mean lateral offset v0 E[I - c psi_0 Delta t | psi_j, psi_m]: with them
+        sum_m P[j, m] V_m(p + n L) ~ sum_m P[j, m] V_m(p) + n . grad(sum_m weights[j, m]
+        V_m)(p) + the scatter's second order (docs/noise_optimum.md)."""
+        shift = self.nodes[None, :] - self.rho * self.nodes[:, None]
+        return self.transition * (v0 * self.bridge_slope) * shift
+
+    def to_info(self) -> dict[str, float]:
+        """What ``NoiseOptimum.load`` needs besides the arrays (the solution's info)."""
+        return {"psi_mean_factor": self.mean_factor, "psi_stationary_std": self.stationary_std,
+                "psi_rho": self.rho, "psi_integral_std": self.integral_std,
+                "psi_bridge_slope": self.bridge_slope, "psi_forward_var": self.forward_var,
+                "psi_forward_mean_sq": self.forward_mean_sq}
 
 
 def psi_chain(physics: PhysicsParams, pe: float, a_p: float,
@@ -152,7 +265,10 @@ def psi_chain(physics: PhysicsParams, pe: float, a_p: float,
     noise reading, decision 9). Pe = inf: one node, psi = 0. Raises ValueError naming
     ``noise_optimum.pe`` when the nodes cannot resolve the fluctuation: node spacing d psi
     with v0 Delta t d psi / 2 above h / 2, i.e. a heading error of half a node moving the
-    particle by more than half a grid cell in one decision."""
+    particle by more than half a grid cell in one decision. With ``settings.within_step``
+    the chain carries psi's moments within a decision (``step_moments``, the integrator's
+    exact ones; its mean factor c too), else c is the continuous OU's (1 - rho) / (alpha
+    Delta t) and the rest zero (the model of code version 1)."""
     alpha, pe_eff = physics.heading_noise_rates(float(pe), float(a_p))
     n_dec = physics.max_decisions
     if not math.isfinite(pe_eff):
@@ -183,8 +299,13 @@ def psi_chain(physics: PhysicsParams, pe: float, a_p: float,
     laws[0, n // 2] = 1.0
     for k in range(n_dec):
         laws[k + 1] = laws[k] @ transition
-    c = (1.0 - rho) / (alpha * dt)
-    return PsiChain(nodes, transition, laws, c, std, alpha, pe_eff)
+    if not settings.within_step:
+        c = (1.0 - rho) / (alpha * dt)
+        return PsiChain(nodes, transition, laws, c, std, alpha, pe_eff, rho)
+    mom = step_moments(alpha, std**2, dt, physics.substeps)
+    return PsiChain(nodes, transition, laws, mom.mean_factor, std, alpha, pe_eff, rho,
+                    math.sqrt(mom.integral_var), mom.bridge_slope, mom.forward_var,
+                    mom.forward_mean_sq)
 
 
 # ------------------------------------------------------------------------------------------
@@ -338,81 +459,122 @@ def _bilinear(field, j, x, y, lo, inv_h, n):
             + fu * ((1.0 - fv) * field[j, i + 1, k] + fv * field[j, i + 1, k + 1]))
 
 
+@nb.njit(inline="always")
+def _bilinear_shifted(field, shift, j, x, y, nx, ny, lo, inv_h, n, correlated):
+    """field[j] at (x, y), bilinear, plus (nx, ny) . the gradient of shift[j]'s bilinear
+    interpolant there (the correlated part of the lateral scatter to first order; skipped
+    unless ``correlated``); clamped to the grid."""
+    u = (x - lo) * inv_h
+    v = (y - lo) * inv_h
+    i = min(max(int(math.floor(u)), 0), n - 2)
+    k = min(max(int(math.floor(v)), 0), n - 2)
+    fu = min(max(u - i, 0.0), 1.0)
+    fv = min(max(v - k, 0.0), 1.0)
+    out = ((1.0 - fu) * ((1.0 - fv) * field[j, i, k] + fv * field[j, i, k + 1])
+           + fu * ((1.0 - fv) * field[j, i + 1, k] + fv * field[j, i + 1, k + 1]))
+    if correlated:
+        s00 = shift[j, i, k]
+        s01 = shift[j, i, k + 1]
+        s10 = shift[j, i + 1, k]
+        s11 = shift[j, i + 1, k + 1]
+        gx = (1.0 - fv) * (s10 - s00) + fv * (s11 - s01)
+        gy = (1.0 - fu) * (s01 - s00) + fu * (s11 - s10)
+        out += (nx * gx + ny * gy) * inv_h
+    return out
+
+
 @nb.njit(cache=True, nogil=True, **INTEGRATOR_FLAGS)
-def _backward_step(coef, harm_t, belief, lo, h, n, goal_x, goal_y, r2, box, substeps,
-                   decision_dt, t_k, last, gamma, reward_target, penalty, tie, segment_test,
-                   reach, w_v, w_s, w_m, w_vq, w_sq, w_mq, v, s, m, vq, sq, mq):
+def _backward_step(coef, harm_t, cos_t, sin_t, fwd, lat, lat_w, belief, lo, h, n, goal_x,
+                   goal_y, r2, box, substeps, decision_dt, t_k, last, gamma, reward_target,
+                   penalty, tie, segment_test, reach, correlated, w_v, w_s, w_m, w_vq, w_sq,
+                   w_mq, u_v, u_s, u_m, u_vq, u_sq, u_mq, v, s, m, vq, sq, mq):
     """One decision of backward induction on every (node, psi node).
 
-    ``harm_t`` (2K + 1, psi node * action) holds the heading harmonics; ``reach`` bounds the
-    length of a step (a node farther than it from the target disc cannot hit it). w_* are
-    the next decision's fields averaged over psi's transition (w[j] = sum_m P[j, m]
-    field[m]): values, success probabilities and E[arrival time; success] of the optimal
-    controller (observe psi) and of the QMDP controller. Writes this decision's fields.
-    Returns the backups done."""
+    ``harm_t`` (2K + 1, psi node * action) holds the heading harmonics at theta_a + c psi_j,
+    ``cos_t``/``sin_t`` that heading's direction, ``fwd`` (psi node) the mean forward
+    shortening of the step along it, ``lat``/``lat_w`` the lateral scatter's quadrature
+    points (distances along the heading's normal) and weights: each (psi node, action) ends
+    at ``lat`` points. ``reach`` bounds the length of a step (a node farther than it from the
+    target disc cannot hit it). w_* are the next decision's fields averaged over psi's
+    transition (w[j] = sum_m P[j, m] field[m]), u_* the same with the covariance weights
+    (``PsiChain.covariance_weights``: the lateral offset's correlation with the next psi,
+    used when ``correlated``): values, success probabilities and E[arrival time; success]
+    of the optimal controller (observe psi) and of the QMDP controller. Writes this
+    decision's fields. Returns the backups done (one per (node, psi node, action))."""
     n_psi = v.shape[0]
     n_ja = harm_t.shape[1]
     n_act = n_ja // n_psi
     n_h = harm_t.shape[0]
+    n_g = lat.shape[0]
     inv_h = 1.0 / h
-    reach2 = (reach + math.sqrt(r2)) ** 2
+    spread = 0.0
+    for g in range(n_g):
+        spread = max(spread, abs(lat[g]))
+    reach2 = (reach + spread + math.sqrt(r2)) ** 2
+    edge_reach = reach + spread
     q_all = np.empty(n_ja)
-    kinds = np.empty(n_ja, np.int8)
-    fr = np.empty(n_ja)
-    xe = np.empty(n_ja)
-    ye = np.empty(n_ja)
+    xc = np.empty(n_ja)
+    yc = np.empty(n_ja)
+    kinds = np.empty((n_g, n_ja), np.int8)
+    fr = np.empty((n_g, n_ja))
+    xe = np.empty((n_g, n_ja))
+    ye = np.empty((n_g, n_ja))
+    shift_x = np.empty(n_ja)
+    shift_y = np.empty(n_ja)
+    for ja in range(n_ja):
+        shift_x[ja] = -fwd[ja // n_act] * cos_t[ja]
+        shift_y[ja] = -fwd[ja // n_act] * sin_t[ja]
     for ix in range(n):
         x0 = lo + ix * h
         for iy in range(n):
             y0 = lo + iy * h
             cx = coef[ix, iy, 0]
             cy = coef[ix, iy, 1]
-            # end points of every (psi node, action): a loop the compiler vectorises
+            # mean end points of every (psi node, action): a loop the compiler vectorises
             for ja in range(n_ja):
-                xe[ja] = x0 + cx[0]
-                ye[ja] = y0 + cy[0]
+                xc[ja] = x0 + cx[0] + shift_x[ja]
+                yc[ja] = y0 + cy[0] + shift_y[ja]
             for hh in range(1, n_h):
                 ch = cx[hh]
                 sh = cy[hh]
                 for ja in range(n_ja):
-                    xe[ja] += ch * harm_t[hh, ja]
-                    ye[ja] += sh * harm_t[hh, ja]
+                    xc[ja] += ch * harm_t[hh, ja]
+                    yc[ja] += sh * harm_t[hh, ja]
             near = (x0 - goal_x) ** 2 + (y0 - goal_y) ** 2 <= reach2
-            edge = abs(x0) > box - reach or abs(y0) > box - reach
-            for ja in range(n_ja):
-                kind = _RUNNING
-                f = 1.0
-                x1 = xe[ja]
-                y1 = ye[ja]
-                if near or edge:
-                    kind, f, x1, y1 = _segment(x0, y0, x1, y1, goal_x, goal_y, r2, box,
-                                               substeps, segment_test)
-                kinds[ja] = kind
-                fr[ja] = f
-                xe[ja] = x1
-                ye[ja] = y1
+            edge = abs(x0) > box - edge_reach or abs(y0) > box - edge_reach
+            for g in range(n_g):
+                d = lat[g]
+                for ja in range(n_ja):
+                    kind = _RUNNING
+                    f = 1.0
+                    x1 = xc[ja] - d * sin_t[ja]
+                    y1 = yc[ja] + d * cos_t[ja]
+                    if near or edge:
+                        kind, f, x1, y1 = _segment(x0, y0, x1, y1, goal_x, goal_y, r2, box,
+                                                   substeps, segment_test)
+                    kinds[g, ja] = kind
+                    fr[g, ja] = f
+                    xe[g, ja] = x1
+                    ye[g, ja] = y1
             for j in range(n_psi):
                 best = -np.inf
                 best_a = 0
                 for a in range(n_act):
                     ja = j * n_act + a
-                    kind = kinds[ja]
-                    if kind == _TARGET:
-                        q = -decision_dt + reward_target - tie * fr[ja]
-                    elif kind == _EXIT or last:
-                        q = -decision_dt - penalty * math.hypot(xe[ja] - goal_x,
-                                                                ye[ja] - goal_y)
-                    else:
-                        q = -decision_dt + gamma * _bilinear(w_v, j, xe[ja], ye[ja], lo,
-                                                             inv_h, n)
+                    q = 0.0
+                    for g in range(n_g):
+                        q += lat_w[g] * _point_q(
+                            kinds[g, ja], fr[g, ja], xe[g, ja], ye[g, ja], j, -sin_t[ja],
+                            cos_t[ja], last, decision_dt, gamma, reward_target, penalty, tie,
+                            goal_x, goal_y, w_v, u_v, lo, inv_h, n, correlated)
                     q_all[ja] = q
                     if q > best:
                         best = q
                         best_a = ja
                 v[j, ix, iy] = best
                 s[j, ix, iy], m[j, ix, iy] = _success_time(
-                    kinds[best_a], fr[best_a], xe[best_a], ye[best_a], j, last, t_k,
-                    decision_dt, w_s, w_m, lo, inv_h, n)
+                    kinds, fr, xe, ye, best_a, j, -sin_t[best_a], cos_t[best_a], lat_w, last,
+                    t_k, decision_dt, w_s, w_m, u_s, u_m, lo, inv_h, n, correlated)
             # QMDP: the action best against psi's law at this decision, psi unseen
             best = -np.inf
             aq = 0
@@ -425,28 +587,53 @@ def _backward_step(coef, harm_t, belief, lo, h, n, goal_x, goal_y, r2, box, subs
                     aq = a
             for j in range(n_psi):
                 ja = j * n_act + aq
-                kind = kinds[ja]
-                x1 = xe[ja]
-                y1 = ye[ja]
-                if kind == _TARGET:
-                    q = -decision_dt + reward_target - tie * fr[ja]
-                elif kind == _EXIT or last:
-                    q = -decision_dt - penalty * math.hypot(x1 - goal_x, y1 - goal_y)
-                else:
-                    q = -decision_dt + gamma * _bilinear(w_vq, j, x1, y1, lo, inv_h, n)
+                q = 0.0
+                for g in range(n_g):
+                    q += lat_w[g] * _point_q(
+                        kinds[g, ja], fr[g, ja], xe[g, ja], ye[g, ja], j, -sin_t[ja],
+                        cos_t[ja], last, decision_dt, gamma, reward_target, penalty, tie,
+                        goal_x, goal_y, w_vq, u_vq, lo, inv_h, n, correlated)
                 vq[j, ix, iy] = q
                 sq[j, ix, iy], mq[j, ix, iy] = _success_time(
-                    kind, fr[ja], x1, y1, j, last, t_k, decision_dt, w_sq, w_mq, lo, inv_h, n)
+                    kinds, fr, xe, ye, ja, j, -sin_t[ja], cos_t[ja], lat_w, last, t_k,
+                    decision_dt, w_sq, w_mq, u_sq, u_mq, lo, inv_h, n, correlated)
     return n * n * n_ja
 
 
 @nb.njit(inline="always")
-def _success_time(kind, f, x1, y1, j, last, t_k, decision_dt, w_s, w_m, lo, inv_h, n):
+def _point_q(kind, f, x1, y1, j, nx, ny, last, decision_dt, gamma, reward_target, penalty,
+             tie, goal_x, goal_y, w_v, u_v, lo, inv_h, n, correlated):
+    """Q of one quadrature point of a transition: its reward and gamma V of the next
+    decision (psi's transition from node j, with the correlated shift along (nx, ny))."""
     if kind == _TARGET:
-        return 1.0, t_k + f * decision_dt
+        return -decision_dt + reward_target - tie * f
     if kind == _EXIT or last:
-        return 0.0, 0.0
-    return (_bilinear(w_s, j, x1, y1, lo, inv_h, n), _bilinear(w_m, j, x1, y1, lo, inv_h, n))
+        return -decision_dt - penalty * math.hypot(x1 - goal_x, y1 - goal_y)
+    return -decision_dt + gamma * _bilinear_shifted(w_v, u_v, j, x1, y1, nx, ny, lo, inv_h, n,
+                                                    correlated)
+
+
+@nb.njit(inline="always")
+def _success_time(kinds, fr, xe, ye, ja, j, nx, ny, lat_w, last, t_k, decision_dt, w_s, w_m,
+                  u_s, u_m, lo, inv_h, n, correlated):
+    """(success probability, E[arrival time; success]) of transition ja over its lateral
+    quadrature points."""
+    s_out = 0.0
+    m_out = 0.0
+    for g in range(lat_w.shape[0]):
+        kind = kinds[g, ja]
+        wg = lat_w[g]
+        if kind == _TARGET:
+            s_out += wg
+            m_out += wg * (t_k + fr[g, ja] * decision_dt)
+        elif not (kind == _EXIT or last):
+            x1 = xe[g, ja]
+            y1 = ye[g, ja]
+            s_out += wg * _bilinear_shifted(w_s, u_s, j, x1, y1, nx, ny, lo, inv_h, n,
+                                            correlated)
+            m_out += wg * _bilinear_shifted(w_m, u_m, j, x1, y1, nx, ny, lo, inv_h, n,
+                                            correlated)
+    return s_out, m_out
 
 
 # ------------------------------------------------------------------------------------------
@@ -507,16 +694,23 @@ class NoiseOptimum:
             arrays = {k: d[k].copy() for k in ("values", "psi_nodes", "psi_transition",
                                               "psi_laws", "phase_of_decision")}
         physics = PhysicsParams.from_dict(meta.pop("physics"))
+        # a file of code version 1 has neither psi's moments within a step nor the setting
+        # (its model is within_step: false)
+        within = {k: float(meta.get(f"psi_{k}", 0.0)) for k in
+                  ("integral_std", "bridge_slope", "forward_var", "forward_mean_sq")}
+        rho = float(meta.get("psi_rho", math.exp(-float(meta["alpha"])
+                                                 * physics.decision_dt)))
         chain = PsiChain(arrays["psi_nodes"], arrays["psi_transition"], arrays["psi_laws"],
                          float(meta["psi_mean_factor"]), float(meta["psi_stationary_std"]),
-                         float(meta["alpha"]), float(meta["pe_effective"]))
+                         float(meta["alpha"]), float(meta["pe_effective"]), rho, **within)
         keys = ("omega", "omega_over_pi", "a_p", "pe", "alpha", "pe_effective", "settings",
                 "predictions")
         info = {k: v for k, v in meta.items() if k not in keys}
+        settings = {"within_step": False, **meta["settings"]}
         return cls(arrays["values"], Grid(float(lo), float(h), int(n)), chain,
                    arrays["phase_of_decision"], physics, float(meta["omega"]),
                    float(meta["a_p"]), float(meta["pe"]),
-                   NoiseOptimumSettings.from_dict(meta["settings"]), meta["predictions"], info)
+                   NoiseOptimumSettings.from_dict(settings), meta["predictions"], info)
 
 
 def check_inputs(physics: PhysicsParams, a_p: float, settings: NoiseOptimumSettings) -> None:
@@ -543,8 +737,17 @@ def solve(physics: PhysicsParams, omega: float, pe: float, a_p: float = 1.0,
     coef = fit_transitions(physics, omega, a_p, grid, phase_times, settings)
     t_fit = _time.perf_counter() - t_start
     angles = physics.action_angles()
-    harm = harmonic_table(angles, chain.mean_factor * chain.nodes, settings.harmonics)
+    offsets = chain.mean_factor * chain.nodes
+    harm = harmonic_table(angles, offsets, settings.harmonics)
     harm_t = np.ascontiguousarray(harm.reshape(-1, harm.shape[2]).T)
+    # psi within the step: the heading's direction per (psi node, action), the forward
+    # shortening per psi node, the lateral scatter's points, the covariance weights
+    heading = (offsets[:, None] + angles[None, :]).ravel()
+    cos_t, sin_t = np.cos(heading), np.sin(heading)
+    fwd = chain.forward_shortening(physics.v0, chain.nodes)
+    lat, lat_w = chain.lateral_offsets(physics.v0, settings.lateral_points)
+    correlated = chain.bridge_slope != 0.0
+    c_mat = np.ascontiguousarray(chain.covariance_weights(physics.v0))
     # no step is longer than v_max Delta t (A*'s bound, which every substep obeys), plus a
     # margin for the Fourier model's error
     reach = max_speed(physics, a_p) * physics.decision_dt * 1.05 + settings.spacing
@@ -561,12 +764,16 @@ def solve(physics: PhysicsParams, omega: float, pe: float, a_p: float = 1.0,
     for k in range(n_dec - 1, -1, -1):
         # the next decision's fields averaged over psi's transition from each node
         w = [np.tensordot(p_mat, f, axes=(1, 0)) for f in fields]
+        # ... and with the covariance weights (the lateral offset's correlation with psi_1)
+        u = ([np.tensordot(c_mat, f, axes=(1, 0)) for f in fields] if correlated
+             else w)
         backups += _backward_step(
-            coef[phase_of[k]], harm_t, chain.laws[k], grid.lo, grid.h, n, gx, gy,
-            physics.target_radius(a_p) ** 2, physics.box_half_width, physics.substeps,
-            physics.decision_dt, k * physics.decision_dt, k == n_dec - 1, TRAIN_GAMMA,
-            REWARD_TARGET, PENALTY_PER_DISTANCE, HIT_TIE_BREAK, settings.segment_hit_test,
-            reach, *w, *new)
+            coef[phase_of[k]], harm_t, cos_t, sin_t, fwd, lat, lat_w, chain.laws[k],
+            grid.lo, grid.h, n, gx, gy, physics.target_radius(a_p) ** 2,
+            physics.box_half_width, physics.substeps, physics.decision_dt,
+            k * physics.decision_dt, k == n_dec - 1, TRAIN_GAMMA, REWARD_TARGET,
+            PENALTY_PER_DISTANCE, HIT_TIE_BREAK, settings.segment_hit_test, reach, correlated,
+            *w, *u, *new)
         fields, new = new, fields
         if k < n_store:
             values[k] = fields[0]
@@ -582,8 +789,8 @@ def solve(physics: PhysicsParams, omega: float, pe: float, a_p: float = 1.0,
         predictions[f"{name}_success"] = s
         predictions[f"{name}_time"] = m / s if s > 0 else math.inf
     info = {"phase_nodes": int(phase_times.shape[0]), "phase_exact": bool(exact),
-            "grid_nodes": n, "grid_spacing": grid.h, "psi_mean_factor": chain.mean_factor,
-            "psi_stationary_std": chain.stationary_std, "psi_node_values": list(chain.nodes),
+            "grid_nodes": n, "grid_spacing": grid.h, **chain.to_info(),
+            "psi_node_values": list(chain.nodes), "lateral_offsets": list(lat),
             "backups": int(backups), "seconds_fit": t_fit, "seconds_dp": t_dp,
             "backups_per_second": backups / t_dp if t_dp > 0 else math.inf,
             "wall_seconds": _time.perf_counter() - t_start, "decisions": n_dec,
@@ -633,32 +840,57 @@ def fit_error(physics: PhysicsParams, omega: float, a_p: float,
 # Policies for the simulation stage (sabp.rollout.simulate): ``features`` gives the exact
 # state (x, y, t, psi), ``act`` the action indices
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _lookahead_q(event, event_time, xe, ye, law_row, laws, t0, last, values, lo, h, n,
-                 goal_x, goal_y, decision_dt, gamma, reward_target, penalty, tie, out):
-    """Q of every simulated transition (row r): its reward and gamma E[V*(next)] over psi's
-    next law laws[law_row[r]]."""
+def _lookahead_q(event, event_time, x0, y0, xe, ye, cos_r, sin_r, fwd_r, row_nodes, row_wts,
+                 lat, lat_w, t0, last, w_v, u_v, lo, h, n, goal_x, goal_y, r2, box, substeps,
+                 decision_dt, gamma, reward_target, penalty, tie, correlated, within, out):
+    """Q of every simulated transition (row r, from (x0, y0) to the integrator's end point
+    (xe, ye) with the heading (cos_r, sin_r)): its reward and gamma E[V*(next)]. A running
+    step ends, as in the DP, at the lateral quadrature points ``lat`` about its end point
+    shortened by ``fwd_r`` (each tested on its straight segment for the target and the
+    box; without ``within`` the integrator's end point alone, untested: the model of code
+    version 1); the next psi's law is psi's transition from the row's nodes ``row_nodes`` with
+    weights ``row_wts`` (w_v[j] = sum_m P[j, m] V*_m, u_v the covariance weights')."""
     inv_h = 1.0 / h
-    n_psi = laws.shape[1]
     for r in range(event.shape[0]):
         ev = event[r]
         if ev == TARGET:
             out[r] = -decision_dt + reward_target - tie * (event_time[r] - t0) / decision_dt
-        elif ev == OUTSIDE_BOX or (ev == RUNNING and last):
+            continue
+        if ev == OUTSIDE_BOX:
             out[r] = -decision_dt - penalty * math.hypot(xe[r] - goal_x, ye[r] - goal_y)
-        else:
-            acc = 0.0
-            row = law_row[r]
-            for m in range(n_psi):
-                wgt = laws[row, m]
-                if wgt > 1e-12:
-                    acc += wgt * _bilinear(values, m, xe[r], ye[r], lo, inv_h, n)
-            out[r] = -decision_dt + gamma * acc
+            continue
+        nx = -sin_r[r]
+        ny = cos_r[r]
+        xc = xe[r] - fwd_r[r] * cos_r[r]
+        yc = ye[r] - fwd_r[r] * sin_r[r]
+        q = 0.0
+        for g in range(lat.shape[0]):
+            kind, f, x1, y1 = _RUNNING, 1.0, xc + lat[g] * nx, yc + lat[g] * ny
+            if within:
+                kind, f, x1, y1 = _segment(x0[r], y0[r], x1, y1, goal_x, goal_y, r2, box,
+                                           substeps, True)
+            if kind == _TARGET:
+                qg = -decision_dt + reward_target - tie * f
+            elif kind == _EXIT or last:
+                qg = -decision_dt - penalty * math.hypot(x1 - goal_x, y1 - goal_y)
+            else:
+                acc = 0.0
+                for c in range(row_nodes.shape[1]):
+                    wgt = row_wts[r, c]
+                    if wgt > 0.0:
+                        acc += wgt * _bilinear_shifted(w_v, u_v, row_nodes[r, c], x1, y1, nx,
+                                                       ny, lo, inv_h, n, correlated)
+                qg = -decision_dt + gamma * acc
+            q += lat_w[g] * qg
+        out[r] = q
 
 
 class DPPolicy:
     """A DP controller in the simulation stage: at every decision, for each particle, the
-    action of largest Q from its exact state, one step of the real integrator (psi held at
-    its conditional mean over the step, as in the DP) and the DP's V* of the next decision.
+    action of largest Q from its exact state: one step of the real integrator (psi held at
+    its conditional mean over the step, as in the DP), the DP's model of psi within the
+    step about its end point (lateral scatter, its correlation with the next psi, forward
+    shortening: none under ``within_step: false``) and the DP's V* of the next decision.
 
     ``observe_psi`` reads each particle's psi; ``qmdp`` does not: its Q is averaged over psi's
     nodes with the law of psi at that decision (from psi(0) = 0), the DP's QMDP."""
@@ -675,9 +907,24 @@ class DPPolicy:
         self.angles = p.action_angles()
         self._integ = Integrator(p, solution.omega, solution.a_p, math.inf,
                                  stop_at_wall=False, stop_at_target=True)
+        chain = solution.chain
+        self._lat, self._lat_w = chain.lateral_offsets(p.v0, solution.settings.lateral_points)
+        self._correlated = chain.bridge_slope != 0.0
+        self._cov = np.ascontiguousarray(chain.covariance_weights(p.v0))
+        self._fields: tuple[int, np.ndarray, np.ndarray] | None = None
 
     def features(self, x: np.ndarray, y: np.ndarray, t: float, psi: np.ndarray) -> np.ndarray:
         return np.column_stack([x, y, np.full(x.shape[0], float(t)), psi])
+
+    def _next_fields(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """V* of decision k averaged over psi's transition from each node, and with the
+        covariance weights (cached for the decision)."""
+        if self._fields is None or self._fields[0] != k:
+            values = self.solution.value_slice(k).astype(float)
+            w = np.tensordot(self.solution.chain.transition, values, axes=(1, 0))
+            u = np.tensordot(self._cov, values, axes=(1, 0)) if self._correlated else w
+            self._fields = (k, np.ascontiguousarray(w), np.ascontiguousarray(u))
+        return self._fields[1], self._fields[2]
 
     def act(self, states: np.ndarray, uniforms: np.ndarray | None = None) -> np.ndarray:
         """Action indices (deterministic: ``uniforms`` are ignored)."""
@@ -688,25 +935,30 @@ class DPPolicy:
         t0 = float(states[0, 2])
         k = int(round(t0 / p.decision_dt))
         last = k + 1 >= p.max_decisions
-        values = sol.value_slice(min(k + 1, p.max_decisions - 1))
+        w_v, u_v = self._next_fields(min(k + 1, p.max_decisions - 1))
         chain = sol.chain
         n_act = self.angles.shape[0]
         c = chain.mean_factor
         if self.controller == "observe_psi":
-            offsets = c * states[:, 3]
-            laws = _node_weights(chain.nodes, states[:, 3]) @ chain.transition  # (n, n_psi)
-            law_row = np.repeat(np.arange(n), n_act)
+            psi = states[:, 3]
+            idx, wts = _node_pairs(chain.nodes, psi)
+            row_nodes = np.repeat(idx, n_act, axis=0)
+            row_wts = np.repeat(wts, n_act, axis=0)
+            fwd = np.repeat(chain.forward_shortening(p.v0, psi), n_act)
             x0 = np.repeat(states[:, 0], n_act)
             y0 = np.repeat(states[:, 1], n_act)
-            theta = (offsets[:, None] + self.angles[None, :]).ravel()
+            theta = (c * psi[:, None] + self.angles[None, :]).ravel()
             weights = None
         else:
             law = chain.laws[min(k, chain.laws.shape[0] - 1)]
             nodes = np.flatnonzero(law > 1e-9)
             weights = law[nodes] / law[nodes].sum()
-            laws = chain.transition[nodes]  # (n_nodes, n_psi)
             n_nodes = nodes.shape[0]
-            law_row = np.tile(np.repeat(np.arange(n_nodes), n_act), n)
+            per = np.repeat(nodes, n_act)  # the rows of one particle: (node, action)
+            row_nodes = np.tile(np.column_stack([per, per]), (n, 1))
+            row_wts = np.tile(np.column_stack([np.ones(per.shape[0]), np.zeros(per.shape[0])]),
+                              (n, 1))
+            fwd = np.tile(chain.forward_shortening(p.v0, chain.nodes[per]), n)
             x0 = np.repeat(states[:, 0], n_nodes * n_act)
             y0 = np.repeat(states[:, 1], n_nodes * n_act)
             theta = np.tile((c * chain.nodes[nodes][:, None] + self.angles[None, :]).ravel(), n)
@@ -719,29 +971,29 @@ class DPPolicy:
                             np.zeros(m), np.zeros(m, bool))
         q = np.empty(m)
         g = sol.grid
-        _lookahead_q(event, event_time, x, y, law_row, np.ascontiguousarray(laws), t0, last,
-                     values, g.lo, g.h, g.n, p.goal[0], p.goal[1], p.decision_dt,
-                     TRAIN_GAMMA, REWARD_TARGET, PENALTY_PER_DISTANCE, HIT_TIE_BREAK, q)
+        _lookahead_q(event, event_time, x0, y0, x, y, np.cos(theta), np.sin(theta), fwd,
+                     np.ascontiguousarray(row_nodes), np.ascontiguousarray(row_wts),
+                     self._lat, self._lat_w, t0, last, w_v, u_v, g.lo, g.h, g.n, p.goal[0],
+                     p.goal[1], p.target_radius(sol.a_p) ** 2, p.box_half_width, p.substeps,
+                     p.decision_dt, TRAIN_GAMMA, REWARD_TARGET, PENALTY_PER_DISTANCE,
+                     HIT_TIE_BREAK, self._correlated, sol.settings.within_step, q)
         if weights is None:
             return np.argmax(q.reshape(n, n_act), axis=1).astype(np.int64)
         q = q.reshape(n, weights.shape[0], n_act)
         return np.argmax(np.einsum("j,ija->ia", weights, q), axis=1).astype(np.int64)
 
 
-def _node_weights(nodes: np.ndarray, psi: np.ndarray) -> np.ndarray:
-    """(n, n_nodes): psi as linear weights on its two nearest nodes (clamped at the ends)."""
-    out = np.zeros((psi.shape[0], nodes.shape[0]))
+def _node_pairs(nodes: np.ndarray, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(indices, weights), each (n, 2): psi as linear weights on its two nearest nodes
+    (clamped at the ends)."""
+    n = psi.shape[0]
     if nodes.shape[0] == 1:
-        out[:, 0] = 1.0
-        return out
+        return np.zeros((n, 2), np.int64), np.column_stack([np.ones(n), np.zeros(n)])
     d = nodes[1] - nodes[0]
     u = np.clip((psi - nodes[0]) / d, 0.0, nodes.shape[0] - 1.0)
     i = np.minimum(np.floor(u).astype(np.int64), nodes.shape[0] - 2)
     f = u - i
-    rows = np.arange(psi.shape[0])
-    out[rows, i] = 1.0 - f
-    out[rows, i + 1] += f
-    return out
+    return np.column_stack([i, i + 1]), np.column_stack([1.0 - f, f])
 
 
 class HeadingSequencePolicy:
