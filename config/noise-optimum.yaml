@@ -1,13 +1,12 @@
 # The noise-aware optimum beside the learners (docs/noise_optimum.md; docs/results.md, "The
 # noise-aware optimum"): the readings study's noisy trainings (config/readings.yaml, the same
-# settings, so that its trainings and rollouts are up to date) restricted to the default
-# learner under the noise readings rescaled and paper, and the stochastic DP of each reading
-# at Pe 1e4, 1e3 and 100 (w = pi, a_p = 1, 10,000 trajectories per controller). The cell
-# {noise_reading: paper_rates} is left out: a case costs about 8 min on a free core (the
-# QMDP controller's lookahead, 11 psi nodes x 64 headings per particle and decision, is 5 of
-# them), 30 on the shared machine, and the DP's model leaves out psi's fluctuation within a
-# decision, which dominates under paper_rates (docs/noise_optimum.md). Adding it back is one
-# line. The learners' rows of
+# settings, so that its trainings and rollouts are up to date) restricted to the three noise
+# readings of the default learner, and the stochastic DP of each reading at Pe 1e4, 1e3 and
+# 100 (w = pi, a_p = 1, 10,000 trajectories per controller). The DP models psi's
+# fluctuation within a decision (noise_optimum.within_step, the default since code version
+# 2), which dominates under paper_rates (alpha Delta t = 1.25: psi decorrelates inside a
+# decision; docs/noise_optimum.md), so the paper_rates cell is in. COST: see
+# docs/noise_optimum.md ("Cost"). The learners' rows of
 # results/tables/noise_optimum.csv are their rollouts at a_p = 1 at each of those Pe (at 100
 # the study's own, at 1e4 and 1e3 one radius each: sabp.workflow_grid.noise_optimum_learners).
 # Run in a copy of the readings study's results:
@@ -34,6 +33,7 @@ studies:
     cells:
       - {}
       - {noise_reading: paper}
+      - {noise_reading: paper_rates}
 noise_optimum:
   pe: [1.0e+4, 1.0e+3, 100]
   trajectories: 10000

@@ -492,6 +492,16 @@ properties:
       stored_decisions:
         description: decisions whose value function the policy file keeps (null - all)
         anyOf: [{type: integer, minimum: 1}, {type: "null"}]
+      within_step:
+        description: >-
+          model psi's fluctuation within a decision (the end point's lateral scatter, its
+          correlation with the next psi, the forward shortening); false - the heading held
+          at psi's conditional mean over the step (code version 1)
+        type: boolean
+      lateral_points:
+        description: Gauss-Hermite points of the lateral scatter (odd)
+        type: integer
+        minimum: 1
   astar:
     type: object
     default: {}

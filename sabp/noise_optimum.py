@@ -460,27 +460,23 @@ def _bilinear(field, j, x, y, lo, inv_h, n):
 
 
 @nb.njit(inline="always")
-def _bilinear_shifted(field, shift, j, x, y, nx, ny, lo, inv_h, n, correlated):
-    """field[j] at (x, y), bilinear, plus (nx, ny) . the gradient of shift[j]'s bilinear
-    interpolant there (the correlated part of the lateral scatter to first order; skipped
-    unless ``correlated``); clamped to the grid."""
+def _grad_dot(field, j, x, y, nx, ny, lo, inv_h, n):
+    """(nx, ny) . the gradient of field[j]'s bilinear interpolant at (x, y), clamped to the
+    grid: the correlated part of the lateral scatter to first order (``field`` holds the
+    next decision's fields with the covariance weights)."""
     u = (x - lo) * inv_h
     v = (y - lo) * inv_h
     i = min(max(int(math.floor(u)), 0), n - 2)
     k = min(max(int(math.floor(v)), 0), n - 2)
     fu = min(max(u - i, 0.0), 1.0)
     fv = min(max(v - k, 0.0), 1.0)
-    out = ((1.0 - fu) * ((1.0 - fv) * field[j, i, k] + fv * field[j, i, k + 1])
-           + fu * ((1.0 - fv) * field[j, i + 1, k] + fv * field[j, i + 1, k + 1]))
-    if correlated:
-        s00 = shift[j, i, k]
-        s01 = shift[j, i, k + 1]
-        s10 = shift[j, i + 1, k]
-        s11 = shift[j, i + 1, k + 1]
-        gx = (1.0 - fv) * (s10 - s00) + fv * (s11 - s01)
-        gy = (1.0 - fu) * (s01 - s00) + fu * (s11 - s10)
-        out += (nx * gx + ny * gy) * inv_h
-    return out
+    s00 = field[j, i, k]
+    s01 = field[j, i, k + 1]
+    s10 = field[j, i + 1, k]
+    s11 = field[j, i + 1, k + 1]
+    gx = (1.0 - fv) * (s10 - s00) + fv * (s11 - s01)
+    gy = (1.0 - fu) * (s01 - s00) + fu * (s11 - s10)
+    return (nx * gx + ny * gy) * inv_h
 
 
 @nb.njit(cache=True, nogil=True, **INTEGRATOR_FLAGS)
@@ -494,13 +490,15 @@ def _backward_step(coef, harm_t, cos_t, sin_t, fwd, lat, lat_w, belief, lo, h, n
     ``cos_t``/``sin_t`` that heading's direction, ``fwd`` (psi node) the mean forward
     shortening of the step along it, ``lat``/``lat_w`` the lateral scatter's quadrature
     points (distances along the heading's normal) and weights: each (psi node, action) ends
-    at ``lat`` points. ``reach`` bounds the length of a step (a node farther than it from the
-    target disc cannot hit it). w_* are the next decision's fields averaged over psi's
-    transition (w[j] = sum_m P[j, m] field[m]), u_* the same with the covariance weights
-    (``PsiChain.covariance_weights``: the lateral offset's correlation with the next psi,
-    used when ``correlated``): values, success probabilities and E[arrival time; success]
-    of the optimal controller (observe psi) and of the QMDP controller. Writes this
-    decision's fields. Returns the backups done (one per (node, psi node, action))."""
+    at ``lat`` points about its mean end point. ``reach`` bounds the length of a step (a node
+    farther than it from the target disc cannot hit it). w_* are the next decision's fields
+    averaged over psi's transition (w[j] = sum_m P[j, m] field[m]), u_* the same with the
+    covariance weights (``PsiChain.covariance_weights``: the lateral offset's correlation
+    with the next psi, to first order: the derivative of u along the normal at the mean end
+    point, times the weight of the running points; used when ``correlated``): values,
+    success probabilities and E[arrival time; success] of the optimal controller (observe
+    psi) and of the QMDP controller. Writes this decision's fields. Returns the backups done
+    (one per (node, psi node, action))."""
     n_psi = v.shape[0]
     n_ja = harm_t.shape[1]
     n_act = n_ja // n_psi
@@ -542,39 +540,52 @@ def _backward_step(coef, harm_t, cos_t, sin_t, fwd, lat, lat_w, belief, lo, h, n
                     yc[ja] += sh * harm_t[hh, ja]
             near = (x0 - goal_x) ** 2 + (y0 - goal_y) ** 2 <= reach2
             edge = abs(x0) > box - edge_reach or abs(y0) > box - edge_reach
+            events = near or edge or last
             for g in range(n_g):
                 d = lat[g]
                 for ja in range(n_ja):
-                    kind = _RUNNING
-                    f = 1.0
-                    x1 = xc[ja] - d * sin_t[ja]
-                    y1 = yc[ja] + d * cos_t[ja]
-                    if near or edge:
-                        kind, f, x1, y1 = _segment(x0, y0, x1, y1, goal_x, goal_y, r2, box,
-                                                   substeps, segment_test)
-                    kinds[g, ja] = kind
-                    fr[g, ja] = f
-                    xe[g, ja] = x1
-                    ye[g, ja] = y1
+                    xe[g, ja] = xc[ja] - d * sin_t[ja]
+                    ye[g, ja] = yc[ja] + d * cos_t[ja]
+                if near or edge:
+                    for ja in range(n_ja):
+                        kind, f, x1, y1 = _segment(x0, y0, xe[g, ja], ye[g, ja], goal_x,
+                                                   goal_y, r2, box, substeps, segment_test)
+                        kinds[g, ja] = kind
+                        fr[g, ja] = f
+                        xe[g, ja] = x1
+                        ye[g, ja] = y1
+                elif last:
+                    for ja in range(n_ja):
+                        kinds[g, ja] = _RUNNING
+                        fr[g, ja] = 1.0
             for j in range(n_psi):
                 best = -np.inf
                 best_a = 0
                 for a in range(n_act):
                     ja = j * n_act + a
-                    q = 0.0
-                    for g in range(n_g):
-                        q += lat_w[g] * _point_q(
-                            kinds[g, ja], fr[g, ja], xe[g, ja], ye[g, ja], j, -sin_t[ja],
-                            cos_t[ja], last, decision_dt, gamma, reward_target, penalty, tie,
-                            goal_x, goal_y, w_v, u_v, lo, inv_h, n, correlated)
+                    if events:
+                        q = _transition_q(kinds, fr, xe, ye, xc[ja], yc[ja], ja, j,
+                                          -sin_t[ja], cos_t[ja], lat_w, last, decision_dt,
+                                          gamma, reward_target, penalty, tie, goal_x, goal_y,
+                                          w_v, u_v, lo, inv_h, n, correlated)
+                    else:  # every point runs (the common case): no event tests
+                        acc = 0.0
+                        for g in range(n_g):
+                            acc += lat_w[g] * _bilinear(w_v, j, xe[g, ja], ye[g, ja], lo,
+                                                        inv_h, n)
+                        if correlated:
+                            acc += _grad_dot(u_v, j, xc[ja], yc[ja], -sin_t[ja], cos_t[ja],
+                                             lo, inv_h, n)
+                        q = -decision_dt + gamma * acc
                     q_all[ja] = q
                     if q > best:
                         best = q
                         best_a = ja
                 v[j, ix, iy] = best
                 s[j, ix, iy], m[j, ix, iy] = _success_time(
-                    kinds, fr, xe, ye, best_a, j, -sin_t[best_a], cos_t[best_a], lat_w, last,
-                    t_k, decision_dt, w_s, w_m, u_s, u_m, lo, inv_h, n, correlated)
+                    kinds, fr, xe, ye, xc[best_a], yc[best_a], best_a, j, -sin_t[best_a],
+                    cos_t[best_a], lat_w, events, last, t_k, decision_dt, w_s, w_m, u_s, u_m,
+                    lo, inv_h, n, correlated)
             # QMDP: the action best against psi's law at this decision, psi unseen
             best = -np.inf
             aq = 0
@@ -587,52 +598,76 @@ def _backward_step(coef, harm_t, cos_t, sin_t, fwd, lat, lat_w, belief, lo, h, n
                     aq = a
             for j in range(n_psi):
                 ja = j * n_act + aq
-                q = 0.0
-                for g in range(n_g):
-                    q += lat_w[g] * _point_q(
-                        kinds[g, ja], fr[g, ja], xe[g, ja], ye[g, ja], j, -sin_t[ja],
-                        cos_t[ja], last, decision_dt, gamma, reward_target, penalty, tie,
-                        goal_x, goal_y, w_vq, u_vq, lo, inv_h, n, correlated)
+                if events:
+                    q = _transition_q(kinds, fr, xe, ye, xc[ja], yc[ja], ja, j, -sin_t[ja],
+                                      cos_t[ja], lat_w, last, decision_dt, gamma,
+                                      reward_target, penalty, tie, goal_x, goal_y, w_vq, u_vq,
+                                      lo, inv_h, n, correlated)
+                else:
+                    acc = 0.0
+                    for g in range(n_g):
+                        acc += lat_w[g] * _bilinear(w_vq, j, xe[g, ja], ye[g, ja], lo, inv_h,
+                                                    n)
+                    if correlated:
+                        acc += _grad_dot(u_vq, j, xc[ja], yc[ja], -sin_t[ja], cos_t[ja], lo,
+                                         inv_h, n)
+                    q = -decision_dt + gamma * acc
                 vq[j, ix, iy] = q
                 sq[j, ix, iy], mq[j, ix, iy] = _success_time(
-                    kinds, fr, xe, ye, ja, j, -sin_t[ja], cos_t[ja], lat_w, last, t_k,
-                    decision_dt, w_sq, w_mq, u_sq, u_mq, lo, inv_h, n, correlated)
+                    kinds, fr, xe, ye, xc[ja], yc[ja], ja, j, -sin_t[ja], cos_t[ja], lat_w,
+                    events, last, t_k, decision_dt, w_sq, w_mq, u_sq, u_mq, lo, inv_h, n,
+                    correlated)
     return n * n * n_ja
 
 
 @nb.njit(inline="always")
-def _point_q(kind, f, x1, y1, j, nx, ny, last, decision_dt, gamma, reward_target, penalty,
-             tie, goal_x, goal_y, w_v, u_v, lo, inv_h, n, correlated):
-    """Q of one quadrature point of a transition: its reward and gamma V of the next
-    decision (psi's transition from node j, with the correlated shift along (nx, ny))."""
-    if kind == _TARGET:
-        return -decision_dt + reward_target - tie * f
-    if kind == _EXIT or last:
-        return -decision_dt - penalty * math.hypot(x1 - goal_x, y1 - goal_y)
-    return -decision_dt + gamma * _bilinear_shifted(w_v, u_v, j, x1, y1, nx, ny, lo, inv_h, n,
-                                                    correlated)
+def _transition_q(kinds, fr, xe, ye, xc, yc, ja, j, nx, ny, lat_w, last, decision_dt, gamma,
+                  reward_target, penalty, tie, goal_x, goal_y, w_v, u_v, lo, inv_h, n,
+                  correlated):
+    """Q of transition ja over its lateral quadrature points (their events tested): the
+    rewards, gamma V of the next decision (psi's transition from node j) at the running
+    points, and the correlated shift's first order at the mean end point (xc, yc) times
+    their weight."""
+    q = 0.0
+    running = 0.0
+    for g in range(lat_w.shape[0]):
+        kind = kinds[g, ja]
+        wg = lat_w[g]
+        if kind == _TARGET:
+            q += wg * (-decision_dt + reward_target - tie * fr[g, ja])
+        elif kind == _EXIT or last:
+            q += wg * (-decision_dt - penalty * math.hypot(xe[g, ja] - goal_x,
+                                                           ye[g, ja] - goal_y))
+        else:
+            q += wg * (-decision_dt + gamma * _bilinear(w_v, j, xe[g, ja], ye[g, ja], lo,
+                                                        inv_h, n))
+            running += wg
+    if correlated and running > 0.0:
+        q += gamma * running * _grad_dot(u_v, j, xc, yc, nx, ny, lo, inv_h, n)
+    return q
 
 
 @nb.njit(inline="always")
-def _success_time(kinds, fr, xe, ye, ja, j, nx, ny, lat_w, last, t_k, decision_dt, w_s, w_m,
-                  u_s, u_m, lo, inv_h, n, correlated):
+def _success_time(kinds, fr, xe, ye, xc, yc, ja, j, nx, ny, lat_w, events, last, t_k,
+                  decision_dt, w_s, w_m, u_s, u_m, lo, inv_h, n, correlated):
     """(success probability, E[arrival time; success]) of transition ja over its lateral
-    quadrature points."""
+    quadrature points (``events``: they were tested; else all run)."""
     s_out = 0.0
     m_out = 0.0
+    running = 0.0
     for g in range(lat_w.shape[0]):
-        kind = kinds[g, ja]
+        kind = kinds[g, ja] if events else _RUNNING
         wg = lat_w[g]
         if kind == _TARGET:
             s_out += wg
             m_out += wg * (t_k + fr[g, ja] * decision_dt)
         elif not (kind == _EXIT or last):
-            x1 = xe[g, ja]
-            y1 = ye[g, ja]
-            s_out += wg * _bilinear_shifted(w_s, u_s, j, x1, y1, nx, ny, lo, inv_h, n,
-                                            correlated)
-            m_out += wg * _bilinear_shifted(w_m, u_m, j, x1, y1, nx, ny, lo, inv_h, n,
-                                            correlated)
+            s_out += wg * _bilinear(w_s, j, xe[g, ja], ye[g, ja], lo, inv_h, n)
+            m_out += wg * _bilinear(w_m, j, xe[g, ja], ye[g, ja], lo, inv_h, n)
+            running += wg
+    if correlated and running > 0.0:
+        s_out += running * _grad_dot(u_s, j, xc, yc, nx, ny, lo, inv_h, n)
+        m_out += running * _grad_dot(u_m, j, xc, yc, nx, ny, lo, inv_h, n)
     return s_out, m_out
 
 
@@ -864,6 +899,7 @@ def _lookahead_q(event, event_time, x0, y0, xe, ye, cos_r, sin_r, fwd_r, row_nod
         xc = xe[r] - fwd_r[r] * cos_r[r]
         yc = ye[r] - fwd_r[r] * sin_r[r]
         q = 0.0
+        running = 0.0
         for g in range(lat.shape[0]):
             kind, f, x1, y1 = _RUNNING, 1.0, xc + lat[g] * nx, yc + lat[g] * ny
             if within:
@@ -878,10 +914,17 @@ def _lookahead_q(event, event_time, x0, y0, xe, ye, cos_r, sin_r, fwd_r, row_nod
                 for c in range(row_nodes.shape[1]):
                     wgt = row_wts[r, c]
                     if wgt > 0.0:
-                        acc += wgt * _bilinear_shifted(w_v, u_v, row_nodes[r, c], x1, y1, nx,
-                                                       ny, lo, inv_h, n, correlated)
+                        acc += wgt * _bilinear(w_v, row_nodes[r, c], x1, y1, lo, inv_h, n)
                 qg = -decision_dt + gamma * acc
+                running += lat_w[g]
             q += lat_w[g] * qg
+        if correlated and running > 0.0:
+            acc = 0.0
+            for c in range(row_nodes.shape[1]):
+                wgt = row_wts[r, c]
+                if wgt > 0.0:
+                    acc += wgt * _grad_dot(u_v, row_nodes[r, c], xc, yc, nx, ny, lo, inv_h, n)
+            q += gamma * running * acc
         out[r] = q
 
 

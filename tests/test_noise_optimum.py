@@ -16,13 +16,15 @@ from sabp.noise_optimum import (
     NoiseOptimum,
     NoiseOptimumSettings,
     fit_error,
+    ou_step_moments,
     psi_chain,
     rouwenhorst,
     simulate_training_mdp,
     solve,
+    step_moments,
 )
 from sabp.params import PhysicsParams
-from sabp.physics import TARGET
+from sabp.physics import TARGET, Integrator
 from sabp.rollout import simulate
 from tests.conftest import noise_optimum_table
 
@@ -99,6 +101,35 @@ def test_save_and_load(tmp_path):
     k = 27
     expect = k - 20 * math.ceil((k - 8 + 1) / 20)
     assert np.array_equal(back.value_slice(k), back.values[expect])
+    for f in dataclasses.fields(sol.chain):  # psi's moments within a step too
+        if not isinstance(getattr(sol.chain, f.name), np.ndarray):
+            assert getattr(back.chain, f.name) == getattr(sol.chain, f.name), f.name
+    assert back.settings.within_step and back.chain.integral_std > 0
+
+
+def test_a_file_of_code_version_1_loads_as_its_model(tmp_path):
+    """A solution written before the step model existed has neither the setting nor psi's
+    moments within a step: it is read back as within_step: false (its model)."""
+    import json
+
+    p = small_rotating()
+    sol = solve(p, OMEGA, 100.0, 1.0, NoiseOptimumSettings(spacing=1.0, stored_decisions=2,
+                                                           within_step=False))
+    path = sol.save(tmp_path / "solution.npz")
+    with np.load(path) as d:
+        arrays = {k: d[k] for k in d.files}
+    meta = json.loads(bytes(arrays["metadata_json"]).decode())
+    for key in ("within_step", "lateral_points"):
+        del meta["settings"][key]
+    for key in [k for k in meta if k.startswith("psi_") and k not in (
+            "psi_mean_factor", "psi_stationary_std", "psi_node_values")]:
+        del meta[key]
+    arrays["metadata_json"] = np.frombuffer(json.dumps(meta).encode(), np.uint8)
+    np.savez(tmp_path / "old.npz", **arrays)
+    back = NoiseOptimum.load(tmp_path / "old.npz")
+    assert not back.settings.within_step and back.chain.integral_std == 0.0
+    assert back.chain.rho == pytest.approx(sol.chain.rho)
+    assert DPPolicy(back, "qmdp").act(np.array([[-5.0, 0.0, 0.0, 0.0]])).shape == (1,)
 
 
 def test_psi_chain_has_the_ou_moments():
@@ -122,6 +153,97 @@ def test_psi_chain_has_the_ou_moments():
     assert fast.pe == pytest.approx(100.0 / p.v0)
 
 
+def test_the_step_model_has_the_integrators_moments():
+    """psi within a decision under paper_rates at Pe = 100 (alpha Delta t = 1.25: psi
+    decorrelates inside the step): the end point's lateral scatter about the model's mean
+    end point, its covariance with the next psi and the forward shortening, against a
+    Monte-Carlo of the project's noisy integrator (no barrier) from psi_0 = one std."""
+    p = PhysicsParams(U0=0.0, noise_reading="paper_rates", box_half_width=1e6)
+    chain = psi_chain(p, 100.0, 1.0, NoiseOptimumSettings())
+    assert chain.alpha * p.decision_dt == pytest.approx(1.25)
+    n, psi0, theta = 200_000, chain.stationary_std, 0.3
+    integ = Integrator(p, 0.0, 1.0, 100.0, stop_at_wall=False, stop_at_target=False)
+    x, y, psi = np.zeros(n), np.zeros(n), np.full(n, psi0)
+    integ.advance(x, y, psi, np.full(n, theta), np.ones(n, bool), 0.0,
+                  integ.draw_normals(np.random.default_rng(0), n), np.zeros(n, np.int8),
+                  np.zeros(n), np.zeros(n), np.zeros(n, bool))
+    phi = theta + chain.mean_factor * psi0  # the model's heading: psi at its mean c psi_0
+    forward = x * math.cos(phi) + y * math.sin(phi)
+    lateral = -x * math.sin(phi) + y * math.cos(phi)
+    lat_std = p.v0 * chain.integral_std
+    # sampling errors (200,000 draws): 0.2 % of the std, 0.3 % of the covariance
+    assert abs(lateral.mean()) < 0.01 * lat_std
+    assert lateral.std() == pytest.approx(lat_std, rel=0.01)
+    d_end = psi - chain.rho * psi0
+    cov = p.v0 * chain.bridge_slope * chain.stationary_std**2 * (1 - chain.rho**2)
+    assert np.mean(lateral * d_end) == pytest.approx(cov, rel=0.02)
+    shortening = p.v0 * p.decision_dt - forward.mean()
+    assert shortening == pytest.approx(float(chain.forward_shortening(p.v0, psi0)), rel=0.02)
+    # the scatter is not small: 0.074 per decision, and half of it is correlated with psi_1
+    assert 0.07 < lat_std < 0.08 and cov / (lat_std * chain.stationary_std) > 0.6
+    # the chain's covariance weights carry that covariance exactly (the rows' variance is
+    # sigma^2 (1 - rho^2) at every node)
+    assert np.allclose(chain.covariance_weights(p.v0) @ chain.nodes, cov)
+    # without the setting there is none of it (the model of code version 1)
+    old = psi_chain(p, 100.0, 1.0, NoiseOptimumSettings(within_step=False))
+    assert old.integral_std == 0.0 and old.bridge_slope == 0.0 and old.forward_var == 0.0
+
+
+def test_step_moments_tend_to_the_continuous_ous():
+    """The integrator's exact moments (its 50 substeps) differ from the continuous OU's by
+    a few %; with many substeps they tend to the closed forms of docs/noise_optimum.md."""
+    for alpha, var in ((1.0, 0.01), (25.0, 0.01), (1.0, 0.25)):
+        fine = step_moments(alpha, var, 0.05, 20_000)
+        closed = ou_step_moments(alpha, var, 0.05)
+        for name in ("mean_factor", "integral_var", "end_cov", "end_var", "forward_var",
+                     "bridge_slope", "bridge_var"):
+            assert getattr(fine, name) == pytest.approx(closed[name], rel=2e-3), name
+        coarse = step_moments(alpha, var, 0.05, 50)
+        assert coarse.integral_var == pytest.approx(closed["integral_var"], rel=0.04)
+
+
+def test_the_noise_cost_matches_the_integrator_under_paper_rates():
+    """A straight run without barrier (S to G, 10 apart) under paper_rates, where psi
+    decorrelates within a decision: the time the noise costs the DP's controllers, as the
+    DP predicts it and as the noisy integrator gives it in the training MDP (2,000
+    trajectories), within 20 %. The model without psi's fluctuation within the step misses
+    most of it. At Pe = 10 (psi's std 0.32 rad): at Pe = 100 the cost (0.0025) is of the
+    order of the DP's own discretisation error at h = 0.5 (docs/noise_optimum.md)."""
+    p = dataclasses.replace(small_rotating(), U0=0.0, noise_reading="paper_rates")
+    free = solve(p, 0.0, math.inf, 1.0, NoiseOptimumSettings(spacing=0.5))
+    t_free = free.predictions["observe_psi_time"]
+    _, t_sim_free = target_time(free, "observe_psi", math.inf, 1)
+    cost = {}
+    for within in (True, False):
+        sol = solve(p, 0.0, 10.0, 1.0, NoiseOptimumSettings(spacing=0.5, within_step=within))
+        for controller in ("observe_psi", "qmdp"):
+            success, t_sim = target_time(sol, controller, 10.0, 2000)
+            assert success == 1.0 and sol.predictions[f"{controller}_success"] > 0.999
+            cost[within, controller] = (sol.predictions[f"{controller}_time"] - t_free,
+                                        t_sim - t_sim_free)
+    for controller in ("observe_psi", "qmdp"):
+        predicted, simulated = cost[True, controller]
+        assert simulated > 0.015  # 4 % of the run
+        assert predicted == pytest.approx(simulated, rel=0.2), (controller, cost)
+        old, _ = cost[False, controller]
+        assert old < 0.7 * simulated, (controller, cost)
+
+
+def test_rescaled_at_large_pe_is_unchanged_by_the_step_model():
+    """Under rescaled at Pe = 1e4 psi's fluctuation within a decision is tiny (lateral
+    scatter 0.002 per decision): the predictions with and without it agree, the times
+    within a quarter of a substep (the hit test's time quantum; measured: 0.1 substep)."""
+    p = small_rotating()
+    new, old = (solve(p, OMEGA, 1e4, 1.0, NoiseOptimumSettings(spacing=0.5, within_step=w))
+                for w in (True, False))
+    assert p.v0 * new.chain.integral_std < 0.003
+    for c in ("observe_psi", "qmdp"):
+        assert new.predictions[f"{c}_success"] == pytest.approx(
+            old.predictions[f"{c}_success"], abs=1e-6)
+        assert new.predictions[f"{c}_time"] == pytest.approx(old.predictions[f"{c}_time"],
+                                                            abs=0.25 * p.substep_dt)
+
+
 def test_fit_of_the_integrator_is_close():
     p = small_rotating()
     err = fit_error(p, OMEGA, 1.0, NoiseOptimumSettings(spacing=1.0), samples=400)
@@ -140,6 +262,8 @@ def test_bad_input_is_rejected_naming_the_key():
         psi_chain(PhysicsParams(noise_reading="paper"), 10.0, 1.0, NoiseOptimumSettings())
     with pytest.raises(ValueError, match=r"noise_optimum\.psi_nodes"):
         NoiseOptimumSettings(psi_nodes=10)
+    with pytest.raises(ValueError, match=r"noise_optimum\.lateral_points"):
+        NoiseOptimumSettings(lateral_points=2)
     with pytest.raises(ValueError, match=r"noise_optimum\.spacing"):
         NoiseOptimumSettings(spacing=0)
     with pytest.raises(ValueError, match=r"unknown key\(s\) in noise_optimum"):
