@@ -18,7 +18,10 @@ disc, -100 R_g on leaving the box or at T_max, gamma) by backward induction over
 - transitions: the project's integrator (``Integrator``, its substeps and drift), run once
   per (node, phase) at ``fit_headings`` headings, its end point expanded in ``harmonics``
   Fourier harmonics of the heading (the end point is smooth in it); within a decision the
-  heading is theta + c psi with c psi the conditional mean of psi over the step.
+  heading is theta + c psi with c psi the conditional mean of psi over the step, and psi's
+  fluctuation inside the step (``within_step``) scatters the end point laterally (on
+  Gauss-Hermite points), correlated with the next psi (to first order, through fields of
+  covariance-weighted values), and shortens the step.
 
 Two controllers: ``observe_psi`` (the optimum when psi is seen: an upper bound on every
 policy of (x, y, t)) and ``qmdp`` (psi not seen: the action that maximises the optimal Q
