@@ -5,8 +5,11 @@
 # 100 (w = pi, a_p = 1, 10,000 trajectories per controller). The DP models psi's
 # fluctuation within a decision (noise_optimum.within_step, the default since code version
 # 2), which dominates under paper_rates (alpha Delta t = 1.25: psi decorrelates inside a
-# decision; docs/noise_optimum.md), so the paper_rates cell is in. COST: see
-# docs/noise_optimum.md ("Cost"). The learners' rows of
+# decision; docs/noise_optimum.md), so the paper_rates cell is in (with it the rollouts of
+# its learners at Pe 1e4 and 1e3, one radius each). A case (the DP and its rollouts) costs
+# about 5.5 CPU minutes, the DP 2.2 of them (code version 1: about 4, the DP 0.9); the DP
+# alone took 5-8 wall minutes on the shared machine at load 4-5 (docs/noise_optimum.md,
+# "Cost of code version 2"); 9 cases. The learners' rows of
 # results/tables/noise_optimum.csv are their rollouts at a_p = 1 at each of those Pe (at 100
 # the study's own, at 1e4 and 1e3 one radius each: sabp.workflow_grid.noise_optimum_learners).
 # Run in a copy of the readings study's results:
