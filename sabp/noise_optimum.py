@@ -450,14 +450,19 @@ def _segment(x0, y0, x1, y1, goal_x, goal_y, r2, box, substeps, segment_test):
 
 
 @nb.njit(inline="always")
-def _bilinear(field, j, x, y, lo, inv_h, n):
-    """field[j] (n x n nodes, [ix, iy]) at (x, y), bilinear; clamped to the grid."""
+def _cell(x, y, lo, inv_h, n):
+    """(i, k, fu, fv): the grid cell of (x, y) and the position in it, clamped to the grid."""
     u = (x - lo) * inv_h
     v = (y - lo) * inv_h
     i = min(max(int(math.floor(u)), 0), n - 2)
     k = min(max(int(math.floor(v)), 0), n - 2)
-    fu = min(max(u - i, 0.0), 1.0)
-    fv = min(max(v - k, 0.0), 1.0)
+    return i, k, min(max(u - i, 0.0), 1.0), min(max(v - k, 0.0), 1.0)
+
+
+@nb.njit(inline="always")
+def _bilinear(field, j, x, y, lo, inv_h, n):
+    """field[j] (n x n nodes, [ix, iy]) at (x, y), bilinear; clamped to the grid."""
+    i, k, fu, fv = _cell(x, y, lo, inv_h, n)
     return ((1.0 - fu) * ((1.0 - fv) * field[j, i, k] + fv * field[j, i, k + 1])
             + fu * ((1.0 - fv) * field[j, i + 1, k] + fv * field[j, i + 1, k + 1]))
 
@@ -467,12 +472,7 @@ def _grad_dot(field, j, x, y, nx, ny, lo, inv_h, n):
     """(nx, ny) . the gradient of field[j]'s bilinear interpolant at (x, y), clamped to the
     grid: the correlated part of the lateral scatter to first order (``field`` holds the
     next decision's fields with the covariance weights)."""
-    u = (x - lo) * inv_h
-    v = (y - lo) * inv_h
-    i = min(max(int(math.floor(u)), 0), n - 2)
-    k = min(max(int(math.floor(v)), 0), n - 2)
-    fu = min(max(u - i, 0.0), 1.0)
-    fv = min(max(v - k, 0.0), 1.0)
+    i, k, fu, fv = _cell(x, y, lo, inv_h, n)
     s00 = field[j, i, k]
     s01 = field[j, i, k + 1]
     s10 = field[j, i + 1, k]
