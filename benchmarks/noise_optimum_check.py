@@ -23,7 +23,13 @@ import time
 import numpy as np
 import yaml
 
-from sabp.noise_optimum import CONTROLLERS, DPPolicy, NoiseOptimumSettings, simulate_training_mdp
+from sabp.noise_optimum import (
+    CONTROLLERS,
+    DPPolicy,
+    NoiseOptimumSettings,
+    simulate_training_mdp,
+    solve,
+)
 from sabp.params import PhysicsParams
 from sabp.physics import TARGET
 
@@ -38,8 +44,6 @@ def main() -> None:
     ap.add_argument("--setting", action="append", default=[],
                     help="a NoiseOptimumSettings field, key=value (YAML value)")
     args = ap.parse_args()
-    from sabp.noise_optimum import solve
-
     physics = PhysicsParams(noise_reading=args.reading)
     settings = NoiseOptimumSettings.from_dict(
         {k: yaml.safe_load(v) for k, v in (s.split("=", 1) for s in args.setting)})
