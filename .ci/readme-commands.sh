@@ -150,7 +150,7 @@ for cmd in "snakemake --cores 2" \
   "snakemake --cores 2 --configfile config/phase-diagram.yaml" \
   "snakemake --cores 2 --configfile config/readings.yaml" \
   "snakemake --cores 2 --configfile config/learners.yaml" \
-  "snakemake --cores 1 --configfile config/noise-optimum.yaml"; do
+  "snakemake --cores 2 --configfile config/noise-optimum.yaml"; do
   step "$cmd" -n
 done
 

@@ -13,7 +13,7 @@
 # results/tables/noise_optimum.csv are their rollouts at a_p = 1 at each of those Pe (at 100
 # the study's own, at 1e4 and 1e3 one radius each: sabp.workflow_grid.noise_optimum_learners).
 # Run in a copy of the readings study's results:
-#   snakemake --cores 1 --configfile config/noise-optimum.yaml
+#   snakemake --cores 2 --configfile config/noise-optimum.yaml
 physics: {}
 training: {}      # the default learner
 rollout: {trajectories: 2000, n_paths: 5, root_seed: 0}
