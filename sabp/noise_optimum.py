@@ -180,7 +180,8 @@ def step_moments(alpha: float, variance: float, decision_dt: float,
     variance ``variance``. With eta_r (r = 0..N-1) the substep noises,
     I - c psi_0 Delta t = sum_r a_r eta_r, psi_1 - rho psi_0 = sum_r b_r eta_r with
     a_r = q dt (1 - d^{N-1-r}) / (1 - d), b_r = q d^{N-1-r}, q^2 = variance (1 - d^2).
-    (Their limits as dt -> 0 are the continuous OU's, docs/noise_optimum.md.)"""
+    (Their limits as dt -> 0 are the continuous OU's, docs/noise_optimum.md; a test checks
+    them against the closed forms.)"""
     n = int(substeps)
     dt = decision_dt / n
     one_minus_d = -math.expm1(-alpha * dt)
@@ -195,22 +196,6 @@ def step_moments(alpha: float, variance: float, decision_dt: float,
         end_cov=float(q2 * np.sum(a * tail)), end_var=float(q2 * np.sum(tail * tail)),
         forward_var=float(dt * variance * np.sum(1.0 - powers**2)),
         forward_mean_sq=float(dt * np.sum((powers - c) ** 2)))
-
-
-def ou_step_moments(alpha: float, variance: float, decision_dt: float) -> dict[str, float]:
-    """The continuous OU's limits of ``step_moments`` (docs/noise_optimum.md): with
-    x = alpha Delta t, u = e^{-x}: c = (1 - u) / x; Var(I | psi_0) = variance / alpha^2
-    (2 x - 3 + 4 u - u^2); Cov(I, psi_1 | psi_0) = variance / alpha (1 - u)^2;
-    Var(psi_1 | psi_0) = variance (1 - u^2); beta = tanh(x / 2) / alpha; the bridge's
-    Var(I | psi_0, psi_1) = variance / alpha^2 (2 x - 4 tanh(x / 2))."""
-    x = alpha * decision_dt
-    u = math.exp(-x)
-    return {"mean_factor": (1.0 - u) / x,
-            "integral_var": variance / alpha**2 * (2 * x - 3 + 4 * u - u * u),
-            "end_cov": variance / alpha * (1 - u) ** 2, "end_var": variance * (1 - u * u),
-            "bridge_slope": math.tanh(x / 2) / alpha,
-            "bridge_var": variance / alpha**2 * (2 * x - 4 * math.tanh(x / 2)),
-            "forward_var": variance * (decision_dt + math.expm1(-2 * x) / (2 * alpha))}
 
 
 @dataclass(frozen=True)

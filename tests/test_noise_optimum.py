@@ -16,7 +16,6 @@ from sabp.noise_optimum import (
     NoiseOptimum,
     NoiseOptimumSettings,
     fit_error,
-    ou_step_moments,
     psi_chain,
     rouwenhorst,
     simulate_training_mdp,
@@ -187,6 +186,22 @@ def test_the_step_model_has_the_integrators_moments():
     # without the setting there is none of it (the model of code version 1)
     old = psi_chain(p, 100.0, 1.0, NoiseOptimumSettings(within_step=False))
     assert old.integral_std == 0.0 and old.bridge_slope == 0.0 and old.forward_var == 0.0
+
+
+def ou_step_moments(alpha: float, variance: float, decision_dt: float) -> dict[str, float]:
+    """Reference: the continuous OU's limits of ``step_moments`` (docs/noise_optimum.md): with
+    x = alpha Delta t, u = e^{-x}: c = (1 - u) / x; Var(I | psi_0) = variance / alpha^2
+    (2 x - 3 + 4 u - u^2); Cov(I, psi_1 | psi_0) = variance / alpha (1 - u)^2;
+    Var(psi_1 | psi_0) = variance (1 - u^2); beta = tanh(x / 2) / alpha; the bridge's
+    Var(I | psi_0, psi_1) = variance / alpha^2 (2 x - 4 tanh(x / 2))."""
+    x = alpha * decision_dt
+    u = math.exp(-x)
+    return {"mean_factor": (1.0 - u) / x,
+            "integral_var": variance / alpha**2 * (2 * x - 3 + 4 * u - u * u),
+            "end_cov": variance / alpha * (1 - u) ** 2, "end_var": variance * (1 - u * u),
+            "bridge_slope": math.tanh(x / 2) / alpha,
+            "bridge_var": variance / alpha**2 * (2 * x - 4 * math.tanh(x / 2)),
+            "forward_var": variance * (decision_dt + math.expm1(-2 * x) / (2 * alpha))}
 
 
 def test_step_moments_tend_to_the_continuous_ous():
