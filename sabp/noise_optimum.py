@@ -557,14 +557,9 @@ def _backward_step(coef, harm_t, cos_t, sin_t, fwd, lat, lat_w, belief, lo, h, n
                                           gamma, reward_target, penalty, tie, goal_x, goal_y,
                                           w_v, u_v, lo, inv_h, n, correlated)
                     else:  # every point runs (the common case): no event tests
-                        acc = 0.0
-                        for g in range(n_g):
-                            acc += lat_w[g] * _bilinear(w_v, j, xe[g, ja], ye[g, ja], lo,
-                                                        inv_h, n)
-                        if correlated:
-                            acc += _grad_dot(u_v, j, xc[ja], yc[ja], -sin_t[ja], cos_t[ja],
-                                             lo, inv_h, n)
-                        q = -decision_dt + gamma * acc
+                        q = -decision_dt + gamma * _running_value(
+                            w_v, u_v, j, ja, xe, ye, xc[ja], yc[ja], -sin_t[ja], cos_t[ja],
+                            lat_w, lo, inv_h, n, correlated)
                     q_all[ja] = q
                     if q > best:
                         best = q
@@ -592,20 +587,28 @@ def _backward_step(coef, harm_t, cos_t, sin_t, fwd, lat, lat_w, belief, lo, h, n
                                       reward_target, penalty, tie, goal_x, goal_y, w_vq, u_vq,
                                       lo, inv_h, n, correlated)
                 else:
-                    acc = 0.0
-                    for g in range(n_g):
-                        acc += lat_w[g] * _bilinear(w_vq, j, xe[g, ja], ye[g, ja], lo, inv_h,
-                                                    n)
-                    if correlated:
-                        acc += _grad_dot(u_vq, j, xc[ja], yc[ja], -sin_t[ja], cos_t[ja], lo,
-                                         inv_h, n)
-                    q = -decision_dt + gamma * acc
+                    q = -decision_dt + gamma * _running_value(
+                        w_vq, u_vq, j, ja, xe, ye, xc[ja], yc[ja], -sin_t[ja], cos_t[ja],
+                        lat_w, lo, inv_h, n, correlated)
                 vq[j, ix, iy] = q
                 sq[j, ix, iy], mq[j, ix, iy] = _success_time(
                     kinds, fr, xe, ye, xc[ja], yc[ja], ja, j, -sin_t[ja], cos_t[ja], lat_w,
                     events, last, t_k, decision_dt, w_sq, w_mq, u_sq, u_mq, lo, inv_h, n,
                     correlated)
     return n * n * n_ja
+
+
+@nb.njit(inline="always")
+def _running_value(w_v, u_v, j, ja, xe, ye, xc, yc, nx, ny, lat_w, lo, inv_h, n, correlated):
+    """E[next decision's value] of transition ja when every lateral point runs (no event):
+    the points' bilinear values, plus the correlated shift's first order at the mean end
+    point (xc, yc)."""
+    acc = 0.0
+    for g in range(lat_w.shape[0]):
+        acc += lat_w[g] * _bilinear(w_v, j, xe[g, ja], ye[g, ja], lo, inv_h, n)
+    if correlated:
+        acc += _grad_dot(u_v, j, xc, yc, nx, ny, lo, inv_h, n)
+    return acc
 
 
 @nb.njit(inline="always")
