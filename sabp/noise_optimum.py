@@ -180,7 +180,8 @@ def step_moments(alpha: float, variance: float, decision_dt: float,
     variance ``variance``. With eta_r (r = 0..N-1) the substep noises,
     I - c psi_0 Delta t = sum_r a_r eta_r, psi_1 - rho psi_0 = sum_r b_r eta_r with
     a_r = q dt (1 - d^{N-1-r}) / (1 - d), b_r = q d^{N-1-r}, q^2 = variance (1 - d^2).
-    (Their limits as dt -> 0 are the continuous OU's, docs/noise_optimum.md.)"""
+    (Their limits as dt -> 0 are the continuous OU's, docs/noise_optimum.md; a test checks
+    them against the closed forms.)"""
     n = int(substeps)
     dt = decision_dt / n
     one_minus_d = -math.expm1(-alpha * dt)
@@ -195,22 +196,6 @@ def step_moments(alpha: float, variance: float, decision_dt: float,
         end_cov=float(q2 * np.sum(a * tail)), end_var=float(q2 * np.sum(tail * tail)),
         forward_var=float(dt * variance * np.sum(1.0 - powers**2)),
         forward_mean_sq=float(dt * np.sum((powers - c) ** 2)))
-
-
-def ou_step_moments(alpha: float, variance: float, decision_dt: float) -> dict[str, float]:
-    """The continuous OU's limits of ``step_moments`` (docs/noise_optimum.md): with
-    x = alpha Delta t, u = e^{-x}: c = (1 - u) / x; Var(I | psi_0) = variance / alpha^2
-    (2 x - 3 + 4 u - u^2); Cov(I, psi_1 | psi_0) = variance / alpha (1 - u)^2;
-    Var(psi_1 | psi_0) = variance (1 - u^2); beta = tanh(x / 2) / alpha; the bridge's
-    Var(I | psi_0, psi_1) = variance / alpha^2 (2 x - 4 tanh(x / 2))."""
-    x = alpha * decision_dt
-    u = math.exp(-x)
-    return {"mean_factor": (1.0 - u) / x,
-            "integral_var": variance / alpha**2 * (2 * x - 3 + 4 * u - u * u),
-            "end_cov": variance / alpha * (1 - u) ** 2, "end_var": variance * (1 - u * u),
-            "bridge_slope": math.tanh(x / 2) / alpha,
-            "bridge_var": variance / alpha**2 * (2 * x - 4 * math.tanh(x / 2)),
-            "forward_var": variance * (decision_dt + math.expm1(-2 * x) / (2 * alpha))}
 
 
 @dataclass(frozen=True)
@@ -572,14 +557,9 @@ def _backward_step(coef, harm_t, cos_t, sin_t, fwd, lat, lat_w, belief, lo, h, n
                                           gamma, reward_target, penalty, tie, goal_x, goal_y,
                                           w_v, u_v, lo, inv_h, n, correlated)
                     else:  # every point runs (the common case): no event tests
-                        acc = 0.0
-                        for g in range(n_g):
-                            acc += lat_w[g] * _bilinear(w_v, j, xe[g, ja], ye[g, ja], lo,
-                                                        inv_h, n)
-                        if correlated:
-                            acc += _grad_dot(u_v, j, xc[ja], yc[ja], -sin_t[ja], cos_t[ja],
-                                             lo, inv_h, n)
-                        q = -decision_dt + gamma * acc
+                        q = -decision_dt + gamma * _running_value(
+                            w_v, u_v, j, ja, xe, ye, xc[ja], yc[ja], -sin_t[ja], cos_t[ja],
+                            lat_w, lo, inv_h, n, correlated)
                     q_all[ja] = q
                     if q > best:
                         best = q
@@ -607,20 +587,28 @@ def _backward_step(coef, harm_t, cos_t, sin_t, fwd, lat, lat_w, belief, lo, h, n
                                       reward_target, penalty, tie, goal_x, goal_y, w_vq, u_vq,
                                       lo, inv_h, n, correlated)
                 else:
-                    acc = 0.0
-                    for g in range(n_g):
-                        acc += lat_w[g] * _bilinear(w_vq, j, xe[g, ja], ye[g, ja], lo, inv_h,
-                                                    n)
-                    if correlated:
-                        acc += _grad_dot(u_vq, j, xc[ja], yc[ja], -sin_t[ja], cos_t[ja], lo,
-                                         inv_h, n)
-                    q = -decision_dt + gamma * acc
+                    q = -decision_dt + gamma * _running_value(
+                        w_vq, u_vq, j, ja, xe, ye, xc[ja], yc[ja], -sin_t[ja], cos_t[ja],
+                        lat_w, lo, inv_h, n, correlated)
                 vq[j, ix, iy] = q
                 sq[j, ix, iy], mq[j, ix, iy] = _success_time(
                     kinds, fr, xe, ye, xc[ja], yc[ja], ja, j, -sin_t[ja], cos_t[ja], lat_w,
                     events, last, t_k, decision_dt, w_sq, w_mq, u_sq, u_mq, lo, inv_h, n,
                     correlated)
     return n * n * n_ja
+
+
+@nb.njit(inline="always")
+def _running_value(w_v, u_v, j, ja, xe, ye, xc, yc, nx, ny, lat_w, lo, inv_h, n, correlated):
+    """E[next decision's value] of transition ja when every lateral point runs (no event):
+    the points' bilinear values, plus the correlated shift's first order at the mean end
+    point (xc, yc)."""
+    acc = 0.0
+    for g in range(lat_w.shape[0]):
+        acc += lat_w[g] * _bilinear(w_v, j, xe[g, ja], ye[g, ja], lo, inv_h, n)
+    if correlated:
+        acc += _grad_dot(u_v, j, xc, yc, nx, ny, lo, inv_h, n)
+    return acc
 
 
 @nb.njit(inline="always")
