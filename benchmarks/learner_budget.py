@@ -9,7 +9,8 @@ budget, the figures of the learner's acceptance (docs/physics.md, "The learner")
 - the static barrier, w = 0: T_DRL / T_A* <= 1.05 in every run;
 - noisy training, Pe_train in {1e4, 1e3, 1e2}: success over the last 1,000 episodes >= 0.95,
 
-with the worst run of each and whether the budget passes all three.
+with the worst run of each and whether the budget passes all three, then the smallest
+passing budget and the smallest from which every larger budget measured passes.
 
     python benchmarks/learner_budget.py normal=<workdir> generic=<workdir> [--out table.csv]
 """
@@ -77,7 +78,13 @@ def main() -> None:
         print(table.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
     passing = table.groupby("episodes")["passes"].all()
     smallest = passing[passing].index.min() if passing.any() else None
-    print(f"smallest budget passing under every rounding given: {smallest}")
+    # a budget is only worth a default if every larger one measured passes too: a pass
+    # between two failures is the bar's luck (runs a decision late sit at it)
+    failing = passing[~passing].index
+    robust = passing[passing.index > failing.max()] if len(failing) else passing
+    print(f"smallest budget passing under every rounding given: {smallest}; smallest from "
+          f"which every larger budget given passes: "
+          f"{robust.index.min() if len(robust) else 'none (the largest fails)'}")
     if args.out:
         table.to_csv(args.out, index=False)
 
