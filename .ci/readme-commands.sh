@@ -12,7 +12,7 @@
 #
 # Every command is written here as the README has it, and checked to be in README.md word for
 # word (continuation lines joined), so that editing one without the other fails here. Where
-# the README runs the default config (the paper: 40 minutes), the run is on config/tiny.yaml
+# the README runs the default config (the paper: 19 minutes), the run is on config/tiny.yaml
 # instead (`--configfile config/tiny.yaml` appended), or a dry run (`-n` appended).
 # Exits non-zero, with the failing command's output, on the first failure.
 set -euo pipefail
