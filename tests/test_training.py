@@ -2,6 +2,7 @@ import dataclasses
 import hashlib
 import math
 import os
+import pickle
 import signal
 import subprocess
 import sys
@@ -11,10 +12,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sabp.checkpoint import checkpoint_episode, list_checkpoints
+from sabp.checkpoint import checkpoint_episode, list_checkpoints, load_checkpoint, save_checkpoint
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.policy import NumpyPolicy, n_features, state_features
-from sabp.training import train
+from sabp.training import LogRow, train
 
 FAST = TrainingParams(episodes=40, checkpoint_every=10, hidden=(16, 16), learning_rate=1e-3)
 
@@ -95,6 +96,31 @@ def test_resume_after_interruption_is_bit_identical(tmp_path, physics, adaptive_
         (part_dir / name).unlink()
     resumed = train(physics, training, math.pi, 50.0, 1, part_dir)
     assert resumed.resumed_from == 20 and resumed.episodes_run == 20
+    a, b = _npz_arrays(full.policy_npz), _npz_arrays(resumed.policy_npz)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+    pd.testing.assert_frame_equal(pd.read_parquet(full.train_log),
+                                  pd.read_parquet(resumed.train_log))
+
+
+def test_checkpoint_with_the_log_as_rows_is_resumed_bit_identically(tmp_path, physics):
+    # checkpoints hold the log pickled to bytes; one written before (the rows themselves,
+    # torch-pickled) must still resume to the same bytes
+    full = train(physics, FAST, math.pi, math.inf, 3, tmp_path / "full")
+    run = tmp_path / "run"
+    train(physics, FAST, math.pi, math.inf, 3, run)
+    for ck in list_checkpoints(run / "checkpoints")[:2]:
+        ck.unlink()
+    older = list_checkpoints(run / "checkpoints")[0]  # episode 20
+    state = load_checkpoint(older)
+    assert isinstance(state["log"], bytes)
+    state["log"] = [LogRow(*row) for row in pickle.loads(state["log"])]
+    older.unlink()
+    save_checkpoint(run / "checkpoints", state["episode"], state, keep=10)
+    for name in ("policy.pt", "policy.npz", "train_log.parquet"):
+        (run / name).unlink()
+    resumed = train(physics, FAST, math.pi, math.inf, 3, run)
+    assert resumed.resumed_from == 20
     a, b = _npz_arrays(full.policy_npz), _npz_arrays(resumed.policy_npz)
     for k in a:
         np.testing.assert_array_equal(a[k], b[k])
