@@ -15,7 +15,7 @@ second of the child (JIT compilation excluded: a two-episode warm-up run first);
 ratios, not absolutes.
 
     python benchmarks/bench_training.py [--baseline 8f49a4e [--baseline a8cc7c8]]
-        [--episodes 2000] [--rounds 1] [--full]
+        [--episodes 2000] [--rounds 1] [--full [--checkpoint-every 500]]
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ CASES = (("w = pi, Pe = inf", 1.0, "inf"), ("w = 0, Pe = inf", 0.0, "inf"),
 _CHILD = r"""
 import json, math, sys, tempfile, time
 root, omega_pi, pe, episodes = sys.argv[1], float(sys.argv[2]), sys.argv[3], int(sys.argv[4])
+checkpoint_every = int(sys.argv[5])
 sys.path.insert(0, root)
 import sabp.training as T
 from sabp.params import PhysicsParams, TrainingParams, parse_pe
@@ -50,7 +51,7 @@ T.run_episode = counted
 physics = PhysicsParams()
 for n in (2, episodes):  # the first run compiles (numba caches) and is not counted
     rows[0] = 0
-    training = TrainingParams(episodes=n, checkpoint_every=10**9)
+    training = TrainingParams(episodes=n, checkpoint_every=checkpoint_every)
     start = time.process_time()
     T.train(physics, training, omega_pi * math.pi, parse_pe(pe), 0, tempfile.mkdtemp())
     cpu = time.process_time() - start
@@ -58,12 +59,13 @@ print(json.dumps({"cpu": cpu, "rows": rows[0], "episodes": episodes}))
 """
 
 
-def run_child(root: Path, omega_pi: float, pe: str, episodes: int) -> dict:
+def run_child(root: Path, omega_pi: float, pe: str, episodes: int,
+              checkpoint_every: int = 10**9) -> dict:
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
            "MKL_NUM_THREADS": "1"}
     out = subprocess.run([sys.executable, "-c", _CHILD, str(root), str(omega_pi), pe,
-                          str(episodes)], check=True, capture_output=True, text=True, env=env,
-                         cwd=root)
+                          str(episodes), str(checkpoint_every)], check=True,
+                         capture_output=True, text=True, env=env, cwd=root)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -84,6 +86,9 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=2000)
     parser.add_argument("--rounds", type=int, default=1,
                         help="runs per tree and case, alternating (the fastest is kept)")
+    parser.add_argument("--checkpoint-every", type=int, default=10**9,
+                        help="--full's checkpoint interval (default: one checkpoint, the last; "
+                             "500 is the workflow's, training.checkpoint_every)")
     parser.add_argument("--full", action="store_true",
                         help="also train the full paper budget per case, every tree")
     args = parser.parse_args()
@@ -110,7 +115,7 @@ def main() -> None:
                             for rev in baselines[1:]))
             if args.full:
                 for name, root in trees.items():
-                    full = run_child(root, omega_pi, pe, PAPER_EPISODES)
+                    full = run_child(root, omega_pi, pe, PAPER_EPISODES, args.checkpoint_every)
                     print(f"  {name}, full budget: {full['cpu']:.1f} CPU s for "
                           f"{PAPER_EPISODES} episodes ({full['rows']} decision steps, "
                           f"{full['rows'] / full['cpu']:.3g} per CPU s)")
