@@ -5,8 +5,9 @@
 # both roundings (the second with NUMBA_CPU_NAME=generic) and read optimality.csv (noise-free:
 # ratio <= 1.02, w = 0 <= 1.05) and the training logs' success over the last 1,000 episodes
 # (noisy training >= 0.95) per episodes value:
-#   snakemake --cores 2 --configfile config/learner-budget.yaml
-#   python benchmarks/learner_budget.py results     # the acceptance table per budget
+#   snakemake --cores 2 --configfile config/learner-budget.yaml   # 200 trainings, ~30 min
+# (measured in two parts: 1,000-5,000 in 12 min on 2 cores, 7,500-10,000 in 26 min on 1)
+#   python benchmarks/learner_budget.py default=. generic=<its workdir>  # the table per budget
 physics: {}
 training: {}   # sabp.params.TrainingParams defaults: the default learner
 rollout: {trajectories: 1000, n_paths: 5, root_seed: 0}
@@ -19,9 +20,9 @@ plots:
 studies:
   trajectories: {omega: [0.5, 1, 2, 4], pe_train: [inf], pe_sim: [inf], a_p: [1.0],
                  seeds: [0, 1, 2, 3, 4],
-                 training: {episodes: [7500, 10000]}}
+                 training: {episodes: [1000, 2500, 5000, 7500, 10000]}}
   static: {omega: [0], pe_train: [inf], pe_sim: [inf], a_p: [1.0], seeds: [0, 1, 2, 3, 4],
-                 training: {episodes: [7500, 10000]}}
+                 training: {episodes: [1000, 2500, 5000, 7500, 10000]}}
   noisy_training: {omega: [1], pe_train: [1.0e+4, 1.0e+3, 100], pe_sim: [100], a_p: [1.0],
                    seeds: [0, 1, 2, 3, 4],
-                 training: {episodes: [7500, 10000]}}
+                 training: {episodes: [1000, 2500, 5000, 7500, 10000]}}

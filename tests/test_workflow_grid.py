@@ -96,6 +96,19 @@ def test_paper_config_grid():
     assert total > len(wg.rollout_keys(cfg))
 
 
+def test_learner_budget_config_is_the_acceptance_run_at_each_budget():
+    # config/learner-budget.yaml: config/learner.yaml's trainings times the episodes axis
+    budget, acceptance = load("learner-budget.yaml"), load("learner.yaml")
+    runs = wg.run_keys(budget)
+    episodes = {dict(r.axes)["episodes"] for r in runs}
+    assert episodes == {1000, 2500, 5000, 7500, 10000}
+    base = {(r.omega, r.pe_train, r.seed) for r in wg.run_keys(acceptance)}
+    for n in episodes:
+        assert {(r.omega, r.pe_train, r.seed) for r in runs
+                if dict(r.axes)["episodes"] == n} == base
+    assert len(runs) == len(base) * len(episodes)
+
+
 def test_radii_of_group_is_the_union_over_studies():
     cfg = {"studies": {
         "trajectories": {"omega": [1], "pe_train": ["inf"], "pe_sim": ["inf"], "a_p": [1],
