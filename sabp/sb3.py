@@ -369,10 +369,11 @@ def load_weights(model: BaseAlgorithm, weights: dict[str, np.ndarray]) -> None:
 
 def sb3_fingerprint(algorithm: str, physics: PhysicsParams, training: TrainingParams,
                     sb3: SB3Params, omega: float, pe_train: float, seed: int,
-                    total_timesteps: int) -> str:
+                    total_timesteps: int, code_version: Any = None) -> str:
     """Identity of an SB3 run (its checkpoints are never resumed by another); ``algorithm``:
-    the learner's name."""
-    text = json.dumps({"ours": run_fingerprint(physics, training, omega, pe_train, seed),
+    the learner's name; ``code_version`` as in ``run_fingerprint``."""
+    text = json.dumps({"ours": run_fingerprint(physics, training, omega, pe_train, seed,
+                                               code_version),
                        "algorithm": algorithm, "sb3": sb3.to_dict(),
                        "total_timesteps": int(total_timesteps)}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()
@@ -425,7 +426,7 @@ def train_sb3(learner: Learner | str, physics: PhysicsParams, training: Training
     outdir = Path(outdir)
     ckdir = outdir / "checkpoints"
     fingerprint = sb3_fingerprint(learner.name, physics, training, sb3, omega, pe_train, seed,
-                                  total_timesteps)
+                                  total_timesteps, (provenance or {}).get("code_version"))
     model = build_model(learner, physics, training, sb3, omega, pe_train, seed, axes)
     env = model.get_env()
 

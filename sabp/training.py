@@ -880,11 +880,17 @@ def a2c_update(params: Parameters, grad: Parameters, adam: Adam, ep: Episode,
 
 
 def run_fingerprint(physics: PhysicsParams, training: TrainingParams, omega: float,
-                    pe_train: float, seed: int) -> str:
-    """Identity of a training run: checkpoints of another configuration are never resumed."""
-    text = json.dumps({"physics": physics.to_dict(), "training": training.to_dict(),
-                       "omega": float(omega).hex(), "pe_train": format_key(pe_train),
-                       "seed": int(seed)}, sort_keys=True)
+                    pe_train: float, seed: int, code_version: Any = None) -> str:
+    """Identity of a training run: checkpoints of another configuration are never resumed.
+    ``code_version`` (the workflow's, from the provenance): a checkpoint of another code
+    version is not resumed either, so that a version bump retrains (a finished run's last
+    checkpoint would otherwise be "resumed" at its end and rewrite the old weights)."""
+    identity = {"physics": physics.to_dict(), "training": training.to_dict(),
+                "omega": float(omega).hex(), "pe_train": format_key(pe_train),
+                "seed": int(seed)}
+    if code_version is not None:  # absent: the identity of a run outside the workflow
+        identity["code_version"] = code_version
+    text = json.dumps(identity, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -917,7 +923,8 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     """
     outdir = Path(outdir)
     ckdir = outdir / "checkpoints"
-    fingerprint = run_fingerprint(physics, training, omega, pe_train, seed)
+    fingerprint = run_fingerprint(physics, training, omega, pe_train, seed,
+                                  (provenance or {}).get("code_version"))
     seq = training_seed_sequence(omega, pe_train, seed, axes)
     torch_seed_seq, episode_seq = seq.spawn(2)
 

@@ -94,6 +94,20 @@ def test_outputs_budget_and_bit_identical_resume(tmp_path, algorithm):
     pd.testing.assert_frame_equal(log, pd.read_parquet(again.train_log))
 
 
+def test_a_new_code_version_retrains_an_sb3_run(tmp_path):
+    # as ours (sabp.training.run_fingerprint): a bumped code version does not resume
+    run, budget = tmp_path / "run", 500
+    first = train_sb3(ALGORITHMS[0], PHYSICS, TRAINING, SB3, math.pi, math.inf, 1, run, budget,
+                      provenance={"code_version": 1})
+    assert first.episodes_run > 0
+    same = train_sb3(ALGORITHMS[0], PHYSICS, TRAINING, SB3, math.pi, math.inf, 1, run, budget,
+                     provenance={"code_version": 1})
+    assert same.episodes_run == 0
+    bumped = train_sb3(ALGORITHMS[0], PHYSICS, TRAINING, SB3, math.pi, math.inf, 1, run,
+                       budget, provenance={"code_version": 2})
+    assert bumped.episodes_run == first.episodes_run and bumped.resumed_from is None
+
+
 def test_settings_are_checked_by_name():
     assert split_training({"algorithm": "sb3_ppo", "sb3": {"n_envs": 2}, "gamma": 0.9}) == (
         "sb3_ppo", {"gamma": 0.9}, {"sb3": {"n_envs": 2}})

@@ -128,6 +128,18 @@ def test_checkpoint_with_the_log_as_rows_is_resumed_bit_identically(tmp_path, ph
                                   pd.read_parquet(resumed.train_log))
 
 
+def test_a_new_code_version_retrains_where_the_old_one_finished(tmp_path, physics):
+    # the workflow's code version (the provenance's) is part of the run's identity: a bump
+    # retrains instead of "resuming" a finished run's last checkpoint at its end
+    run = tmp_path / "run"
+    first = train(physics, FAST, math.pi, math.inf, 4, run, provenance={"code_version": 1})
+    assert first.episodes_run == FAST.episodes
+    same = train(physics, FAST, math.pi, math.inf, 4, run, provenance={"code_version": 1})
+    assert same.episodes_run == 0 and same.resumed_from == FAST.episodes
+    bumped = train(physics, FAST, math.pi, math.inf, 4, run, provenance={"code_version": 2})
+    assert bumped.episodes_run == FAST.episodes and bumped.resumed_from is None
+
+
 def test_corrupt_checkpoint_is_reported_and_previous_used(tmp_path, physics, capfd):
     full = train(physics, FAST, math.pi, math.inf, 2, tmp_path / "full")
     run = tmp_path / "run"
