@@ -25,6 +25,15 @@ def _npz_arrays(path):
         return {k: d[k].copy() for k in d.files}
 
 
+def _assert_same_training(a, b):
+    """Two runs' policy.npz arrays and training logs are the same to the bit."""
+    x, y = _npz_arrays(a.policy_npz), _npz_arrays(b.policy_npz)
+    assert x.keys() == y.keys()
+    for k in x:
+        np.testing.assert_array_equal(x[k], y[k])
+    pd.testing.assert_frame_equal(pd.read_parquet(a.train_log), pd.read_parquet(b.train_log))
+
+
 def _file_hashes(directory):
     return {str(p.relative_to(directory)): hashlib.sha256(p.read_bytes()).hexdigest()
             for p in sorted(directory.rglob("*")) if p.is_file()}
@@ -96,11 +105,7 @@ def test_resume_after_interruption_is_bit_identical(tmp_path, physics, adaptive_
         (part_dir / name).unlink()
     resumed = train(physics, training, math.pi, 50.0, 1, part_dir)
     assert resumed.resumed_from == 20 and resumed.episodes_run == 20
-    a, b = _npz_arrays(full.policy_npz), _npz_arrays(resumed.policy_npz)
-    for k in a:
-        np.testing.assert_array_equal(a[k], b[k])
-    pd.testing.assert_frame_equal(pd.read_parquet(full.train_log),
-                                  pd.read_parquet(resumed.train_log))
+    _assert_same_training(full, resumed)
 
 
 def test_checkpoint_with_the_log_as_rows_is_resumed_bit_identically(tmp_path, physics):
@@ -121,11 +126,7 @@ def test_checkpoint_with_the_log_as_rows_is_resumed_bit_identically(tmp_path, ph
         (run / name).unlink()
     resumed = train(physics, FAST, math.pi, math.inf, 3, run)
     assert resumed.resumed_from == 20
-    a, b = _npz_arrays(full.policy_npz), _npz_arrays(resumed.policy_npz)
-    for k in a:
-        np.testing.assert_array_equal(a[k], b[k])
-    pd.testing.assert_frame_equal(pd.read_parquet(full.train_log),
-                                  pd.read_parquet(resumed.train_log))
+    _assert_same_training(full, resumed)
 
 
 def test_a_new_code_version_retrains_where_the_old_one_finished(tmp_path, physics):
