@@ -1,9 +1,8 @@
 """Branch-free elementary functions for numba kernels (the loops that call them vectorise).
 
 libm's exp and tanh are scalar calls that stop the compiler from vectorising a loop; these
-are pure arithmetic. Accuracy: ``exp_neg`` relative error below 5e-15 on [0, 8];
-``exp_neg_wide`` below 5e-14 on [0, 64] (and exp(-64) beyond, where any caller's result no
-longer changes); ``tanh`` below 3e-7 for a float64 argument and 4e-7 for a float32 one
+are pure arithmetic. Accuracy: ``exp_neg`` relative error below 5e-15 on [0, 8]; ``tanh``
+below 3e-7 for a float64 argument and 4e-7 for a float32 one
 (absolute; six float32 ulps near 1, 3e-7 where the compiler contracts to FMAs), which is
 evaluated in float32 throughout (the network it serves is float32); ``exp_neg_f32`` (float32, the
 softmax's numerators) relative error below 1e-6 on [0, 87]; ``normal_pair`` two standard
@@ -56,15 +55,6 @@ def exp_neg(z):
 
 
 @nb.njit(inline="always")
-def exp_neg_wide(z):
-    """exp(-z) for z >= 0: exp_neg(z / 8)^8, z clamped at 64 (exp(-64) = 1.6e-28)."""
-    p = exp_neg(min(z, 64.0) * 0.125)
-    p = p * p
-    p = p * p
-    return p * p
-
-
-@nb.njit(inline="always")
 def tanh(x):
     """tanh(x) for the float32 network: absolute error below 3e-7 (float64 x) or 4e-7
     (float32 x, evaluated in float32: a few float32 ulps)."""
@@ -79,42 +69,11 @@ def tanh(x):
     return c * p / q
 
 
-# 2 pi in three parts (Cody-Waite) for sincos's range reduction: the first two have 32
-# significant bits, so k times them is exact for |k| < 2^21 (|x| < 1.3e7) with or without
-# FMAs, and the reduction's error stays near 1e-16 under either rounding
-_TWO_PI_1 = 6.2831853069365025  # 0x1.921fb544p+2
-_TWO_PI_2 = 2.4308402025215864e-10  # 0x1.0b4611a6p-32
-_TWO_PI_3 = 8.089064995183803e-21
 # 2 pi in two parts (sincos_f32's float64 reduction): k _TWO_PI_HI is rounded without FMAs,
 # an error of |k| 4e-16, far below float32's
 _TWO_PI_HI = 6.283185307179586
 _TWO_PI_LO = 2.4492935982947064e-16
 _INV_TWO_PI = 0.15915494309189535
-# Taylor coefficients of sin (odd, to h^15) and cos (even, to h^14) for |h| <= pi / 4
-_SIN_COEFFS = tuple((-1.0) ** k / math.factorial(2 * k + 1) for k in range(8))
-_COS_COEFFS = tuple((-1.0) ** k / math.factorial(2 * k) for k in range(8))
-
-
-@nb.njit(inline="always")
-def sincos(x):
-    """(sin x, cos x): reduced to [-pi, pi], Taylor at x / 4, two double-angle steps.
-
-    Absolute error below 1e-14 for |x| < 1e6 (the heading fluctuation psi is of order
-    1 / sqrt(alpha Pe)).
-    """
-    k = np.floor(x * _INV_TWO_PI + 0.5)  # a float: math.floor gives an int64 (scalar code)
-    h = (((x - k * _TWO_PI_1) - k * _TWO_PI_2) - k * _TWO_PI_3) * 0.25
-    h2 = h * h
-    s = _SIN_COEFFS[7]
-    c = _COS_COEFFS[7]
-    for i in range(6, -1, -1):
-        s = s * h2 + _SIN_COEFFS[i]
-        c = c * h2 + _COS_COEFFS[i]
-    s *= h
-    s, c = 2.0 * s * c, (c - s) * (c + s)
-    return 2.0 * s * c, (c - s) * (c + s)
-
-
 # --- float32 pieces: bit casts, exp, log, sin/cos of a turn, and the counter-based normals ---
 
 

@@ -13,11 +13,9 @@ from sabp.fastmath import (
     KERNEL_FLAGS,
     exp_neg,
     exp_neg_f32,
-    exp_neg_wide,
     log_f32,
     mix64,
     normal_pair,
-    sincos,
     sincos_f32,
     sincos_turn_f32,
     tanh,
@@ -33,16 +31,11 @@ def _compiled(flags: dict) -> tuple:
             out[i] = tanh(x[i])
 
     @nb.njit(**flags)
-    def exp_all(z, out, wide):
+    def exp_all(z, out):
         for i in range(z.shape[0]):
-            out[i] = exp_neg_wide(z[i]) if wide else exp_neg(z[i])
+            out[i] = exp_neg(z[i])
 
-    @nb.njit(**flags)
-    def sincos_all(x, s, c):
-        for i in range(x.shape[0]):
-            s[i], c[i] = sincos(x[i])
-
-    return tanh_all, exp_all, sincos_all
+    return tanh_all, exp_all
 
 
 KERNELS = {name: _compiled(flags) for name, flags in KERNEL_FLAGS.items()}
@@ -70,30 +63,12 @@ def test_tanh_within_4e_7_for_float32_and_3e_7_for_float64_arguments(dtype, atol
 
 
 @FAMILIES
-def test_exp_neg_and_exp_neg_wide_relative_error(family):
+def test_exp_neg_relative_error(family):
     _exp_all = KERNELS[family][1]
     z = np.linspace(0.0, EXP_NEG_ZMAX, 100_001)
     out = np.empty_like(z)
-    _exp_all(z, out, False)
+    _exp_all(z, out)
     np.testing.assert_allclose(out, np.exp(-z), rtol=5e-15, atol=0)
-    z = np.linspace(0.0, 64.0, 100_001)
-    _exp_all(z, out, True)
-    np.testing.assert_allclose(out, np.exp(-z), rtol=5e-14, atol=0)
-    beyond = np.array([64.0, 100.0, 1e6])
-    out = np.empty_like(beyond)
-    _exp_all(beyond, out, True)
-    np.testing.assert_allclose(out, math.exp(-64.0), rtol=5e-14)
-
-
-@FAMILIES
-def test_sincos_absolute_error_below_1e_14_for_x_below_1e6(family):
-    _sincos_all = KERNELS[family][2]
-    x = np.concatenate([np.linspace(-20, 20, 100_001), np.linspace(-1e6, 1e6, 100_001)])
-    s = np.empty_like(x)
-    c = np.empty_like(x)
-    _sincos_all(x, s, c)
-    np.testing.assert_allclose(s, np.sin(x), rtol=0, atol=1e-14)
-    np.testing.assert_allclose(c, np.cos(x), rtol=0, atol=1e-14)
 
 
 def _compiled_f32(flags: dict) -> tuple:
