@@ -155,10 +155,10 @@ class NumpyPolicy:
         return out
 
     def _act_weights(self) -> tuple[np.ndarray, ...]:
-        """``pack_network``'s weights and the basis of act's forward pass: the policy layer
-        in its factored form (``low_rank_head``) when it has one. Recomputed when a weight
-        has changed (a policy over live training weights moves under it); the check costs
-        a few us."""
+        """``pack_network``'s weights and the basis of act's forward pass (transposed,
+        ``_logits_row``): the policy layer in its factored form (``low_rank_head``) when it
+        has one. Recomputed when a weight has changed (a policy over live training weights
+        moves under it); the check costs a few us."""
         if self._packed is None or not all(
                 np.array_equal(a, b) for a, b in zip(self._packed_of, self.w, strict=True)):
             wp, bp = self.w[4], self.w[5]
@@ -166,7 +166,8 @@ class NumpyPolicy:
             if basis.shape[0] > 0:
                 wp, bp = head_w, head_b
             w = self.w
-            self._packed = (*pack_network(w[0], w[1], w[2], w[3], wp, bp, w[6], w[7]), basis)
+            self._packed = (*pack_network(w[0], w[1], w[2], w[3], wp, bp, w[6], w[7]),
+                            np.ascontiguousarray(basis.T))
             self._packed_of = [v.copy() for v in w]
         return self._packed
 
@@ -317,29 +318,35 @@ def _network_pair(sa, sb, w1t, b1, w2t, b2, wo, bo, h1a, h1b, h2a, h2b, outa, ou
 
 
 @nb.njit(inline="always")
-def _logits_row(out_row, basis, logits_row):
-    """The logits from the output layer's policy outputs: themselves (an empty ``basis``),
-    or basis z for a low-rank layer's r outputs z (the von Mises head: r = 2)."""
-    if basis.shape[0] == 0:
+def _logits_row(out_row, basis_t, logits_row):
+    """The logits from the output layer's policy outputs: themselves (an empty ``basis_t``),
+    or basis z for a low-rank layer's r outputs z (the von Mises head: r = 2), with the
+    basis transposed, (r, n_actions): the sum over c runs per logit in order c = 0, 1, ...,
+    each pass a loop over the logits (contiguous, so it vectorises)."""
+    if basis_t.shape[0] == 0:
         for k in range(logits_row.shape[0]):
             logits_row[k] = out_row[k]
     else:
-        r = basis.shape[1]
-        for k in range(basis.shape[0]):
-            acc = basis[k, 0] * out_row[0]
-            for c in range(1, r):
-                acc += basis[k, c] * out_row[c]
-            logits_row[k] = acc
+        z0 = out_row[0]
+        b0 = basis_t[0]
+        for k in range(logits_row.shape[0]):
+            logits_row[k] = b0[k] * z0
+        for c in range(1, basis_t.shape[0]):
+            zc = out_row[c]
+            bc = basis_t[c]
+            for k in range(logits_row.shape[0]):
+                logits_row[k] = logits_row[k] + bc[k] * zc
 
 
 @nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
-def forward_rows(states, w1t, b1, w2t, b2, wo, bo, basis, h1, h2, logits, values):
+def forward_rows(states, w1t, b1, w2t, b2, wo, bo, basis_t, h1, h2, logits, values):
     """The network on every row of ``states``: hidden layers, policy logits and value.
 
     The one forward pass of the project (``_network_pair``): rollouts (``_act_rows``), the
     training episodes (whose activations the update then reuses) and the torch twin's test
-    all go through it. Weights as ``pack_network`` lays them out; ``basis`` (n_actions, r),
-    or empty when the output layer gives the logits themselves (``_logits_row``).
+    all go through it. Weights as ``pack_network`` lays them out; ``basis_t`` (r, n_actions),
+    the low-rank layer's basis transposed, or empty when the output layer gives the logits
+    themselves (``_logits_row``).
     ``reassoc`` lets the output layer's dot products vectorise (their sums are then taken in
     a machine-dependent order); ``error_model="numpy"`` drops the zero-division checks that
     would keep tanh scalar.
@@ -356,10 +363,10 @@ def forward_rows(states, w1t, b1, w2t, b2, wo, bo, basis, h1, h2, logits, values
         h2b = h2[ib] if ib != i else h2_spare
         _network_pair(states[i], states[ib], w1t, b1, w2t, b2, wo, bo, h1[i], h1b, h2[i], h2b,
                       outa, outb)
-        _logits_row(outa, basis, logits[i])
+        _logits_row(outa, basis_t, logits[i])
         values[i] = outa[wo.shape[0] - 1]
         if ib != i:
-            _logits_row(outb, basis, logits[ib])
+            _logits_row(outb, basis_t, logits[ib])
             values[ib] = outb[wo.shape[0] - 1]
 
 
@@ -403,7 +410,7 @@ def argmax_row(logits_row):
 
 
 @nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
-def _act_rows(states, w1t, b1, w2t, b2, wo, bo, basis, uniforms, greedy, actions):
+def _act_rows(states, w1t, b1, w2t, b2, wo, bo, basis_t, uniforms, greedy, actions):
     """The action of every row of ``states``: the network (``_network_pair``, as in
     ``forward_rows`` and ``sabp.training._episode``) and the draw (``sample_row`` from
     ``uniforms``, or ``argmax_row`` when ``greedy``), two rows at a time: the activations are
@@ -418,7 +425,7 @@ def _act_rows(states, w1t, b1, w2t, b2, wo, bo, basis, uniforms, greedy, actions
     h2b = np.empty(w2t.shape[1], dtype)
     outa = np.empty(wo.shape[0], dtype)
     outb = np.empty(wo.shape[0], dtype)
-    n_logits = basis.shape[0] if basis.shape[0] > 0 else wo.shape[0] - 1
+    n_logits = basis_t.shape[1] if basis_t.shape[0] > 0 else wo.shape[0] - 1
     logits = np.empty(n_logits, dtype)
     weights = np.empty(n_logits)
     for i in range(0, n, 2):
@@ -426,7 +433,7 @@ def _act_rows(states, w1t, b1, w2t, b2, wo, bo, basis, uniforms, greedy, actions
         _network_pair(states[i], states[ib], w1t, b1, w2t, b2, wo, bo, h1a, h1b, h2a, h2b,
                       outa, outb)
         for r in range(2 if ib != i else 1):
-            _logits_row(outa if r == 0 else outb, basis, logits)
+            _logits_row(outa if r == 0 else outb, basis_t, logits)
             if greedy:
                 actions[i + r] = argmax_row(logits)
             else:

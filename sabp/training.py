@@ -147,7 +147,7 @@ class EpisodeBuffers:
         self.outcome = np.empty(n, np.int8)
         self.end_time = np.empty(n)
         self.total_reward = np.empty(n)
-        self.basis = np.zeros((0, 0), dtype) if head is None else head.basis_network_dtype
+        self.basis_t = np.zeros((0, 0), dtype) if head is None else head.basis_t
 
     def fit(self, policy: NumpyPolicy, physics: PhysicsParams, n: int,
             head: VonMisesHead | None) -> bool:
@@ -159,7 +159,7 @@ class EpisodeBuffers:
                 and self.hidden1.shape[1] == w[0].shape[0]
                 and self.hidden2.shape[1] == w[2].shape[0]
                 and self.logits.shape[1] == policy.angles.shape[0]
-                and (self.basis.shape[0] == 0) == (head is None))
+                and (self.basis_t.shape[0] == 0) == (head is None))
 
 
 def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
@@ -186,7 +186,7 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
     w = policy.w if head is None else head.trainable.views
     grid_cx, grid_cy = integrator.grid_centers
     m = _episode(
-        n, *pack_network(*w), b.basis, policy.angles,
+        n, *pack_network(*w), b.basis_t, policy.angles,
         STATE_INPUTS.index(policy.state_input),
         1.0 / physics.box_half_width, physics.t_max, integrator.omega, grid_cx, grid_cy,
         integrator.constants_before_normals, integrator.constants_after_normals,
@@ -226,16 +226,17 @@ def step_outcome(event, event_time, steps_done, x, y, decision_dt, max_decisions
 
 
 @nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)
-def _episode(n, w1t, b1, w2t, b2, wo, bo, basis, angles, feature_mode, inv_box, t_max,
+def _episode(n, w1t, b1, w2t, b2, wo, bo, basis_t, angles, feature_mode, inv_box, t_max,
              omega, grid_cx, grid_cy, before_normals, after_normals, noisy, reset_psi, substeps,
              decision_dt, max_decisions, start_x, start_y, reward_target, penalty, greedy, rng,
              states, hidden1, hidden2, logits, weights, values, actions, rewards, traj, outcome,
              end_time, total_reward):
     """The episode loop of ``run_episode``, compiled; returns the number of rows written.
 
-    The weights as ``sabp.policy.pack_network`` lays them out. ``basis`` (n_actions, r) with
-    r > 0: the output layer's policy rows are a low-rank policy layer's, logits = basis
-    (wp h + bp); an empty ``basis``: they are the softmax layer.
+    The weights as ``sabp.policy.pack_network`` lays them out. ``basis_t`` (r, n_actions)
+    with r > 0: the output layer's policy rows are a low-rank policy layer's, logits =
+    basis (wp h + bp) with basis = basis_t^T; an empty ``basis_t``: they are the softmax
+    layer.
     """
     # the Integrator's constants_after_normals, by name (their order is _advance's)
     _wall_x, goal_x, goal_y, _target_r2, _box_half, _stop_wall, _stop_target = after_normals
@@ -261,7 +262,7 @@ def _episode(n, w1t, b1, w2t, b2, wo, bo, basis, angles, feature_mode, inv_box, 
         r0 = row
         _features(x[:n_run], y[:n_run], t, feature_mode, inv_box, t_max, omega, goal_x, goal_y,
                   states[r0:r0 + n_run])
-        forward_rows(states[r0:r0 + n_run], w1t, b1, w2t, b2, wo, bo, basis,
+        forward_rows(states[r0:r0 + n_run], w1t, b1, w2t, b2, wo, bo, basis_t,
                      hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run], logits[r0:r0 + n_run],
                      values[r0:r0 + n_run])
         # the softmax's numerators stay in ``weights`` for the update
@@ -478,9 +479,9 @@ class VonMisesHead:
     def __init__(self, network: Parameters, angles: np.ndarray):
         self.network = network
         self.basis = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (n_actions, 2)
-        # in the network's dtype, for the episode's forward pass and the backward products
-        self.basis_network_dtype = self.basis.astype(network.flat.dtype)
-        self.basis_t = np.ascontiguousarray(self.basis_network_dtype.T)  # (2, n_actions)
+        # (2, n_actions) in the network's dtype, for the episode's forward pass and the
+        # backward products
+        self.basis_t = np.ascontiguousarray(self.basis.T.astype(network.flat.dtype))
         shapes = list(network.shapes)
         shapes[4], shapes[5] = (2, shapes[4][1]), (2,)
         self.trainable = Parameters(shapes, network.flat.dtype)
