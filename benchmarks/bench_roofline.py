@@ -6,6 +6,10 @@ implementation runs in a fresh process (an earlier commit from a git worktree pu
 sys.path), alternately; each piece is timed ``--repeat`` times in short runs (about a
 millisecond) and the shortest is kept: on a shared machine, the run that nothing interrupted.
 
+The integrator on an episode's 10 particles is timed twice: called from Python as a
+rollout calls it (the call's dispatch, about 4 us, and the draw included), and from a
+compiled loop as the training episode calls it (the noise drawn beforehand, not timed).
+
 The training decision step is measured on a training's own episode: the default learner
 (w = pi) trains ``SPLIT_EPISODES`` episodes, at Pe = inf and at Pe = 1e3, and its last
 episode (N = 10, about 360 rows: the full run's mean is 364) and that episode's update are
@@ -213,6 +217,17 @@ for label, pe in (("free", math.inf), ("noisy", 1e3)):
 for k, f in originals.items():
     setattr(T, k, f)
 
+import numba as nb
+from sabp.physics import _advance
+IN_KERNEL_STEPS = 20
+
+@nb.njit
+def advance_loop(x, y, x0, y0, psi, th, act, cx, cy, before, keys, after, ev, et, ey, tt):
+    for k in range(keys.shape[0]):
+        x[:] = x0
+        y[:] = y0
+        _advance(x, y, psi, th, act, 0.0, cx, cy, *before, keys[k], *after, ev, et, ey, tt)
+
 p = PhysicsParams(v0=0.5)  # slow: the particles stay inside the barrier
 cases = []
 for m, tag in ((2000, ""), (10, "10")):  # a rollout's batch, a training episode's
@@ -229,6 +244,15 @@ for m, label, pe in cases:
         y[:] = y0
     out[label + "_ns"] = best(lambda: ig.advance(x, y, psi, th, act, 0.0, ig.draw_normals(r, m),
                                                  *scratch), reset) / (m * p.substeps) * 1e9
+    if m < 100:
+        # the same steps from a compiled loop, as the training episode calls _advance: a
+        # Python call costs about 4 us (28 arguments), 8 ns per particle-substep of 10
+        # particles; the noise of each step is drawn beforehand (not timed)
+        keys = np.stack([ig.draw_normals(r, m) for _ in range(IN_KERNEL_STEPS)])
+        cx, cy = ig.grid_centers[0][0], ig.grid_centers[1][0]
+        out[label + "_kernel_ns"] = best(lambda: advance_loop(
+            x, y, x0, y0, psi, th, act, cx, cy, ig.constants_before_normals, keys,
+            ig.constants_after_normals, *scratch)) / (IN_KERNEL_STEPS * m * p.substeps) * 1e9
 h1, h2 = tp.hidden
 out["layer_flops"] = 2 * (n_features(tp.state_input) * h1 + h1 * h2 + 3 * h2)
 out["backward_flops"] = 2 * (n_features(tp.state_input) * h1 + 2 * h1 * h2 + 2 * 3 * h2)
@@ -301,10 +325,14 @@ def main() -> None:
              "integrator_free_ns", "ns"),
             ("integrator, 2000 particles, Pe = 100 (per particle-substep)",
              "integrator_noisy_ns", "ns"),
-            ("integrator, 10 particles (an episode's), noise-free (per particle-substep)",
-             "integrator10_free_ns", "ns"),
-            ("integrator, 10 particles (an episode's), Pe = 100 (per particle-substep)",
-             "integrator10_noisy_ns", "ns")]
+            ("integrator, 10 particles (an episode's), noise-free, called from Python "
+             "(per particle-substep)", "integrator10_free_ns", "ns"),
+            ("integrator, 10 particles, Pe = 100, called from Python (the draw included)",
+             "integrator10_noisy_ns", "ns"),
+            ("integrator, 10 particles, noise-free, from a compiled loop (as in an episode)",
+             "integrator10_free_kernel_ns", "ns"),
+            ("integrator, 10 particles, Pe = 100, from a compiled loop (the draw not timed)",
+             "integrator10_noisy_kernel_ns", "ns")]
     print("| piece | " + " | ".join(names) + " | this / " + names[0] + " | peak fraction, "
           + " / ".join(names) + " |")
     print("|---|" + "---|" * (len(names) + 2))
@@ -334,7 +362,8 @@ def main() -> None:
         r = best[n]
         print(f"{n}: noisy / noise-free integrator substep "
               f"{r['integrator_noisy_ns'] / r['integrator_free_ns']:.2f}x (target <= 1.5x; "
-              f"10 particles: {r['integrator10_noisy_ns'] / r['integrator10_free_ns']:.2f}x)")
+              f"10 particles from a compiled loop: "
+              f"{r['integrator10_noisy_kernel_ns'] / r['integrator10_free_kernel_ns']:.2f}x)")
     print(f"act, this / {names[0]}: {this['act_us'] / first['act_us']:.2f} (target <= 0.33); "
           f"a training decision step, this / {names[0]}: at most 0.5 is the target")
 

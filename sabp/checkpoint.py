@@ -1,8 +1,11 @@
 """Checksummed, atomically written checkpoint files.
 
-Format: the magic ``SABPCKP1``, the sha256 of the payload (32 bytes), then the payload (a
-``torch.save`` of a dict that holds the run's ``fingerprint``). A truncated or corrupt file
-fails the checksum and is skipped in favour of the previous one.
+Format: the magic ``SABPCKP1``, the sha256 of the payload (32 bytes), then the payload: a
+pickle of a dict that holds the run's ``fingerprint`` (numpy arrays and plain values; SB3's
+holds torch tensors, which unpickle with torch). A truncated or corrupt file fails the
+checksum and is skipped in favour of the previous one. Payloads written by ``torch.save``
+(a zip: checkpoints before 2026-12-18) are read with torch; writing needs no torch, so that
+a training job of our learner never imports it (about 2.3 CPU s).
 
 Names: ``ckpt-<episode, 9 digits>-<first 16 hex digits of the fingerprint>.pt``, so runs of
 different configurations in one folder never overwrite or prune each other's checkpoints.
@@ -15,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import io
 import os
+import pickle
 import re
 import sys
 from pathlib import Path
@@ -23,6 +27,7 @@ from typing import Any
 from sabp.io import atomic_write_bytes
 
 MAGIC = b"SABPCKP1"
+_ZIP_MAGIC = b"PK\x03\x04"  # a torch.save payload is a zip file
 TAG_LENGTH = 16  # hex digits of the fingerprint in the file name
 _NAME = re.compile(rf"^ckpt-(\d{{9}})(?:-([0-9a-f]{{{TAG_LENGTH}}}))?\.pt$")
 
@@ -49,12 +54,8 @@ def save_checkpoint(directory: str | os.PathLike, episode: int, state: dict[str,
                     keep: int) -> Path:
     """Write ``state`` (with its ``fingerprint``) and prune this run's own older checkpoints
     to the newest ``keep``; checkpoints of other configurations are never deleted."""
-    import torch
-
     fingerprint = state["fingerprint"]
-    buf = io.BytesIO()
-    torch.save(state, buf)
-    payload = buf.getvalue()
+    payload = pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
     path = atomic_write_bytes(checkpoint_path(directory, episode, fingerprint),
                               MAGIC + hashlib.sha256(payload).digest() + payload)
     for old in own_checkpoints(directory, fingerprint)[keep:]:
@@ -63,15 +64,17 @@ def save_checkpoint(directory: str | os.PathLike, episode: int, state: dict[str,
 
 
 def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
-    import torch
-
     data = Path(path).read_bytes()
     if len(data) < 40 or data[:8] != MAGIC:
         raise CorruptCheckpoint(f"{path}: not a sabp checkpoint (bad header)")
     digest, payload = data[8:40], data[40:]
     if hashlib.sha256(payload).digest() != digest:
         raise CorruptCheckpoint(f"{path}: checksum mismatch (truncated or corrupt)")
-    return torch.load(io.BytesIO(payload), weights_only=False)
+    if payload[:4] == _ZIP_MAGIC:  # torch.save's format (the earlier checkpoints)
+        import torch
+
+        return torch.load(io.BytesIO(payload), weights_only=False)
+    return pickle.loads(payload)
 
 
 def list_checkpoints(directory: str | os.PathLike) -> list[Path]:

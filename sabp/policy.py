@@ -1,7 +1,8 @@
 """The actor-critic network: torch's definition and the compiled forward pass everyone runs.
 
 ``build_network`` (torch) defines the architecture and its initialisation, and is the
-reference the tests compare with. The numba kernels here are the forward pass that runs, one
+reference the tests compare with (training initialises without torch,
+``sabp.training.torch_linear_init``, to torch's bits). The numba kernels here are the forward pass that runs, one
 function of two rows (``_network_pair``: two tanh layers ``_layer`` over transposed float32
 weights, then the output layer) in ``forward_rows`` (the training episode, which keeps the
 activations for the update, ``sabp.training``) and ``_act_rows`` (``NumpyPolicy.act``, the

@@ -52,16 +52,15 @@ from sabp.policy import (
     _features,
     aligned_empty,
     argmax_row,
-    build_network,
     forward_rows,
     n_features,
-    numpy_views,
     pack_network,
     sample_row,
     softmax_weights,
     weight_shapes,
 )
 from sabp.seeding import seed_sequence
+from sabp.torch_file import state_file_bytes
 
 REWARD_TARGET = 100.0  # +100 for reaching the target domain
 PENALTY_PER_DISTANCE = 100.0  # -100 R_g for leaving the box or running out of time
@@ -1022,30 +1021,59 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
 
 def initial_parameters(n_in: int, hidden: tuple[int, int], n_actions: int,
                        seed_seq: np.random.SeedSequence) -> Parameters:
-    """torch's default initialisation of the network (nn.Linear), seeded from ``seed_seq``."""
-    import torch
-
-    torch.manual_seed(int(seed_seq.generate_state(1, dtype=np.uint64)[0] >> 1))
-    net = build_network(n_in, hidden, n_actions)
-    views = numpy_views(net)
+    """torch's default initialisation of the network (nn.Linear), seeded from ``seed_seq``,
+    computed without torch (``torch_linear_init``): a training job need not import it."""
+    seed = int(seed_seq.generate_state(1, dtype=np.uint64)[0] >> 1)  # torch.manual_seed's
     shapes = weight_shapes(n_in, hidden, n_actions)
     params = Parameters([shapes[k] for k in WEIGHT_NAMES])
-    for dst, k in zip(params.views, WEIGHT_NAMES, strict=True):
-        dst[...] = views[k]  # torch's layout is weight_shapes' (a mismatch raises here)
+    ordered = {k: shapes[k] for k in WEIGHT_NAMES}
+    for dst, values in zip(params.views, torch_linear_init(ordered, seed), strict=True):
+        dst[...] = values
     return params
+
+
+# torch's uniform_ on a float32 tensor: 24 random bits per value, u (to - from) + from
+_UNIFORM_BITS = 24
+
+
+def torch_linear_init(shapes: Mapping[str, tuple[int, ...]], seed: int) -> list[np.ndarray]:
+    """The tensors ``torch.manual_seed(seed)`` and nn.Linear's ``reset_parameters`` give, in
+    ``shapes``' order (module order: each layer's weight, then its bias), as float32.
+
+    torch's CPU generator is MT19937 seeded with ``seed``'s low 32 bits (init_genrand);
+    ``uniform_(lo, hi)`` turns each 32-bit word w into u = (w & (2^24 - 1)) 2^-24 and
+    u (hi - lo) + lo, fused (one rounding: torch's AVX2 kernel contracts it; exact in
+    float64 here, then rounded once). The weight's bound is kaiming_uniform_'s with
+    a = sqrt(5), the bias's 1/sqrt(fan_in). ``tests/test_training.py`` checks the bits
+    against torch.
+    """
+    names = list(shapes)
+    sizes = [math.prod(shapes[k]) for k in names]
+    generator = np.random.MT19937(0)
+    generator._legacy_seeding(seed & 0xFFFFFFFF)  # init_genrand, as torch's mt19937
+    words = generator.random_raw(sum(sizes)).astype(np.uint32)
+    out, start = [], 0
+    for name, size in zip(names, sizes, strict=True):
+        fan_in = shapes[name.rsplit(".", 1)[0] + ".weight"][1]  # the layer's input width
+        if name.endswith("weight"):
+            gain = math.sqrt(2.0 / (1 + math.sqrt(5) ** 2))  # calculate_gain("leaky_relu")
+            bound = math.sqrt(3.0) * (gain / math.sqrt(fan_in))
+        else:
+            bound = 1 / math.sqrt(fan_in)
+        lo, hi = np.float32(-bound), np.float32(bound)
+        u = ((words[start:start + size] & np.uint32((1 << _UNIFORM_BITS) - 1))
+             .astype(np.float32) * np.float32(2.0 ** -_UNIFORM_BITS))
+        values = u.astype(np.float64) * np.float64(hi - lo) + np.float64(lo)
+        out.append(values.astype(np.float32).reshape(shapes[name]))
+        start += size
+    return out
 
 
 def _write_outputs(outdir: Path, params: Parameters, policy: NumpyPolicy, log: list[LogRow],
                    physics: PhysicsParams, meta: dict[str, Any]) -> tuple[Path, Path, Path]:
-    import io
-
-    import torch
-
     meta = make_provenance(**meta, physics=physics.to_dict())
-    state_dict = {k: torch.from_numpy(v.copy()) for k, v in params.as_dict().items()}
-    buf = io.BytesIO()  # in memory: torch.save to a path records its (temporary) name
-    torch.save({"state_dict": state_dict, "metadata": meta}, buf)
-    pt = atomic_write(outdir / "policy.pt", lambda tmp: Path(tmp).write_bytes(buf.getvalue()))
+    payload = state_file_bytes(params.as_dict(), meta)  # torch.save's format, without torch
+    pt = atomic_write(outdir / "policy.pt", lambda tmp: Path(tmp).write_bytes(payload))
     frozen = NumpyPolicy({k: v.copy() for k, v in zip(WEIGHT_NAMES, policy.w, strict=True)},
                          policy.angles, policy.state_input, physics, meta)
     npz = frozen.save(outdir / "policy.npz")

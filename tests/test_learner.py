@@ -17,6 +17,7 @@ from sabp.policy import (
     build_network,
     low_rank_head,
     n_features,
+    numpy_views,
     state_features,
 )
 from sabp.training import (
@@ -42,6 +43,20 @@ def _net_and_params(state_input="xyt", hidden=(16, 16), seed=0):
     net = build_network(n_in, hidden, 64)
     net.load_state_dict({k: torch.from_numpy(v.copy()) for k, v in params.as_dict().items()})
     return net, params
+
+
+@pytest.mark.parametrize("seed", [0, 1, 12345, 2**40 + 7])
+@pytest.mark.parametrize("n_in,hidden,n_actions", [(6, (64, 64), 64), (3, (16, 8), 2)])
+def test_initial_parameters_are_torchs_bits(seed, n_in, hidden, n_actions):
+    # the torch-free initialisation (sabp.training.torch_linear_init) against torch itself:
+    # manual_seed with the seed sequence's word, then nn.Linear's reset_parameters
+    seq = np.random.SeedSequence(seed)
+    params = initial_parameters(n_in, hidden, n_actions, seq)
+    torch.manual_seed(int(seq.generate_state(1, dtype=np.uint64)[0] >> 1))
+    reference = numpy_views(build_network(n_in, hidden, n_actions))
+    for name, values in params.as_dict().items():
+        assert values.dtype == np.float32
+        np.testing.assert_array_equal(values, reference[name], err_msg=name)
 
 
 @pytest.mark.parametrize("state_input", ["xyt", "xy", "xyt_phase", "xy_phase_goal"])
