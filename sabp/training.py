@@ -4,9 +4,11 @@ One episode = N trajectories from S with the current policy, run to termination 
 leaving the box, or T_max), in one compiled call (``_episode``: features, forward pass, action
 draw, the shared integrator ``sabp.physics._advance``, rewards). The update (``a2c_update``)
 then backpropagates the loss of the paper's Appendix A by hand through the episode's own
-activations (the weights do not change during an episode) and takes one Adam step; torch only
-initialises the weights and writes ``policy.pt``. The tests check the forward pass, the
-gradient and Adam against torch (``tests/test_learner.py``).
+activations (the weights do not change during an episode) and takes one Adam step. No torch
+runs: the first weights are torch's initialisation computed in numpy (``torch_linear_init``)
+and ``policy.pt`` is written in torch's format (``sabp.torch_file``). The tests check the
+initialisation, the forward pass, the gradient and Adam against torch
+(``tests/test_learner.py``).
 
 Exact resume: a checkpoint (every ``checkpoint_every`` episodes, atomic, checksummed) holds
 the weights, the optimiser state, the episode counter, the numpy generator state and the log
