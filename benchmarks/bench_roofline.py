@@ -159,6 +159,11 @@ if fused:  # the fused update's parts, alone, on the same primitives
             T._outer_block(d_p, h2[i:i + BLOCK], gp)
         return d_h2
 
+# compile every kernel before the wrapping: a compiled caller (the fused _a2c_step calls
+# gae_advantages and _adam_step) resolves its callees when it compiles, and a wrapper is no
+# numba function (a tree without a numba cache would fail to compile)
+T.train(physics, TrainingParams(episodes=2, checkpoint_every=10**9), math.pi, 1e3, 0,
+        tempfile.mkdtemp())
 originals = {k: getattr(T, k) for k in WRAPPED if hasattr(T, k)}
 for k, f in originals.items():
     setattr(T, k, timed(k, f))
