@@ -2,13 +2,14 @@
 
 ``build_network`` (torch) defines the architecture and its initialisation, and is the
 reference the tests compare with (training initialises without torch,
-``sabp.training.torch_linear_init``, to torch's bits). The numba kernels here are the forward pass that runs, one
-function of two rows (``_network_pair``: two tanh layers ``_layer`` over transposed float32
-weights, then the output layer) in ``forward_rows`` (the training episode, which keeps the
-activations for the update, ``sabp.training``) and ``_act_rows`` (``NumpyPolicy.act``, the
-torch-free policy of the simulation stage: ``import torch`` alone costs about a second; it
-keeps no activations and evaluates a low-rank policy layer in factored form). Files and the training
-parameters keep torch's names and layout; ``pack_network`` lays them out for the kernels.
+``sabp.training.torch_linear_init``, to torch's bits). The numba kernels here are the
+forward pass that runs, one function of two rows (``_network_pair``: two tanh layers
+``_layer`` over transposed float32 weights, then the output layer) in ``forward_rows`` (the
+training episode, which keeps the activations for the update, ``sabp.training``) and
+``_act_rows`` (``NumpyPolicy.act``, the torch-free policy of the simulation stage: ``import
+torch`` alone costs about a second; it keeps no activations and evaluates a low-rank policy
+layer in factored form). Files and the training parameters keep torch's names and layout;
+``pack_network`` lays them out for the kernels.
 """
 
 from __future__ import annotations
