@@ -5,7 +5,7 @@ about 2.3 CPU s per job, docs/workflow.md).
 {...}})``: a zip (stored, not compressed) holding the pickle ``data.pkl``, whose tensors are
 ``torch._utils._rebuild_tensor_v2`` of storages kept as the records ``data/<key>``, and the
 format's ``version`` and ``byteorder``. The pickle names torch's functions (pickle's GLOBAL
-opcode) without importing them; ``tests/test_training.py`` loads the file with torch.
+opcode) without importing them; ``tests/test_torch_file.py`` loads the file with torch.
 """
 
 from __future__ import annotations

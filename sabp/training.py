@@ -1026,10 +1026,9 @@ def initial_parameters(n_in: int, hidden: tuple[int, int], n_actions: int,
     """torch's default initialisation of the network (nn.Linear), seeded from ``seed_seq``,
     computed without torch (``torch_linear_init``): a training job need not import it."""
     seed = int(seed_seq.generate_state(1, dtype=np.uint64)[0] >> 1)  # torch.manual_seed's
-    shapes = weight_shapes(n_in, hidden, n_actions)
-    params = Parameters([shapes[k] for k in WEIGHT_NAMES])
-    ordered = {k: shapes[k] for k in WEIGHT_NAMES}
-    for dst, values in zip(params.views, torch_linear_init(ordered, seed), strict=True):
+    shapes = {k: weight_shapes(n_in, hidden, n_actions)[k] for k in WEIGHT_NAMES}
+    params = Parameters(list(shapes.values()))
+    for dst, values in zip(params.views, torch_linear_init(shapes, seed), strict=True):
         dst[...] = values
     return params
 
@@ -1045,9 +1044,10 @@ def torch_linear_init(shapes: Mapping[str, tuple[int, ...]], seed: int) -> list[
     torch's CPU generator is MT19937 seeded with ``seed``'s low 32 bits (init_genrand);
     ``uniform_(lo, hi)`` turns each 32-bit word w into u = (w & (2^24 - 1)) 2^-24 and
     u (hi - lo) + lo, fused (one rounding: torch's AVX2 kernel contracts it; exact in
-    float64 here, then rounded once). The weight's bound is kaiming_uniform_'s with
-    a = sqrt(5), the bias's 1/sqrt(fan_in). ``tests/test_training.py`` checks the bits
-    against torch.
+    float64 here, then rounded once, so these are the same on every machine, where torch's
+    own would differ on a CPU it serves with its kernel without FMA). The weight's bound is
+    kaiming_uniform_'s with a = sqrt(5), the bias's 1/sqrt(fan_in).
+    ``tests/test_learner.py`` checks the bits against torch.
     """
     names = list(shapes)
     sizes = [math.prod(shapes[k]) for k in names]
