@@ -1,7 +1,7 @@
 """The actor-critic network: torch's definition and the compiled forward pass everyone runs.
 
-``build_network`` (torch) defines the architecture and its initialisation, and is the
-reference the tests compare with (training initialises without torch,
+The architecture is torch's actor-critic of nn.Linear layers (its torch definition is the
+tests' reference, ``tests/torch_reference.py``; training initialises it without torch,
 ``sabp.training.torch_linear_init``, to torch's bits). The numba kernels here are the
 forward pass that runs, one function of two rows (``_network_pair``: two tanh layers
 ``_layer`` over transposed float32 weights, then the output layer) in ``forward_rows`` (the
@@ -470,35 +470,10 @@ def low_rank_head(wp: np.ndarray, bp: np.ndarray) -> tuple[np.ndarray, np.ndarra
 
 def weight_shapes(n_in: int, hidden: tuple[int, int], n_actions: int) -> dict[str, tuple]:
     """The network's weights by name (WEIGHT_NAMES) and shape, in nn.Linear's (out, in)
-    layout: what build_network holds and a policy file stores."""
+    layout: what torch's network holds and a policy file stores."""
     h1, h2 = hidden
     return {"body.0.weight": (h1, n_in), "body.0.bias": (h1,),
             "body.2.weight": (h2, h1), "body.2.bias": (h2,),
             "policy_head.weight": (n_actions, h2), "policy_head.bias": (n_actions,),
             "value_head.weight": (1, h2), "value_head.bias": (1,)}
 
-
-def build_network(n_in: int, hidden: tuple[int, int], n_actions: int):
-    """The torch actor-critic: shared tanh body, softmax-logit head and value head."""
-    import torch
-    from torch import nn
-
-    class ActorCritic(nn.Module):
-        def __init__(self) -> None:
-            super().__init__()
-            self.body = nn.Sequential(nn.Linear(n_in, hidden[0]), nn.Tanh(),
-                                      nn.Linear(hidden[0], hidden[1]), nn.Tanh())
-            self.policy_head = nn.Linear(hidden[1], n_actions)
-            self.value_head = nn.Linear(hidden[1], 1)
-
-        def forward(self, states: torch.Tensor):
-            h = self.body(states)
-            return self.policy_head(h), self.value_head(h)[:, 0]
-
-    return ActorCritic()
-
-
-def numpy_views(net) -> dict[str, np.ndarray]:
-    """numpy arrays sharing memory with the network's parameters (they follow each update)."""
-    state = dict(net.named_parameters())
-    return {k: state[k].detach().numpy() for k in WEIGHT_NAMES}

@@ -3,7 +3,7 @@ outputs of our A2C: the train function of the registry's SB3 learners (``sabp.le
 
 The environment is ``RotatingBarrierVectorEnv`` (one compiled kernel for all sub-
 environments) behind a thin SB3 ``VecEnv`` adapter (``SB3VecEnv``). The network is ours
-(``sabp.policy.build_network``): a shared trunk of two tanh layers (``SharedTrunk``, SB3's
+(``tests/torch_reference.py``): a shared trunk of two tanh layers (``SharedTrunk``, SB3's
 features extractor, shared by actor and critic) with a linear policy head (SB3's
 ``action_net``) and value head (``value_net``), started from our A2C's initial weights for the
 same keys; so ``export_weights`` is a renaming and ``policy.npz`` is read by

@@ -14,10 +14,8 @@ from sabp.physics import TARGET
 from sabp.policy import (
     WEIGHT_NAMES,
     NumpyPolicy,
-    build_network,
     low_rank_head,
     n_features,
-    numpy_views,
     state_features,
 )
 from sabp.training import (
@@ -33,6 +31,7 @@ from sabp.training import (
     schedule,
     training_integrator,
 )
+from tests.torch_reference import build_network, numpy_views
 
 
 def _net_and_params(state_input="xyt", hidden=(16, 16), seed=0):

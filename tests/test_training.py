@@ -66,7 +66,7 @@ def test_numpy_policy_matches_torch(tmp_path, physics):
     r = train(physics, FAST, math.pi, 100.0, 0, tmp_path / "run")
     npol = NumpyPolicy.load(r.policy_npz)
     saved = torch.load(r.policy_pt, weights_only=False)
-    from sabp.policy import build_network
+    from tests.torch_reference import build_network
 
     net = build_network(n_features(FAST.state_input), FAST.hidden, 64)
     net.load_state_dict(saved["state_dict"])
