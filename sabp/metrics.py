@@ -38,6 +38,10 @@ DEFAULT_T_MAX = 20.0  # the paper's T_max
 PAPER_T_MIN = 1.98  # the paper's T_min = <T_w(a_p = 0.6)>
 
 
+QUANTILES = (0.1, 0.5, 0.9)
+QUANTILE_COLUMNS = ("T_w_q10", "T_w_q50", "T_w_q90")
+
+
 def _as_list(by: str | Sequence[str]) -> list[str]:
     return [by] if isinstance(by, str) else list(by)
 
@@ -61,7 +65,9 @@ def summary_table(rollouts: pd.DataFrame, by: str | Sequence[str] = ("a_p",)) ->
     Columns: the ``by`` keys, ``n`` (trajectories), ``n_wall`` (those that reached the wall),
     ``T_w_mean``, ``T_w_std`` (sample std, ddof=1; NaN with fewer than 2 arrivals),
     ``T_w_sem`` (std / sqrt(n_wall)), ``T_w_min``, ``T_w_max``, ``Y_w_mean``, ``Y_w_std``,
-    ``Y_w_sem``, ``frac_wall`` (n_wall / n), ``frac_target`` (fraction with reached_target).
+    ``Y_w_sem``, ``frac_wall`` (n_wall / n), ``frac_target`` (fraction with reached_target),
+    ``T_w_q10``, ``T_w_q50``, ``T_w_q90`` (quantiles of T_w, linear interpolation: the tails'
+    widths q90 - q50 and q50 - q10 tell a broadening from the right from a symmetric one).
     T_w and Y_w statistics run over the trajectories that reached the wall only.
     """
     keys = _as_list(by)
@@ -93,6 +99,7 @@ def summary_table(rollouts: pd.DataFrame, by: str | Sequence[str] = ("a_p",)) ->
         "Y_w_sem",
         "frac_wall",
         "frac_target",
+        *QUANTILE_COLUMNS,
     ]
     if len(frame) == 0:
         return pd.DataFrame(columns=columns)
@@ -108,6 +115,9 @@ def summary_table(rollouts: pd.DataFrame, by: str | Sequence[str] = ("a_p",)) ->
         Y_w_mean=("Y_w", "mean"),
         Y_w_std=("Y_w", "std"),
     ).reset_index()
+    quantiles = g["T_w"].quantile(list(QUANTILES)).unstack()  # NaN without arrivals
+    for q, column in zip(QUANTILES, QUANTILE_COLUMNS, strict=True):
+        out[column] = quantiles[q].to_numpy(dtype=float)
     root = np.sqrt(out["n_wall"].to_numpy(dtype=float))
     with np.errstate(invalid="ignore", divide="ignore"):
         out["T_w_sem"] = out["T_w_std"] / root
@@ -375,6 +385,53 @@ def metrics_by_group(
     esm = esm_table(rsm_all, keys=[*group_keys, "t_min"])
     esm = esm[[*group_keys, "a_p", "esm", "n_other", "t_min"]]
     return GroupMetrics(summary=summary, rsm=rsm_all, esm=esm, histograms=hist_all)
+
+
+def common_t_min(rollouts: pd.DataFrame, rule: float | str, t_max: float,
+                 group_keys: Sequence[str]) -> float:
+    """The lower edge shared by every group of one comparison (docs/metrics.md, "Common
+    bins"): a number as given; ``"auto"`` the smallest mean wall-arrival time over every
+    (group, radius) of ``rollouts``; ``"earliest"`` its earliest arrival. Kept below t_max."""
+    if not isinstance(rule, str):
+        return float(rule)
+    if rule not in T_MIN_RULES:
+        raise ValueError(f"t_min must be a number or one of {T_MIN_RULES}, got {rule!r}")
+    if rule == "earliest":
+        arrived = rollouts["T_w"].to_numpy(dtype=float)[_wall_mask(rollouts)]
+        return below_t_max(float(arrived.min()) if arrived.size else 0.0, t_max)
+    return auto_t_min(summary_table(rollouts, by=[*group_keys, "a_p"]), t_max)
+
+
+def comparison_metrics(
+    rollouts: pd.DataFrame,
+    comparison_keys: Sequence[str],
+    group_keys: Sequence[str],
+    t_min: float | str = "auto",
+    t_max: float = DEFAULT_T_MAX,
+    bins: int = DEFAULT_BINS,
+    overflow: bool = True,
+    early_arrivals: str = "clip",
+) -> GroupMetrics:
+    """:func:`metrics_by_group` with one set of bin edges per comparison: the groups
+    (``group_keys``: one set of trajectories whose radii are compared) that share the values
+    of ``comparison_keys`` (e.g. a training seed and a cell of parameter axes, across the
+    rungs of Pe_train, Pe_sim or omega) are binned on the edges of :func:`common_t_min` over
+    all of them, so that their RSM and ESM can be compared. ``t_min`` is a column of every
+    table but the summary."""
+    comparison_keys = [k for k in comparison_keys if k in rollouts.columns]
+    group_keys = list(group_keys)
+    if not comparison_keys or rollouts.empty:
+        parts = [((), rollouts)]
+    else:
+        parts = rollouts.groupby(comparison_keys, dropna=False, sort=True)
+    tables: list[GroupMetrics] = []
+    for _, part in parts:
+        t_lo = common_t_min(part, t_min, t_max, group_keys)
+        tables.append(metrics_by_group(part, group_keys=group_keys, t_min=t_lo, t_max=t_max,
+                                       bins=bins, overflow=overflow,
+                                       early_arrivals=early_arrivals))
+    return GroupMetrics(*(pd.concat([getattr(t, f) for t in tables], ignore_index=True)
+                          for f in GroupMetrics._fields))
 
 
 def aggregate_over_seeds(

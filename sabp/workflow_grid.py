@@ -702,12 +702,8 @@ def rollouts_dir(noise_scaling: str) -> str:
     return "rollouts" if noise_scaling == FIXED else f"rollouts_{noise_scaling}"
 
 
-def metrics_dir(noise_scaling: str) -> str:
-    return "metrics" if noise_scaling == FIXED else f"metrics_{noise_scaling}"
-
-
 def noise_scaling_of_dir(name: str) -> str:
-    """Inverse of rollouts_dir / metrics_dir."""
+    """Inverse of rollouts_dir."""
     _, _, suffix = name.partition("_")
     return suffix or FIXED
 
@@ -734,10 +730,6 @@ def group_from_dir(text: str) -> GroupKey:
 
 def rollout_file(key: RolloutKey) -> str:
     return f"results/{group_dir(key.group)}/a_p={format_key(key.a_p)}/rollout.parquet"
-
-
-def metrics_file(group: GroupKey, kind: str) -> str:
-    return f"results/{metrics_dir(group.noise_scaling)}/{kind}/{group.path}/{kind}.parquet"
 
 
 def paths_file(run: RunKey) -> str:
@@ -791,11 +783,6 @@ def astar_from_wildcards(wc: Mapping[str, str]) -> AStarKey:
     if not first.startswith("omega=") or algorithm is not None:
         raise ValueError(f"astar wildcard {wc['astar']!r}: expected omega=<value>[/axes]")
     return AStarKey(float(first.partition("=")[2]), axes)
-
-
-def group_from_wildcards(wc: Mapping[str, str], dirname: str) -> GroupKey:
-    return GroupKey(run_from_wildcards(wc), parse_pe(wc["pe_sim"]),
-                    noise_scaling_of_dir(dirname))
 
 
 def run_from_path(path: str) -> RunKey:
@@ -862,7 +849,7 @@ def key_columns(path: str) -> dict[str, Any]:
     raw = keys_from_path(path)
     out: dict[str, Any] = {}
     root = results_root(path)
-    if root.startswith(("rollouts", "metrics")):
+    if root.startswith("rollouts"):
         out["noise_scaling"] = noise_scaling_of_dir(root)
     converters = {"omega": float, "pe_train": parse_pe, "seed": int,
                   **{name: axis.parse for name, axis in sorted(AXES.items())},
@@ -880,11 +867,11 @@ def key_columns(path: str) -> dict[str, Any]:
 SHADOWED_PREFIX = "logged_"
 
 
-def read_with_keys(paths: Iterable[str]):
+def read_with_keys(paths: Iterable[str], columns: list[str] | None = None):
     """Concatenate Parquet result files, the keys of their paths (key_columns) as the
     leading columns; an empty DataFrame for no paths. A file column with the name of a key
     of any of the paths is renamed SHADOWED_PREFIX + name (in every file, so that a column
-    means one thing in the concatenation)."""
+    means one thing in the concatenation). ``columns``: read only these of each file."""
     import pandas as pd  # here, not at module level: the Snakefile imports this module
 
     from sabp.io import read_parquet
@@ -894,7 +881,7 @@ def read_with_keys(paths: Iterable[str]):
     key_names = {k for keys in keys_of.values() for k in keys}
     parts = []
     for p, keys in keys_of.items():
-        df = read_parquet(p)
+        df = read_parquet(p, columns=columns)
         df = df.rename(columns={c: SHADOWED_PREFIX + c for c in df.columns if c in key_names})
         for i, (k, v) in enumerate(keys.items()):
             df.insert(i, k, v)
@@ -905,6 +892,29 @@ def read_with_keys(paths: Iterable[str]):
     if "algorithm" in df:  # ours' paths have no learner key
         df["algorithm"] = df["algorithm"].fillna(DEFAULT_ALGORITHM)
     return df
+
+
+# the rollout columns the metrics read (sabp.metrics)
+METRIC_COLUMNS = ["T_w", "Y_w", "reached_wall", "reached_target"]
+
+
+def read_study_rollouts(paths: Iterable[str]):
+    """A study's rollout files (one per radius) as one table with their path keys, the
+    columns the metrics read only (``algorithm``, the learner, only in a study with learners
+    other than ours)."""
+    return read_with_keys(list(paths), columns=METRIC_COLUMNS)
+
+
+def study_group_keys(rollouts) -> tuple[list[str], list[str]]:
+    """(group keys, comparison keys) of a study's rollout table (read_study_rollouts): a
+    group is one set of trajectories whose radii are compared (run, learner, Pe_sim, noise
+    scaling); a comparison is the groups of one training seed, cell of parameter axes and
+    learner, across the rungs of omega, Pe_train, Pe_sim and noise scaling, which share their
+    bin edges (sabp.metrics.comparison_metrics; docs/metrics.md, "Common bins")."""
+    axes = sorted(c for c in rollouts.columns if c in AXES)
+    learner = ["algorithm"] if "algorithm" in rollouts.columns else []
+    group = ["noise_scaling", "omega", "pe_train", "seed", *axes, *learner, "pe_sim"]
+    return group, ["seed", *axes, *learner]
 
 
 # --------------------------------------------------------------------------------------------

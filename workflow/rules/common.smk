@@ -31,7 +31,6 @@ wildcard_constraints:
     seed=rf"[0-9]+({KEY_FOLDER})*",
     a_p=r"[0-9][0-9.e+-]*",
     rollouts=r"rollouts(_stokes)?",
-    metrics=r"metrics(_stokes)?",
     study="|".join(STUDY_NAMES),
     # an A* search: omega and the physics axes of its runs (sabp.workflow_grid.AStarKey)
     astar=rf"omega=[0-9][0-9.e+-]*({AXIS_FOLDER})*",
@@ -42,9 +41,6 @@ ROLLOUTS_OF_STUDY = {s: wg.rollout_keys(config, s) for s in STUDY_NAMES}
 GROUPS = sorted({k.group for k in ROLLOUTS})
 RUNS = sorted({g.run for g in GROUPS})
 NOISE_FREE_RUNS = [r for r in RUNS if math.isinf(r.pe_train)]  # optimality.csv covers these
-RADII_OF_GROUP = {}
-for _k in ROLLOUTS:
-    RADII_OF_GROUP.setdefault(_k.group, []).append(_k.a_p)
 
 # --- settings, each rule gets only its own ---------------------------------------------------
 # Training physics never carries a study's noise_scaling (it only changes rollouts). Keys in
@@ -114,15 +110,6 @@ def run_of(wc):
     return wg.run_from_wildcards(wc)
 
 
-def group_of(wc):
-    return wg.group_from_wildcards(wc, wc.metrics)
-
-
-def rollouts_of_group(wc):
-    group = group_of(wc)
-    return [wg.rollout_file(wg.RolloutKey(group, a)) for a in sorted(RADII_OF_GROUP[group])]
-
-
 def study_rollout_files(study, a_p=None, pe_sim=None):
     keys = ROLLOUTS_OF_STUDY.get(study, [])
     if a_p is not None:
@@ -130,10 +117,6 @@ def study_rollout_files(study, a_p=None, pe_sim=None):
     if pe_sim is not None:
         keys = [k for k in keys if k.group.pe_sim in pe_sim]
     return wg.unique(wg.rollout_file(k) for k in keys)
-
-
-def study_metric_files(study, kind):
-    return wg.unique(wg.metrics_file(k.group, kind) for k in ROLLOUTS_OF_STUDY.get(study, []))
 
 
 def study_runs(study):

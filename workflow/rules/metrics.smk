@@ -1,7 +1,9 @@
-# Metrics per (training run, pe_sim) over all radii simulated for it, then per study (the
-# study's own radii) and aggregated over seeds. Bump METRICS_CODE_VERSION after a change of
+# Metrics per study from its rollout files: per-radius summaries, and the histograms, RSM and
+# ESM of each (run, pe_sim) over the study's radii, every comparison of a seed on common bins
+# (docs/metrics.md), then aggregated over seeds. Bump METRICS_CODE_VERSION after a change of
 # sabp/metrics.py or of these scripts that changes results.
-METRICS_CODE_VERSION = 1
+# 2: common bins per comparison; T_w quantiles in the summary; no per-group metric files.
+METRICS_CODE_VERSION = 2
 # The histograms' settings; early_arrivals only where not the default, so that results made
 # before the setting existed stay up to date.
 RSM_SETTINGS = {k: METRICS[k] for k in ("bins", "t_min", "t_max")}
@@ -17,42 +19,9 @@ CLAIM_STUDIES = [s for s in wg.CLAIM_STUDIES if s in STUDY_NAMES]
 CLAIM_CELLS = any(r.axes for s in CLAIM_STUDIES for r in wg.run_keys(config, s))
 
 
-# One job per (run, pe_sim) group: the per-radius summary and the histograms, RSM and ESM
-# from one read of the group's rollout files (two jobs of about 1 CPU s each, mostly process
-# start, until session 8; docs/workflow.md, "Job sizes"). The summary does not depend on the
-# metrics settings, but a change of them recomputes it too (0.1 s).
-rule group_metrics:
-    input:
-        rollouts_of_group,
-    output:
-        summary=f"results/{{metrics}}/summary/{wg.GROUP_PATTERN}/summary.parquet",
-        rsm=f"results/{{metrics}}/rsm/{wg.GROUP_PATTERN}/rsm.parquet",
-        esm=f"results/{{metrics}}/esm/{wg.GROUP_PATTERN}/esm.parquet",
-        hist=f"results/{{metrics}}/hist/{wg.GROUP_PATTERN}/hist.parquet",
-    params:
-        metrics=RSM_SETTINGS,
-        code_version=METRICS_CODE_VERSION,
-    log:
-        f"logs/{{metrics}}/group_metrics/{wg.GROUP_PATTERN}.log",
-    benchmark:
-        f"logs/benchmarks/{{metrics}}/group_metrics/{wg.GROUP_PATTERN}.tsv"
-    threads: 1
-    resources:
-        mem_mb=2000,
-        runtime=2,
-    conda:
-        CONDA_ENV
-    script:
-        "../scripts/group_metrics.py"
-
-
 rule aggregate:
     input:
-        # the study's rollout files name the rows it aggregates (read from their paths only)
         rollouts=lambda wc: study_rollout_files(wc.study),
-        summary=lambda wc: study_metric_files(wc.study, "summary"),
-        rsm=lambda wc: study_metric_files(wc.study, "rsm"),
-        hist=lambda wc: study_metric_files(wc.study, "hist"),
     output:
         summary="results/studies/{study}/summary.parquet",
         rsm="results/studies/{study}/rsm.parquet",
@@ -61,6 +30,7 @@ rule aggregate:
         summary_seeds="results/studies/{study}/summary_over_seeds.parquet",
         esm_seeds="results/studies/{study}/esm_over_seeds.parquet",
     params:
+        metrics=RSM_SETTINGS,
         code_version=METRICS_CODE_VERSION,
     log:
         "logs/studies/{study}/aggregate.log",
