@@ -447,6 +447,42 @@ properties:
         properties:
           rotating: {$ref: "#/$defs/nonnegative", default: 0.02}
           static: {$ref: "#/$defs/nonnegative", default: 0.05}
+  claims:
+    description: >-
+      how the paper's claims are decided (sabp.claims, docs/metrics.md "Claims"): each claim's
+      effect per seed, its mean over seeds with a Student-t interval at `level`, and a
+      verdict from the interval; practical sizes below which an effect is too small for the
+      paper's figures to show, and the tolerances of the claims that give a value
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      level:
+        description: confidence level of the intervals over seeds
+        type: number
+        exclusiveMinimum: 0.5
+        exclusiveMaximum: 1
+        default: 0.95
+      min_wall_fraction:
+        description: a radius counts where at least this share of its trajectories reach the wall
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.5
+      esm: {description: "practical size of a change of the mean ESM (claims 5b, 6)",
+            type: number, exclusiveMinimum: 0, default: 0.05}
+      time: {description: "practical size of a change of T_w (claims 5a, 7c): half the paper's bin",
+             type: number, exclusiveMinimum: 0, default: 0.045}
+      lateral: {description: "practical size of a change of std Y_w (claims 7a-b)",
+                type: number, exclusiveMinimum: 0, default: 0.1}
+      correlation: {description: "practical size of a Spearman rho (claims 2a, 4a)",
+                    type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.3}
+      overlap: {description: "RSM above which two histograms overlap (claim 4b)",
+                type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.2}
+      location: {description: "tolerance of a*_p against the paper's 0.6 (claim 2c)",
+                 type: number, exclusiveMinimum: 0, default: 0.15}
+      fastest_time: {description: "tolerance of <T_w>(a*_p) against the paper's 1.98 (claim 2b)",
+                     type: number, exclusiveMinimum: 0, default: 0.02}
   noise_optimum:
     description: >-
       the noise-aware optimum (docs/noise_optimum.md): a stochastic DP of the noisy

@@ -1,30 +1,93 @@
-"""The paper's claims, checked one by one against the workflow's own tables.
+"""The paper's claims, each tested as an effect with a confidence interval over seeds.
 
-Every statistic is computed per training seed; ``value`` is its mean over seeds, ``spread``
-its standard deviation, and a claim ``holds`` only when it holds for every seed (the paper
-checks that the optimum is reached from different starts). Inputs are the study tables the
-workflow writes (``results/studies/<study>/{summary,esm,rsm}.parquet``), the optimality
-table and the greedy paths. A claim whose data are missing is reported with holds = NA.
+Every claim is a statistic computed per training seed (for claim 1: per run) whose sign says
+whether the seed shows the paper's effect: the **effect**, > 0 in the paper's direction
+(``test = "direction"``), or its distance from the paper's value (``test = "equivalence"``).
+Its mean over seeds gets a two-sided Student-t interval (level ``ClaimSettings.level``,
+0.95 by default), and the verdict is read from the interval (``interval_verdict``):
 
-Each claim is one small function registered with ``@claim`` (its id, the paper's words, the
-statistic, the criterion and the studies it reads; ``CLAIMS`` in the paper's order): it
-returns the per-seed (values, holds) of its statistic, or None when its data are missing.
-``claim_rows`` evaluates them all. Adding a claim is one function.
+- direction: ``reproduced`` when the interval lies above 0; ``contradicted`` when it lies
+  below 0, or inside (-practical, +practical), i.e. bounds the effect below the smallest size
+  the paper's figure could show (``practical``: docs/metrics.md, "Claims"); else
+  ``undecided``;
+- equivalence: ``reproduced`` when the interval lies inside +-tolerance of the paper's
+  value, ``contradicted`` when it lies wholly outside, else ``undecided``.
+
+With fewer than two seeds there is no interval and the verdict is ``undecided``. The
+per-seed count of seeds in the paper's direction (``seeds_holding``) is kept beside it.
+
+Inputs are the study tables the workflow writes (``results/studies/<study>/{summary,esm,
+rsm}.parquet``, every comparison on common bins), the optimality table and the greedy paths.
+Each claim is one small function registered with ``@claim`` (its id, the paper's words and
+line, the statistic, the test, its practical size or tolerance and the studies it reads;
+``CLAIMS`` in the paper's order): it returns the per-seed effects, or None when its data
+are missing. ``claim_rows`` evaluates them all. Adding a claim is one function.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-CLAIM_COLUMNS = ("id", "claim", "statistic", "value", "spread", "n_seeds", "holds",
-                 "seeds_holding", "per_seed", "criterion")
+CLAIM_COLUMNS = ("id", "claim", "statistic", "test", "effect", "ci_low", "ci_high", "level",
+                 "practical", "verdict", "reason", "n_seeds", "seeds_holding", "per_seed",
+                 "spread", "quote", "line")
 INF = math.inf
 PE_LADDER = (INF, 1e4, 1e3, 1e2)  # Pe_train of the noisy-training study, Fig. 5b-c
+VERDICTS = ("reproduced", "contradicted", "undecided")
+TESTS = ("direction", "equivalence")
+
+
+@dataclass(frozen=True)
+class ClaimSettings:
+    """The claims' settings (config section ``claims``; docs/metrics.md, "Claims").
+
+    ``level``: the confidence level of the intervals. ``min_wall_fraction``: a radius counts
+    where at least this share of its trajectories reach the wall (claims 2, 4a, 5a, 8b).
+    Practical sizes, below which an effect is too small for the paper's figures to show:
+    ``esm`` (mean ESM, claims 5b, 6), ``time`` (T_w, claims 5a, 7c: half the paper's bin
+    width (20 - 1.98) / 201), ``lateral`` (std Y_w in units of d, claims 7a-b: a fifth of the
+    unit target's radius), ``correlation`` (a Spearman rho, claims 2a, 4a). ``overlap``: the
+    RSM above which two histograms overlap (claim 4b). Tolerances of the equivalence tests:
+    ``location`` (a*_p against the paper's 0.6, claim 2c: one and a half radius steps) and
+    ``fastest_time`` (<T_w>(a*_p) against 1.98, claim 2b: 1 %)."""
+
+    level: float = 0.95
+    min_wall_fraction: float = 0.5
+    esm: float = 0.05
+    time: float = 0.045
+    lateral: float = 0.1
+    correlation: float = 0.3
+    overlap: float = 0.2
+    location: float = 0.15
+    fastest_time: float = 0.02
+
+    def __post_init__(self) -> None:
+        bounds = {"level": (0.5, 1.0), "min_wall_fraction": (0.0, 1.0), "overlap": (0.0, 1.0),
+                  "correlation": (0.0, 1.0)}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            lo, hi = bounds.get(f.name, (0.0, math.inf))
+            top_ok = value <= hi if f.name == "min_wall_fraction" else value < hi
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+                    value > lo and top_ok):
+                raise ValueError(f"claims.{f.name} must be a number in ({lo}, {hi}"
+                                 f"{']' if f.name == 'min_wall_fraction' else ')'}, got "
+                                 f"{value!r}")
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any] | None) -> ClaimSettings:
+        d = dict(d or {})
+        unknown = sorted(set(d) - {f.name for f in fields(cls)})
+        if unknown:
+            raise ValueError(f"claims: unknown setting(s) {unknown}; known: "
+                             f"{[f.name for f in fields(cls)]}")
+        return cls(**d)
 
 
 @dataclass
@@ -37,41 +100,152 @@ class StudyTables:
 @dataclass
 class ClaimInputs:
     """What the claims read: the study tables by study name, the optimality table, the
-    greedy paths of the static study, and the Pe_sim of the paper's noisy simulation."""
+    greedy paths of the static study, the Pe_sim of the paper's noisy simulation and the
+    claims' settings."""
 
     studies: dict[str, StudyTables]
     optimality: pd.DataFrame | None = None
     paths: pd.DataFrame | None = None
     pe_sim_noisy: float = 100.0
+    settings: ClaimSettings = ClaimSettings()
 
     def study(self, name: str) -> StudyTables:
         return self.studies.get(name, StudyTables())
-
-
-PerSeed = tuple[list[float], list[bool]]
 
 
 @dataclass(frozen=True)
 class Claim:
     id: str
     claim: str  # the paper's claim, with its figure
-    statistic: str
-    criterion: str
+    quote: str  # the paper's words
+    line: int  # their line in rotating-barrier-paper.tex
+    statistic: str  # the effect, per seed
+    test: str  # "direction" or "equivalence"
+    practical: str | None  # the ClaimSettings field of its practical size or tolerance
     studies: tuple[str, ...]  # the studies whose tables it reads ("optimality": that table)
-    check: Callable[[ClaimInputs], PerSeed | None]
+    check: Callable[[ClaimInputs], list[float] | None]
 
 
 CLAIMS: list[Claim] = []
 
 
-def claim(id: str, text: str, statistic: str, criterion: str, studies: tuple[str, ...]):
-    """Register a claim function (ClaimInputs -> per-seed (values, holds), or None)."""
-    def register(check: Callable[[ClaimInputs], PerSeed | None]):
-        CLAIMS.append(Claim(id, text, statistic, criterion, studies, check))
+def claim(id: str, text: str, quote: str, line: int, statistic: str, test: str = "direction",
+          practical: str | None = None, studies: tuple[str, ...] = ()):
+    """Register a claim function (ClaimInputs -> per-seed effects, or None)."""
+    if test not in TESTS:
+        raise ValueError(f"claim {id}: test must be one of {TESTS}")
+
+    def register(check: Callable[[ClaimInputs], list[float] | None]):
+        CLAIMS.append(Claim(id, text, quote, line, statistic, test, practical, studies, check))
         return check
     return register
 
 
+# --- the interval and the verdict ------------------------------------------------------------
+def t_quantile(p: float, df: int) -> float:
+    """The p-quantile of Student's t with df degrees of freedom (bisection on the regularised
+    incomplete beta function; |error| < 1e-10). Here so that the package needs no scipy."""
+    if not 0.5 <= p < 1 or df < 1:
+        raise ValueError(f"t_quantile: need 0.5 <= p < 1 and df >= 1, got {p}, {df}")
+
+    def upper_tail(t: float) -> float:  # P(T > t) for t >= 0
+        return 0.5 * _incomplete_beta(df / 2, 0.5, df / (df + t * t))
+
+    lo, hi = 0.0, 1.0
+    while upper_tail(hi) > 1 - p:
+        hi *= 2
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if upper_tail(mid) > 1 - p else (lo, mid)
+        if hi - lo < 1e-12:
+            break
+    return 0.5 * (lo + hi)
+
+
+def _incomplete_beta(a: float, b: float, x: float) -> float:
+    """I_x(a, b), the regularised incomplete beta function (Lentz's continued fraction)."""
+    if x <= 0:
+        return 0.0
+    if x >= 1:
+        return 1.0
+    log_front = (math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b)
+                 + a * math.log(x) + b * math.log1p(-x))
+    if x > (a + 1) / (a + b + 2):  # the fraction converges fast below this point
+        return 1.0 - _incomplete_beta(b, a, 1.0 - x)
+    tiny, c, d = 1e-300, 1.0, 1.0 - (a + b) * x / (a + 1)
+    d = 1.0 / (d if abs(d) > tiny else tiny)
+    f = d
+    for m in range(1, 500):
+        for num in (m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m)),
+                    -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1))):
+            d = 1.0 + num * d
+            d = 1.0 / (d if abs(d) > tiny else tiny)
+            c = 1.0 + num / c
+            c = c if abs(c) > tiny else tiny
+            f *= c * d
+        if abs(c * d - 1.0) < 1e-15:
+            break
+    return math.exp(log_front) * f / a
+
+
+def mean_interval(values: list[float], level: float) -> tuple[float, float, float, int]:
+    """(mean, low, high, n) of the finite ``values``: the two-sided Student-t interval of
+    their mean at ``level``; low = high = NaN with fewer than two values."""
+    v = np.asarray([x for x in values if np.isfinite(x)], dtype=float)
+    n = int(v.size)
+    if n == 0:
+        return math.nan, math.nan, math.nan, 0
+    mean = float(v.mean())
+    if n < 2:
+        return mean, math.nan, math.nan, n
+    half = t_quantile(0.5 + level / 2, n - 1) * float(v.std(ddof=1)) / math.sqrt(n)
+    return mean, mean - half, mean + half, n
+
+
+def interval_verdict(test: str, low: float, high: float, practical: float | None
+                     ) -> tuple[str, str]:
+    """(verdict, reason) of an effect's interval [low, high] (module docstring)."""
+    if not (np.isfinite(low) and np.isfinite(high)):
+        return "undecided", "no interval (fewer than two seeds with a value)"
+    if test == "equivalence":
+        tol = float(practical)
+        if -tol <= low and high <= tol:
+            return "reproduced", f"interval within +-{tol:g} of the paper's value"
+        if high < -tol or low > tol:
+            return "contradicted", f"interval outside +-{tol:g} of the paper's value"
+        return "undecided", f"interval overlaps the edge of +-{tol:g}"
+    if practical is not None and -practical < low and high < practical:
+        return "contradicted", f"effect bounded below the practical size {practical:g}"
+    if low > 0:
+        return "reproduced", "interval above 0"
+    if high < 0:
+        return "contradicted", "interval below 0 (the other direction)"
+    return "undecided", "interval contains 0"
+
+
+def _holds(test: str, effect: float, practical: float | None) -> bool:
+    if not np.isfinite(effect):
+        return False
+    return abs(effect) <= practical if test == "equivalence" else effect > 0
+
+
+def _row(c: Claim, values: list[float], settings: ClaimSettings) -> dict:
+    practical = getattr(settings, c.practical) if c.practical else None
+    mean, low, high, n = mean_interval(values, settings.level)
+    verdict, reason = interval_verdict(c.test, low, high, practical)
+    vals = np.asarray(values, dtype=float)
+    return {"id": c.id, "claim": c.claim, "statistic": c.statistic, "test": c.test,
+            "effect": mean, "ci_low": low, "ci_high": high, "level": settings.level,
+            "practical": practical if practical is not None else math.nan,
+            "verdict": verdict, "reason": reason, "n_seeds": int(vals.size),
+            # the seeds in the paper's direction (within the tolerance), beside the verdict
+            "seeds_holding": int(sum(_holds(c.test, v, practical) for v in vals)),
+            "per_seed": "; ".join(f"{v:.4g}" for v in vals),
+            "spread": float(np.nanstd(vals, ddof=1)) if n > 1 else math.nan,
+            "quote": c.quote, "line": c.line}
+
+
+# --- table helpers ---------------------------------------------------------------------------
 def _select(df: pd.DataFrame | None, **keys: float) -> pd.DataFrame:
     if df is None or df.empty:
         return pd.DataFrame()
@@ -86,46 +260,46 @@ def _select(df: pd.DataFrame | None, **keys: float) -> pd.DataFrame:
     return df[mask]
 
 
-def _per_seed(df: pd.DataFrame, stat: Callable[[pd.DataFrame], tuple[float, bool]]):
-    """Apply stat to each seed's rows: returns (values, holds) over seeds."""
-    values, holds = [], []
+def _per_seed(df: pd.DataFrame, stat: Callable[[pd.DataFrame], float]) -> list[float]:
+    """``stat`` of each seed's rows (NaN where it cannot be computed, e.g. no radius reached
+    the wall: that seed has no value and no interval counts it)."""
+    values = []
     for _, part in df.groupby("seed"):
         try:
-            v, h = stat(part)
+            values.append(float(stat(part)))
         except (ValueError, IndexError, KeyError, ZeroDivisionError):
-            v, h = math.nan, False  # e.g. no radius reached the wall: the claim cannot hold
-        values.append(v)
-        holds.append(bool(h))
-    return values, holds
-
-
-def _row(c: Claim, values: list[float], holds: list[bool]) -> dict:
-    vals = np.asarray(values, dtype=float)
-    return {"id": c.id, "claim": c.claim, "statistic": c.statistic,
-            "value": float(np.nanmean(vals)) if vals.size and np.isfinite(vals).any()
-            else math.nan,
-            "spread": float(np.nanstd(vals, ddof=1)) if np.isfinite(vals).sum() > 1
-            else math.nan,
-            "n_seeds": int(vals.size),
-            "holds": (bool(all(holds)) if holds else pd.NA),
-            # a verdict that differs between seeds shows here, with each seed's value
-            "seeds_holding": int(sum(holds)),
-            "per_seed": "; ".join(f"{v:.4g}" for v in vals),
-            "criterion": c.criterion}
-
-
-def _minimum(summary: pd.DataFrame) -> tuple[float, pd.DataFrame]:
-    s = summary[summary["frac_wall"] > 0].sort_values("a_p")
-    return float(s.loc[s["T_w_mean"].idxmin(), "a_p"]), s
+            values.append(math.nan)
+    return values
 
 
 def _has(df: pd.DataFrame | None) -> bool:
     return df is not None and not df.empty
 
 
-def _each_seed(df: pd.DataFrame | None, stat) -> PerSeed | None:
+def _each_seed(df: pd.DataFrame | None, stat) -> list[float] | None:
     """``stat`` per seed of ``df``, or None (no row) when there are no data."""
     return _per_seed(df, stat) if _has(df) else None
+
+
+def _arriving(summary: pd.DataFrame, settings: ClaimSettings) -> pd.DataFrame:
+    """The radii at least ``min_wall_fraction`` of whose trajectories reach the wall, sorted."""
+    return summary[summary["frac_wall"] >= settings.min_wall_fraction].sort_values("a_p")
+
+
+def _minimum(summary: pd.DataFrame, settings: ClaimSettings) -> tuple[float, pd.DataFrame]:
+    s = _arriving(summary, settings)
+    return float(s.loc[s["T_w_mean"].idxmin(), "a_p"]), s
+
+
+def _spearman(x: np.ndarray, y: np.ndarray) -> float:
+    """Spearman's rho (Pearson correlation of the ranks; 0 when either is constant)."""
+    rx, ry = pd.Series(x).rank().to_numpy(), pd.Series(y).rank().to_numpy()
+    if np.ptp(rx) == 0 or np.ptp(ry) == 0:
+        return 0.0
+    return float(np.corrcoef(rx, ry)[0, 1])
+
+
+BRANCH_RADII = 3  # a branch of <T_w>(a_p) needs this many radii (a*_p among them) for a trend
 
 
 def _sorting_noise_free(inputs: ClaimInputs) -> pd.DataFrame:
@@ -138,117 +312,140 @@ def _mean_by(part: pd.DataFrame, column: str, key: str, values) -> list[float]:
     return [m for m in means if np.isfinite(m)]
 
 
-# 1. Fig. 3: learned noise-free paths match A* within 2 %.
-@claim("1", "1 Fig.3 T_DRL/T_A* in [0.98, 1.02]", "|T_DRL/T_A* - 1| per run",
-       "every noise-free run, omega in {pi/2, pi, 2pi, 4pi}; n_seeds counts runs",
-       ("optimality",))
-def fig3_optimal_paths(inputs: ClaimInputs) -> PerSeed:
+# --- the claims, in the paper's order ------------------------------------------------------
+@claim("1", "1 Fig.3 T_DRL/T_A* within 2 %",
+       "The close agreement found between A2C and A* results (Fig. 3) serves as an important "
+       "benchmark, ensuring that the A2C method indeed converges to the globally optimal "
+       "shortest-time trajectories", 218,
+       "0.02 - |T_DRL/T_A* - 1| per noise-free run at omega > 0 (n_seeds counts runs)",
+       studies=("optimality",))
+def fig3_optimal_paths(inputs: ClaimInputs) -> list[float]:
     opt = inputs.optimality
     if not _has(opt):
-        return [], []  # reported with holds = NA: no optimality table
+        return []  # reported as undecided: no optimality table
     o = opt[np.isinf(opt["pe_train"].astype(float))]
     o = o[o["omega"].astype(float) > 0]
-    return list((o["ratio"] - 1).abs()), list(o["ratio"].between(0.98, 1.02))
+    return list(0.02 - (o["ratio"] - 1).abs())
 
 
-# 2. Fig. 4a: interior minimum of <T_w>, neighbours slower by > 3 SEM.
-@claim("2a", "2 Fig.4a interior minimum of <T_w>(a_p)", "a*_p",
-       "argmin not at an end; both neighbours slower by > 3 SEM", ("sorting",))
-def fig4a_interior_minimum(inputs: ClaimInputs) -> PerSeed | None:
-    def interior_minimum(part):
-        a_star, s = _minimum(part)
-        radii = list(s["a_p"])
-        i = radii.index(a_star)
-        if i == 0 or i == len(radii) - 1:
-            return a_star, False
-        t = s["T_w_mean"].to_numpy()
-        sem = s["T_w_sem"].fillna(0).to_numpy()
-        left = t[i - 1] - t[i] > 3 * math.hypot(sem[i - 1], sem[i])
-        right = t[i + 1] - t[i] > 3 * math.hypot(sem[i + 1], sem[i])
-        return a_star, bool(left and right)
+@claim("2a", "2 Fig.4a <T_w> descends below a*_p and ascends above it",
+       "the mean wall-arrival time exhibits a descending dependence on a_p for a_p < a*_p and "
+       "an ascending one for a_p > a*_p", 225,
+       "min(-rho left, rho right): Spearman rho of <T_w> against a_p on each branch (radii "
+       "<= and >= a*_p, each with >= 3 radii, else rho = 0), arriving radii",
+       practical="correlation", studies=("sorting",))
+def fig4a_branches(inputs: ClaimInputs) -> list[float] | None:
+    settings = inputs.settings
 
-    s_inf = _sorting_noise_free(inputs)
-    return _each_seed(s_inf, interior_minimum)
+    def branches(part):
+        a_star, s = _minimum(part, settings)
+        a, t = s["a_p"].to_numpy(float), s["T_w_mean"].to_numpy(float)
+        left, right = a <= a_star, a >= a_star
+        rho_left = _spearman(a[left], t[left]) if left.sum() >= BRANCH_RADII else 0.0
+        rho_right = _spearman(a[right], t[right]) if right.sum() >= BRANCH_RADII else 0.0
+        return min(-rho_left, rho_right)
 
-
-@claim("2b", "2 Fig.4a interior minimum of <T_w>(a_p)", "<T_w>(a*_p)",
-       "paper: 1.98 at a*_p = 0.6 (reported, not tested)", ("sorting",))
-def fig4a_fastest_time(inputs: ClaimInputs) -> PerSeed | None:
-    s_inf = _sorting_noise_free(inputs)
-    if not _has(s_inf):
-        return None
-    return _per_seed(s_inf, lambda p: (float(_minimum(p)[1]["T_w_mean"].min()), True))
+    return _each_seed(_sorting_noise_free(inputs), branches)
 
 
-# 3. Fig. 4a inset: |<Y_w>| below the target radius a_p/2 for a_p >= 1.
-@claim("3", "3 Fig.4a inset <Y_w> ~ 0 for a_p >= 1", "max(|<Y_w>| - a_p/2)",
-       "< 0 for every a_p >= 1", ("sorting",))
-def fig4a_lateral_position(inputs: ClaimInputs) -> PerSeed | None:
+@claim("2c", "2 Fig.4a the minimum lies at a*_p = 0.6",
+       "we take T_min = <T_w(a_p = 0.6)> = 1.98", 236,
+       "a*_p - 0.6 (argmin of <T_w> over the arriving radii)", test="equivalence",
+       practical="location", studies=("sorting",))
+def fig4a_minimum_location(inputs: ClaimInputs) -> list[float] | None:
+    settings = inputs.settings
+    return _each_seed(_sorting_noise_free(inputs),
+                      lambda p: _minimum(p, settings)[0] - 0.6)
+
+
+@claim("2b", "2 Fig.4a <T_w>(a*_p) = 1.98",
+       "we take T_min = <T_w(a_p = 0.6)> = 1.98", 236,
+       "<T_w>(a*_p) - 1.98", test="equivalence", practical="fastest_time",
+       studies=("sorting",))
+def fig4a_fastest_time(inputs: ClaimInputs) -> list[float] | None:
+    settings = inputs.settings
+    return _each_seed(_sorting_noise_free(inputs),
+                      lambda p: float(_minimum(p, settings)[1]["T_w_mean"].min()) - 1.98)
+
+
+@claim("3", "3 Fig.4a inset <Y_w> ~ 0 for a_p >= 1",
+       "for a_p >= 1, the sABPs on average reach the target domain since <Y_w> ~ 0", 227,
+       "min over a_p >= 1 of (a_p/2 - |<Y_w>|): > 0 when the mean arrival is on the target",
+       studies=("sorting",))
+def fig4a_lateral_position(inputs: ClaimInputs) -> list[float] | None:
     def lateral(part):
         big = part[part["a_p"] >= 1.0]
-        if big.empty:
-            return math.nan, False
-        worst = float((big["Y_w_mean"].abs() - big["a_p"] / 2).max())
-        return worst, worst < 0
+        return float((big["a_p"] / 2 - big["Y_w_mean"].abs()).min()) if len(big) else math.nan
 
-    s_inf = _sorting_noise_free(inputs)
-    return _each_seed(s_inf, lateral)
+    return _each_seed(_sorting_noise_free(inputs), lateral)
 
 
-# 4. The spread of T_w grows with a_p above a*_p; the histograms at 2 and 3 overlap.
-@claim("4a", "4 Fig.4a spread of T_w grows above a*_p", "Spearman(std T_w, a_p)", "> 0.5",
-       ("sorting",))
-def fig4a_spread_grows(inputs: ClaimInputs) -> PerSeed | None:
+@claim("4a", "4 Fig.4a spread of T_w grows with a_p above a*_p",
+       "the error bars associated with the wall-arrival time grow as a_p increases", 229,
+       "Spearman rho(std T_w, a_p) over the arriving radii above a*_p",
+       practical="correlation", studies=("sorting",))
+def fig4a_spread_grows(inputs: ClaimInputs) -> list[float] | None:
+    settings = inputs.settings
+
     def spread_growth(part):
-        a_star, s = _minimum(part)
+        a_star, s = _minimum(part, settings)
         above = s[s["a_p"] > a_star]
-        if len(above) < 3:
-            return math.nan, False
-        # Spearman's rho = Pearson correlation of the ranks (0 when the spread is constant)
-        ranks = above["T_w_std"].rank().to_numpy()
-        if np.ptp(ranks) == 0:
-            return 0.0, False
-        rho = float(np.corrcoef(ranks, above["a_p"].rank().to_numpy())[0, 1])
-        return rho, rho > 0.5
+        if len(above) < BRANCH_RADII:
+            return math.nan
+        return _spearman(above["a_p"].to_numpy(float), above["T_w_std"].to_numpy(float))
 
-    s_inf = _sorting_noise_free(inputs)
-    return _each_seed(s_inf, spread_growth)
+    return _each_seed(_sorting_noise_free(inputs), spread_growth)
 
 
-@claim("4b", "4 Fig.4b histograms at a_p = 2 and 3 overlap", "RSM(2, 3)", "> 0",
-       ("sorting",))
-def fig4b_histograms_overlap(inputs: ClaimInputs) -> PerSeed | None:
+@claim("4b", "4 Fig.4b histograms at a_p = 2 and 3 overlap",
+       "As the histograms overlap increases for different particle radii, so does the "
+       "likelihood of misclassification", 229,
+       "RSM(2, 3) - overlap (the shared mass above the stated fraction)",
+       studies=("sorting",))
+def fig4b_histograms_overlap(inputs: ClaimInputs) -> list[float] | None:
+    settings = inputs.settings
+
     def overlap(part):
         m = part[np.isclose(part["a_p"], 2.0) & np.isclose(part["a_p_other"], 3.0)]
-        v = float(m["rsm"].iloc[0]) if len(m) else math.nan
-        return v, bool(v > 0)
+        return float(m["rsm"].iloc[0]) - settings.overlap if len(m) else math.nan
 
     r_inf = _select(inputs.study("sorting").rsm, omega=1, pe_train=INF, pe_sim=INF)
     return _each_seed(r_inf, overlap)
 
 
-# 5. Simulation noise broadens T_w to the right; the mean ESM falls inf -> 100 -> 10.
-@claim("5a", "5 Fig.4d-e noise broadens T_w to the right",
-       "fraction of radii with larger std and mean at Pe_sim=100", ">= 0.9", ("sorting",))
-def fig4de_noise_broadens(inputs: ClaimInputs) -> PerSeed | None:
-    s_inf = _sorting_noise_free(inputs)
+@claim("5a", "5 Fig.4d-e noise broadens T_w from the right",
+       "The histograms for the wall-arrival times in panel (e) exhibit broadening from the "
+       "right (larger T_w values) relative to the noise-free case", 254,
+       "median over radii arriving in both of [d(q90 - q50) - d(q50 - q10)], d = Pe_sim=100 "
+       "minus noise-free", practical="time", studies=("sorting",))
+def fig4de_noise_broadens(inputs: ClaimInputs) -> list[float] | None:
+    settings = inputs.settings
+    s_inf = _arriving(_sorting_noise_free(inputs), settings)
     s_noisy = _select(inputs.study("sorting").summary, omega=1, pe_train=INF,
                       pe_sim=inputs.pe_sim_noisy)
-    if not (_has(s_inf) and _has(s_noisy)):
+    if not (_has(s_inf) and _has(s_noisy) and "T_w_q90" in s_noisy):
         return None
-    both = s_inf.merge(s_noisy, on=["seed", "a_p"], suffixes=("_inf", "_noisy"))
+    both = s_inf.merge(_arriving(s_noisy, settings), on=["seed", "a_p"],
+                       suffixes=("_inf", "_noisy"))
+    if both.empty:
+        return None
 
-    def broadening(part):
-        frac = float(((part["T_w_std_noisy"] > part["T_w_std_inf"])
-                      & (part["T_w_mean_noisy"] >= part["T_w_mean_inf"])).mean())
-        return frac, frac >= 0.9
+    def right_broadening(part):
+        def tails(sfx):
+            return (part[f"T_w_q90{sfx}"] - part[f"T_w_q50{sfx}"],
+                    part[f"T_w_q50{sfx}"] - part[f"T_w_q10{sfx}"])
+        (right_n, left_n), (right_0, left_0) = tails("_noisy"), tails("_inf")
+        return float(np.median((right_n - right_0) - (left_n - left_0)))
 
-    return _per_seed(both, broadening)
+    return _per_seed(both, right_broadening)
 
 
 @claim("5b", "5 Fig.5a mean ESM falls as Pe_sim: inf -> 100 -> 10",
-       "mean ESM(inf) - mean ESM(lowest Pe_sim)", "strictly decreasing", ("sorting",))
-def fig5a_esm_falls_with_noise(inputs: ClaimInputs) -> PerSeed | None:
+       "by decreasing Pe_sim, the ESM value shifts significantly towards lower values for all "
+       "agent sizes analyzed", 262,
+       "mean ESM(Pe_sim = inf) - mean ESM(lowest Pe_sim), common bins",
+       practical="esm", studies=("sorting",))
+def fig5a_esm_falls_with_noise(inputs: ClaimInputs) -> list[float] | None:
     sub = _select(inputs.study("sorting").esm, omega=1, pe_train=INF)
     if not _has(sub):
         return None
@@ -256,26 +453,24 @@ def fig5a_esm_falls_with_noise(inputs: ClaimInputs) -> PerSeed | None:
                                               | (np.isinf(p) & np.isinf(sub["pe_sim"]))).any()]
     if len(pes) < 2:
         return None
-
-    def esm_falls(part):
-        means = [float(_select(part, pe_sim=p)["esm"].mean()) for p in pes]
-        return means[0] - means[-1], bool(np.all(np.diff(means) < 0))
-
-    return _per_seed(sub, esm_falls)
+    return _per_seed(sub, lambda part: float(_select(part, pe_sim=pes[0])["esm"].mean()
+                                             - _select(part, pe_sim=pes[-1])["esm"].mean()))
 
 
 # 6./7. Noisy training (Pe_sim = 100).
 @claim("6", "6 Fig.5b mean ESM rises as Pe_train: inf -> 1e4 -> 1e3 -> 1e2",
-       "mean ESM(1e2) - mean ESM(inf)", "strictly increasing", ("noisy_training",))
-def fig5b_esm_rises_with_training_noise(inputs: ClaimInputs) -> PerSeed | None:
+       "as the Pe_train decreases toward Pe_sim, the ESM increases across all the investigated "
+       "values of a_p", 271,
+       "mean ESM(Pe_train = 1e2) - mean ESM(inf) at Pe_sim = 100, common bins",
+       practical="esm", studies=("noisy_training",))
+def fig5b_esm_rises_with_training_noise(inputs: ClaimInputs) -> list[float] | None:
     sub = _select(inputs.study("noisy_training").esm, omega=1, pe_sim=inputs.pe_sim_noisy)
     if not _has(sub):
         return None
 
     def esm_rises(part):
         means = _mean_by(part, "esm", "pe_train", PE_LADDER)
-        return (means[-1] - means[0] if means else math.nan,
-                len(means) >= 2 and bool(np.all(np.diff(means) > 0)))
+        return means[-1] - means[0] if len(means) >= 2 else math.nan
 
     return _per_seed(sub, esm_rises)
 
@@ -284,57 +479,60 @@ def _noisy_summary(inputs: ClaimInputs) -> pd.DataFrame:
     return _select(inputs.study("noisy_training").summary, omega=1, pe_sim=inputs.pe_sim_noisy)
 
 
-@claim("7a", "7 Fig.5c std Y_w falls as Pe_train falls", "mean std Y_w (inf) - (1e2)",
-       "strictly decreasing over inf, 1e4, 1e3, 1e2", ("noisy_training",))
-def fig5c_lateral_spread_falls(inputs: ClaimInputs) -> PerSeed | None:
+@claim("7a", "7 Fig.5c std Y_w falls as Pe_train falls",
+       "decreasing the training Peclet number also leads to a significant reduction in the "
+       "standard deviation sigma_Yw of the lateral diversion", 273,
+       "mean over radii of std Y_w: Pe_train = inf minus 1e2", practical="lateral",
+       studies=("noisy_training",))
+def fig5c_lateral_spread_falls(inputs: ClaimInputs) -> list[float] | None:
     sub = _noisy_summary(inputs)
     if not _has(sub):
         return None
 
     def sigma_falls(part):
         means = _mean_by(part, "Y_w_std", "pe_train", PE_LADDER)
-        return (means[0] - means[-1] if means else math.nan,
-                len(means) >= 2 and bool(np.all(np.diff(means) < 0)))
+        return means[0] - means[-1] if len(means) >= 2 else math.nan
 
     return _per_seed(sub, sigma_falls)
 
 
 @claim("7b", "7 Fig.5d std Y_w(a_p=1) levels off below Pe_train ~ 500",
-       "change below 500 / change above 500", "< 0.5", ("noisy_training",))
-def fig5d_lateral_spread_plateau(inputs: ClaimInputs) -> PerSeed | None:
+       "sigma_Yw nearly converges to a plateau and becomes independent of the training Peclet "
+       "number for 1/Pe_train > 0.002, or Pe_train < 500", 273,
+       "fall of std Y_w(a_p=1) from the noise-free Pe_train to 500 minus twice the change "
+       "from 500 to the lowest", practical="lateral", studies=("noisy_training",))
+def fig5d_lateral_spread_plateau(inputs: ClaimInputs) -> list[float] | None:
     sub = _noisy_summary(inputs)
     if not _has(sub):
         return None
 
     def plateau(part):
         p = part.assign(inv=1 / part["pe_train"].astype(float)).sort_values("inv")
-        low = p[p["pe_train"] <= 500]
-        high = p[p["pe_train"] >= 500]
+        low, high = p[p["pe_train"] <= 500], p[p["pe_train"] >= 500]
         if len(low) < 2 or len(high) < 2:
-            return math.nan, False
+            return math.nan
         drop_high = float(high["Y_w_std"].iloc[0] - high["Y_w_std"].iloc[-1])
-        drop_low = float(abs(low["Y_w_std"].iloc[-1] - low["Y_w_std"].iloc[0]))
-        ratio = drop_low / drop_high if drop_high > 0 else math.inf
-        return ratio, ratio < 0.5
+        change_low = float(abs(low["Y_w_std"].iloc[-1] - low["Y_w_std"].iloc[0]))
+        return drop_high - 2 * change_low  # > 0: the ratio of the two changes is < 1/2
 
     return _per_seed(sub[np.isclose(sub["a_p"], 1.0)], plateau)
 
 
 @claim("7c", "7 Fig.5d inset <T_w>(a_p=1) rises as Pe_train -> Pe_sim",
-       "<T_w>(lowest Pe_train) - <T_w>(inf)", "> 0", ("noisy_training",))
-def fig5d_slower_with_training_noise(inputs: ClaimInputs) -> PerSeed | None:
+       "it also takes longer for the sABPs to reach the wall when the noise intensity used in "
+       "the training stage approaches the noise intensity of the simulation stage", 273,
+       "<T_w>(a_p=1): lowest Pe_train minus noise-free", practical="time",
+       studies=("noisy_training",))
+def fig5d_slower_with_training_noise(inputs: ClaimInputs) -> list[float] | None:
     sub = _noisy_summary(inputs)
     if not _has(sub):
         return None
 
     def slower(part):
         p = part.sort_values("pe_train")
-        closest = p.iloc[0]
         free = p[np.isinf(p["pe_train"].astype(float))]
-        if free.empty:
-            return math.nan, False
-        d = float(closest["T_w_mean"] - free["T_w_mean"].iloc[0])
-        return d, d > 0
+        return (float(p.iloc[0]["T_w_mean"] - free["T_w_mean"].iloc[0]) if len(free)
+                else math.nan)
 
     return _per_seed(sub[np.isclose(sub["a_p"], 1.0)], slower)
 
@@ -347,54 +545,48 @@ def _static_against_rotating(df: pd.DataFrame | None) -> pd.DataFrame:
     return both if "w" in both and both["w"].nunique() == 2 else pd.DataFrame()
 
 
-def _relative_range(df: pd.DataFrame) -> float:
-    t = df[df["frac_wall"] > 0]["T_w_mean"]
+def _relative_range(df: pd.DataFrame, settings: ClaimSettings) -> float:
+    t = _arriving(df, settings)["T_w_mean"]
     return float((t.max() - t.min()) / t.mean()) if len(t) else math.nan
 
 
-@claim("8b", "8 Fig.6b <T_w> plateau over a_p at w = 0",
-       "relative range of <T_w>: w=0 / w=pi", "< 0.5", ("static",))
-def fig6b_static_plateau(inputs: ClaimInputs) -> PerSeed | None:
-    both = _static_against_rotating(inputs.study("static").summary)
-    if both.empty:
-        return None
-
-    def plateau_static(part):
-        r0 = _relative_range(part[part["w"] == 0])
-        r1 = _relative_range(part[part["w"] == 1])
-        return r0 / r1, r0 < 0.5 * r1
-
-    return _per_seed(both, plateau_static)
-
-
-@claim("8c", "8 Fig.6c ESM at w = 0 far below w = pi", "mean ESM(w=0) / mean ESM(w=pi)",
-       "< 0.5", ("static",))
-def fig6c_static_esm(inputs: ClaimInputs) -> PerSeed | None:
-    both = _static_against_rotating(inputs.study("static").esm)
-    if both.empty:
-        return None
-
-    def esm_static(part):
-        r = float(part[part["w"] == 0]["esm"].mean() / part[part["w"] == 1]["esm"].mean())
-        return r, r < 0.5
-
-    return _per_seed(both, esm_static)
-
-
-@claim("8a", "8 Fig.6a w = 0 path follows the brim", "max |y| of greedy path",
-       ">= sigma = 10 (detour, not through)", ("static",))
-def fig6a_static_path_round_the_rim(inputs: ClaimInputs) -> PerSeed | None:
+@claim("8a", "8 Fig.6a w = 0 path follows the brim",
+       "The red curve shows the shortest-time sABP trajectory obtained using the A2C method "
+       "when the potential barrier is static", 289,
+       "max |y| of the greedy path - sigma (10): > 0 for a detour round the barrier",
+       studies=("static",))
+def fig6a_static_path_round_the_rim(inputs: ClaimInputs) -> list[float] | None:
     p0 = _select(inputs.paths, omega=0, pe_train=INF)
     if "kind" in p0.columns:
         p0 = p0[p0["kind"] == "greedy"]
     if p0.empty:
         return None
+    return _per_seed(p0, lambda part: float(part["y"].abs().max()) - 10.0)
 
-    def brim(part):
-        ymax = float(part["y"].abs().max())
-        return ymax, ymax >= 10.0
 
-    return _per_seed(p0, brim)
+@claim("8b", "8 Fig.6b <T_w> plateau over a_p at w = 0",
+       "If we assume a static barrier (w = 0), the mean wall-arrival time shows a broad "
+       "plateau across different values of a_p", 240,
+       "0.5 - (relative range of <T_w> at w = 0) / (at w = pi), arriving radii",
+       studies=("static",))
+def fig6b_static_plateau(inputs: ClaimInputs) -> list[float] | None:
+    both = _static_against_rotating(inputs.study("static").summary)
+    if both.empty:
+        return None
+    settings = inputs.settings
+    return _per_seed(both, lambda part: 0.5 - _relative_range(part[part["w"] == 0], settings)
+                     / _relative_range(part[part["w"] == 1], settings))
+
+
+@claim("8c", "8 Fig.6c ESM at w = 0 far below w = pi",
+       "the separation is entirely precluded when the barrier is static", 282,
+       "0.5 - mean ESM(w = 0) / mean ESM(w = pi), common bins", studies=("static",))
+def fig6c_static_esm(inputs: ClaimInputs) -> list[float] | None:
+    both = _static_against_rotating(inputs.study("static").esm)
+    if both.empty:
+        return None
+    return _per_seed(both, lambda part: 0.5 - float(part[part["w"] == 0]["esm"].mean()
+                                                    / part[part["w"] == 1]["esm"].mean()))
 
 
 def read_claim_inputs(tables: list[str], optimality: list[str], paths: list[str]
@@ -417,11 +609,13 @@ def read_claim_inputs(tables: list[str], optimality: list[str], paths: list[str]
 
 
 def claim_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | None,
-               paths: pd.DataFrame | None, pe_sim_noisy: float = 100.0) -> pd.DataFrame:
-    """Every registered claim whose data are there (claim 1 always: NA without its table),
-    one row each, in the order of ``CLAIMS``. Only the runs of the config's own settings
-    count (no parameter axes: the claims of a cell are ``reading_rows``'), so that the
-    seeds of two settings are never mixed."""
+               paths: pd.DataFrame | None, pe_sim_noisy: float = 100.0,
+               settings: ClaimSettings | None = None) -> pd.DataFrame:
+    """Every registered claim whose data are there (claim 1 always: undecided without its
+    table), one row each, in the order of ``CLAIMS``, with its effect, interval and verdict
+    (``CLAIM_COLUMNS``; ``settings``: the config's ``claims`` section, defaults if None).
+    Only the runs of the config's own settings count (no parameter axes: the claims of a
+    cell are ``reading_rows``'), so that the seeds of two settings are never mixed."""
     frames = [t for s in studies.values() for t in (s.summary, s.esm, s.rsm)]
     axes = _axis_columns([*frames, optimality, paths])
     if axes:
@@ -429,20 +623,19 @@ def claim_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | None,
                                        (tables.summary, tables.esm, tables.rsm)))
                    for name, tables in studies.items()}
         optimality, paths = _in_cell(optimality, (), axes), _in_cell(paths, (), axes)
-    inputs = ClaimInputs(studies, optimality, paths, pe_sim_noisy)
+    settings = settings or ClaimSettings()
+    inputs = ClaimInputs(studies, optimality, paths, pe_sim_noisy, settings)
     rows = []
     for c in CLAIMS:
         result = c.check(inputs)
         if result is not None:
-            rows.append(_row(c, *result))
+            rows.append(_row(c, result, settings))
     return pd.DataFrame(rows, columns=list(CLAIM_COLUMNS))
 
 
 # --- the claims under each reading of the paper (docs/results.md, "Readings") --------------
-READINGS_COLUMNS = ("reading", "noise_reading", "state_input", "barrier_strength", "id",
-                    "claim", "statistic", "per_seed", "n_seeds", "seeds_holding", "verdict",
-                    "value", "spread", "criterion")
-REPORTED_ONLY = ("2b",)  # a value the paper reports, no test: its verdict is "reported"
+READINGS_COLUMNS = ("reading", "noise_reading", "state_input", "barrier_strength",
+                    *CLAIM_COLUMNS)
 
 
 def _axis_columns(frames: list[pd.DataFrame | None]) -> list[str]:
@@ -511,21 +704,14 @@ def reading_of(cell: tuple, physics: dict, training: dict) -> dict:
             "state_input": t.state_input, "barrier_strength": float(p.barrier_strength)}
 
 
-def _verdict(claim_id: str, n_seeds: int, seeds_holding: int) -> str:
-    if claim_id in REPORTED_ONLY:
-        return "reported"
-    if seeds_holding == n_seeds:
-        return "reproduced"
-    return "not reproduced" if seeds_holding == 0 else f"{seeds_holding} of {n_seeds}"
-
-
 def reading_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | None,
                  paths: pd.DataFrame | None, physics: dict, training: dict,
-                 pe_sim_noisy: float = 100.0) -> pd.DataFrame:
+                 pe_sim_noisy: float = 100.0, settings: ClaimSettings | None = None
+                 ) -> pd.DataFrame:
     """Every claim under every reading the tables hold: the tables split by the
     combinations of parameter axes of their runs (the study's ``cells``), each decided by
-    ``claim_rows`` as a run of its own; a row per (reading, claim) with data. ``verdict``:
-    reproduced (every seed), not reproduced (none), "k of n", or reported (2b)."""
+    ``claim_rows`` as a run of its own (its effect, interval and verdict); a row per
+    (reading, claim) with data."""
     frames = [t for s in studies.values() for t in (s.summary, s.esm, s.rsm)]
     frames += [optimality, paths]
     axes = _axis_columns(frames)
@@ -535,11 +721,10 @@ def reading_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | Non
                                    (tables.summary, tables.esm, tables.rsm)))
                for name, tables in studies.items()}
         claims = claim_rows(cut, _in_cell(optimality, cell, axes), _in_cell(paths, cell, axes),
-                            pe_sim_noisy)
+                            pe_sim_noisy, settings)
         reading = reading_of(cell, physics, training)
         for row in claims[claims["n_seeds"] > 0].to_dict("records"):
-            rows.append({**reading, **row,
-                         "verdict": _verdict(row["id"], row["n_seeds"], row["seeds_holding"])})
+            rows.append({**reading, **row})
     return pd.DataFrame(rows, columns=list(READINGS_COLUMNS))
 
 

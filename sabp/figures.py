@@ -22,7 +22,7 @@ INPUT_KINDS = {  # kind -> number of arguments (None: one or more)
     "paths": 1, "astar": 1, "tables": None, "rollouts": 2, "train_logs": 0,
     "study_train_logs": 1, "optimality": 0, "noise_optimum": 0, "noise_optimum_paths": 0,
 }
-PARAM_KINDS = ("physics", "training", "metrics")
+PARAM_KINDS = ("physics", "training", "metrics", "claims")
 
 
 class RegistryError(ValueError):
@@ -275,7 +275,7 @@ def readings(inp, params, settings, out_stem, outputs):
     """The claims under each reading (a cell of the claim studies' axes): the heatmap and
     results/tables/readings.csv."""
     from sabp import plots
-    from sabp.claims import read_claim_inputs, reading_rows, reading_trainings
+    from sabp.claims import ClaimSettings, read_claim_inputs, reading_rows, reading_trainings
     from sabp.io import atomic_write_text
     from sabp.metrics import final_success
     from sabp.workflow_grid import read_with_keys
@@ -284,7 +284,8 @@ def readings(inp, params, settings, out_stem, outputs):
         [*inp.summary, *inp.esm, *inp.rsm], [inp.optimality] if inp.optimality else [],
         list(inp.paths))
     # Pe_sim = 100, the paper's noisy simulation, as the claims rule's
-    table = reading_rows(studies, optimality, paths, params.physics, params.training)
+    table = reading_rows(studies, optimality, paths, params.physics, params.training,
+                         settings=ClaimSettings.from_dict(params.claims))
     plots.plot_readings(table, out_stem, settings)
     atomic_write_text(outputs.table, table.to_csv(index=False))
     # every training of the claim studies: its reading, its success rate over the last

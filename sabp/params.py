@@ -22,7 +22,8 @@ NOISE_SCALINGS = ("fixed", "stokes")
 # "rescaled" reads both in our unit (D_R = 1 / Pe); "paper" reads Pe in the paper's unit d / v0
 # (D_R = v0 / (Pe d) in ours) and alpha as given; "paper_rates" converts both (alpha v0 too)
 NOISE_READINGS = ("rescaled", "paper", "paper_rates")
-DEFAULT_NOISE_READING = "rescaled"
+# the paper's definitions read literally: Pe = v0 / (D_R d) and alpha = 1 per d / v0
+DEFAULT_NOISE_READING = "paper_rates"
 ACTION_SETS = ("full_circle", "half_circle")
 # network inputs (physics.md, decision 6); xy_phase_goal adds the direction to G
 STATE_INPUTS = ("xyt", "xy", "xyt_phase", "xy_phase", "xy_phase_goal")

@@ -130,6 +130,12 @@ def check_config(config: Mapping[str, Any],
     t_min, t_max = metrics.get("t_min", "auto"), metrics.get("t_max")
     if not isinstance(t_min, str) and t_max is not None and not float(t_min) < float(t_max):
         problems.append(f"metrics.t_min ({t_min}) must be below metrics.t_max ({t_max})")
+    from sabp.claims import ClaimSettings  # the claims' own ranges, beside the schema's
+
+    try:
+        ClaimSettings.from_dict(config.get("claims"))
+    except ValueError as err:
+        problems.append(str(err))
     physics = PhysicsParams.from_dict(config.get("physics"))
     if physics.decision_dt * MIN_DECISIONS > physics.t_max:
         problems.append(
@@ -303,6 +309,18 @@ def apply_axes(base: Mapping[str, Any], axes: Iterable[tuple[str, Any]],
     return canonical(out)
 
 
+def with_noise_reading(physics: Mapping[str, Any], noisy: bool) -> dict[str, Any]:
+    """A job's physics settings with ``noise_reading`` resolved (the package default where
+    the config and the axes leave it out) when the job has noise; a noise-free job's as
+    given. So a change of the default reading reruns the noisy jobs only (their settings
+    change), and the noise-free ones keep their settings, paths and random streams."""
+    from sabp.params import DEFAULT_NOISE_READING
+
+    if not noisy or "noise_reading" in physics:
+        return dict(physics)
+    return canonical({**physics, "noise_reading": DEFAULT_NOISE_READING})
+
+
 def _axes_text(axes: Iterable[tuple[str, Any]]) -> str:
     return "".join(f"/{name}={AXES[name].text(value)}" for name, value in axes)
 
@@ -357,8 +375,10 @@ class RunKey:
                 **dict(self.axes)}
 
     def physics(self, base: Mapping[str, Any]) -> dict[str, Any]:
-        """The run's physics settings (``base``: the config's)."""
-        return apply_axes(base, self.axes, "physics")
+        """The run's physics settings (``base``: the config's); a noisy training's with its
+        noise reading resolved (``with_noise_reading``)."""
+        return with_noise_reading(apply_axes(base, self.axes, "physics"),
+                                  noisy=math.isfinite(self.pe_train))
 
     def training(self, base: Mapping[str, Any]) -> dict[str, Any]:
         """The run's training settings (``base``: the config's)."""
@@ -480,6 +500,12 @@ class GroupKey:
     run: RunKey
     pe_sim: float
     noise_scaling: str = FIXED
+
+    def physics(self, base: Mapping[str, Any]) -> dict[str, Any]:
+        """The simulation's physics (``base``: the config's): the run's, its noise scaling,
+        and the noise reading resolved where the simulation is noisy."""
+        return {**with_noise_reading(self.run.physics(base), math.isfinite(self.pe_sim)),
+                "noise_scaling": self.noise_scaling}
 
     @property
     def path(self) -> str:

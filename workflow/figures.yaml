@@ -126,7 +126,7 @@ readings:
     optimality: [optimality]
     paths: [paths, static]
     logs: [train_logs]
-  params: [physics, training]
+  params: [physics, training, claims]
   tables: {table: readings.csv, training: readings_training.csv}
   table_caption: readings.rst
   draw: sabp.figures:readings

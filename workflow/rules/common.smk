@@ -53,6 +53,7 @@ TRAINING = wg.canonical(_training)
 LEARNER_SETTINGS = {name: wg.canonical(d) for name, d in _sections.items()}
 ROLLOUT = wg.canonical(config["rollout"])
 METRICS = wg.canonical(config["metrics"])
+CLAIMS = wg.canonical(config.get("claims") or {})  # the claims' settings (sabp.claims)
 ASTAR = wg.canonical(config["astar"])
 PLOTS = wg.canonical(config["plots"]["settings"])
 # Fail here, before any job, when the package rejects a setting the schema let through.
@@ -89,8 +90,7 @@ def noise_optimum_astar(wc):
 
 
 def rollout_physics(wc):
-    group = wg.group_from_dir(wc.group)
-    return {**group.run.physics(PHYSICS), "noise_scaling": group.noise_scaling}
+    return wg.group_from_dir(wc.group).physics(PHYSICS)
 
 
 def rollout_runtime(n_radii):
@@ -210,6 +210,7 @@ def figure_params(figure):
         "physics": lambda: PHYSICS,
         "training": lambda: TRAINING,
         "metrics": lambda: {k: METRICS[k] for k in ("bins", "t_min", "t_max")},
+        "claims": lambda: CLAIMS,
     }
     return {name: known[name]() for name in figure.params}
 

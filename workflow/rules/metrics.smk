@@ -10,8 +10,8 @@ RSM_SETTINGS = {k: METRICS[k] for k in ("bins", "t_min", "t_max")}
 if METRICS.get("early_arrivals", "clip") != "clip":
     RSM_SETTINGS["early_arrivals"] = METRICS["early_arrivals"]
 # Bump CLAIMS_CODE_VERSION after a change of sabp/claims.py (reruns the claims table only).
-# 3: columns seeds_holding and per_seed.
-CLAIMS_CODE_VERSION = 3
+# 3: columns seeds_holding and per_seed. 4: effects with intervals and interval verdicts.
+CLAIMS_CODE_VERSION = 4
 # studies whose tables the claims of the paper are checked against (sabp/claims.py)
 CLAIM_STUDIES = [s for s in wg.CLAIM_STUDIES if s in STUDY_NAMES]
 # several cells of parameter axes in the claim studies (a readings study): the claims are
@@ -85,6 +85,7 @@ rule claims:
         "results/tables/claims.csv",
     params:
         pe_sim_noisy=100.0,  # the paper's noisy simulation (Fig. 4d-f, 5b-d)
+        claims=CLAIMS,
         code_version=(METRICS_CODE_VERSION, CLAIMS_CODE_VERSION),
     log:
         "logs/tables/claims.log",

@@ -1,5 +1,5 @@
 """Snakemake script of rule claims: the paper's claims against the study tables."""
-from sabp.claims import claim_rows, read_claim_inputs
+from sabp.claims import ClaimSettings, claim_rows, read_claim_inputs
 from sabp.io import atomic_write_text
 from sabp.workflow_grid import script_log
 
@@ -9,6 +9,7 @@ script_log(snakemake.log[0])
 studies, optimality, paths = read_claim_inputs(snakemake.input.tables,
                                                snakemake.input.optimality,
                                                snakemake.input.paths)
-table = claim_rows(studies, optimality, paths, pe_sim_noisy=snakemake.params.pe_sim_noisy)
+table = claim_rows(studies, optimality, paths, pe_sim_noisy=snakemake.params.pe_sim_noisy,
+                   settings=ClaimSettings.from_dict(snakemake.params.claims))
 atomic_write_text(snakemake.output[0], table.to_csv(index=False))
 print(table.to_string(index=False))
