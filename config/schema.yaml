@@ -170,8 +170,8 @@ properties:
         enum: [gaussian, lorentzian]
       alpha:
         description: >-
-          realignment rate of the heading fluctuation psi (per our time unit under
-          noise_reading rescaled)
+          realignment rate of the heading fluctuation psi (per the paper's unit d / v0 under
+          noise_reading paper_rates, the default; per our time unit under rescaled and paper)
         $ref: "#/$defs/positive"
       start:
         description: S, the start position (x, y)
@@ -207,9 +207,10 @@ properties:
         enum: [persistent, reset]
       noise_reading:
         description: >-
-          the unit of Pe and alpha (docs/physics.md, decision 9): rescaled (D_R = 1 / Pe per
-          our time unit, the default), paper (D_R = v0 / Pe: Pe per the paper's unit d / v0,
-          alpha as given) or paper_rates (alpha converted too: alpha v0)
+          the unit of Pe and alpha (docs/physics.md, decision 9): paper_rates (both per the
+          paper's unit d / v0, as its definitions say: D_R = v0 / Pe and alpha v0 per our
+          time unit; the default), paper (D_R = v0 / Pe, alpha as given) or rescaled (both
+          per our time unit: D_R = 1 / Pe)
         type: string
         enum: [rescaled, paper, paper_rates]
       n_actions:

@@ -255,9 +255,7 @@ def _select(df: pd.DataFrame | None, **keys: float) -> pd.DataFrame:
             return pd.DataFrame()
         mask &= np.isclose(df[k].astype(float), float(v)) | (
             np.isinf(float(v)) & np.isinf(df[k].astype(float)))
-    if "noise_scaling" in df.columns:
-        mask &= df["noise_scaling"].astype(str) == "fixed"
-    return df[mask]
+    return df[mask]  # a claim study's own rows, or the Stokes law's of a friction_law cell
 
 
 def _per_seed(df: pd.DataFrame, stat: Callable[[pd.DataFrame], float]) -> list[float]:
@@ -283,6 +281,8 @@ def _each_seed(df: pd.DataFrame | None, stat) -> list[float] | None:
 
 def _arriving(summary: pd.DataFrame, settings: ClaimSettings) -> pd.DataFrame:
     """The radii at least ``min_wall_fraction`` of whose trajectories reach the wall, sorted."""
+    if not _has(summary):
+        return pd.DataFrame()
     return summary[summary["frac_wall"] >= settings.min_wall_fraction].sort_values("a_p")
 
 
@@ -348,16 +348,6 @@ def fig4a_branches(inputs: ClaimInputs) -> list[float] | None:
     return _each_seed(_sorting_noise_free(inputs), branches)
 
 
-@claim("2c", "2 Fig.4a the minimum lies at a*_p = 0.6",
-       "we take T_min = <T_w(a_p = 0.6)> = 1.98", 236,
-       "a*_p - 0.6 (argmin of <T_w> over the arriving radii)", test="equivalence",
-       practical="location", studies=("sorting",))
-def fig4a_minimum_location(inputs: ClaimInputs) -> list[float] | None:
-    settings = inputs.settings
-    return _each_seed(_sorting_noise_free(inputs),
-                      lambda p: _minimum(p, settings)[0] - 0.6)
-
-
 @claim("2b", "2 Fig.4a <T_w>(a*_p) = 1.98",
        "we take T_min = <T_w(a_p = 0.6)> = 1.98", 236,
        "<T_w>(a*_p) - 1.98", test="equivalence", practical="fastest_time",
@@ -366,6 +356,16 @@ def fig4a_fastest_time(inputs: ClaimInputs) -> list[float] | None:
     settings = inputs.settings
     return _each_seed(_sorting_noise_free(inputs),
                       lambda p: float(_minimum(p, settings)[1]["T_w_mean"].min()) - 1.98)
+
+
+@claim("2c", "2 Fig.4a the minimum lies at a*_p = 0.6",
+       "we take T_min = <T_w(a_p = 0.6)> = 1.98", 236,
+       "a*_p - 0.6 (argmin of <T_w> over the arriving radii)", test="equivalence",
+       practical="location", studies=("sorting",))
+def fig4a_minimum_location(inputs: ClaimInputs) -> list[float] | None:
+    settings = inputs.settings
+    return _each_seed(_sorting_noise_free(inputs),
+                      lambda p: _minimum(p, settings)[0] - 0.6)
 
 
 @claim("3", "3 Fig.4a inset <Y_w> ~ 0 for a_p >= 1",
@@ -598,12 +598,17 @@ def read_claim_inputs(tables: list[str], optimality: list[str], paths: list[str]
     from pathlib import Path
 
     from sabp.io import read_parquet
-    from sabp.workflow_grid import read_with_keys
+    from sabp.workflow_grid import STOKES_CLAIM_STUDIES, read_with_keys
 
     studies: dict[str, StudyTables] = {}
     for path in map(Path, tables):
-        setattr(studies.setdefault(path.parent.name, StudyTables()), path.stem,
-                read_parquet(path))
+        name, table = path.parent.name, read_parquet(path)
+        if name in STOKES_CLAIM_STUDIES:  # a claim study's tables under the Stokes law
+            name, table = STOKES_CLAIM_STUDIES[name], table.assign(**{FRICTION_LAW: STOKES})
+        study = studies.setdefault(name, StudyTables())
+        before = getattr(study, path.stem)
+        setattr(study, path.stem, table if before is None else
+                pd.concat([before, table], ignore_index=True))
     return (studies, pd.read_csv(optimality[0]) if optimality else None,
             read_with_keys(paths) if paths else None)
 
@@ -635,13 +640,19 @@ def claim_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | None,
 
 # --- the claims under each reading of the paper (docs/results.md, "Readings") --------------
 READINGS_COLUMNS = ("reading", "noise_reading", "state_input", "barrier_strength",
-                    *CLAIM_COLUMNS)
+                    "friction_law", *CLAIM_COLUMNS)
+
+
+# The friction law of a study's rollouts, a reading beside the axes: absent (the config's
+# own, the fixed Pe of every radius) or "stokes" (read_claim_inputs tags those tables)
+FRICTION_LAW, STOKES = "friction_law", "stokes"
 
 
 def _axis_columns(frames: list[pd.DataFrame | None]) -> list[str]:
     from sabp.workflow_grid import AXES
 
-    return sorted({c for df in frames if _has(df) for c in df.columns if c in AXES})
+    return sorted({c for df in frames if _has(df) for c in df.columns
+                   if c in AXES or c == FRICTION_LAW})
 
 
 def _cells(frames: list[pd.DataFrame | None], axes: list[str]) -> list[tuple]:
@@ -694,13 +705,18 @@ def reading_of(cell: tuple, physics: dict, training: dict) -> dict:
     from sabp.params import PhysicsParams, TrainingParams
     from sabp.workflow_grid import AXES, apply_axes
 
+    friction = dict(cell).get(FRICTION_LAW, "fixed")
+    cell = tuple((n, v) for n, v in cell if n != FRICTION_LAW)
     p = PhysicsParams.from_dict(apply_axes(physics, cell, "physics"))
     t = TrainingParams.from_dict(apply_axes(training, cell, "training"))
     label = f"{p.noise_reading}, {t.state_input}, lambda={p.barrier_strength:.3g}"
+    if friction != "fixed":
+        label += f", {friction} friction"
     others = [f"{n}={AXES[n].text(v)}" for n, v in cell
               if n not in ("noise_reading", "state_input", "barrier_strength",
                            "friction_ratio")]
     return {"reading": ", ".join([label, *others]), "noise_reading": p.noise_reading,
+            FRICTION_LAW: friction,
             "state_input": t.state_input, "barrier_strength": float(p.barrier_strength)}
 
 

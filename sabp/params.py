@@ -19,8 +19,8 @@ from sabp.barrier import BARRIER_SHAPES, DEFAULT_BARRIER_SHAPE, Barrier
 HEADING_NOISE_MODES = ("persistent", "reset")
 NOISE_SCALINGS = ("fixed", "stokes")
 # How a Pe and alpha of the paper become rates in our time unit (docs/physics.md, decision 9):
-# "rescaled" reads both in our unit (D_R = 1 / Pe); "paper" reads Pe in the paper's unit d / v0
-# (D_R = v0 / (Pe d) in ours) and alpha as given; "paper_rates" converts both (alpha v0 too)
+# "paper_rates" reads both in the paper's unit d / v0 (D_R = v0 / (Pe d), alpha v0 in ours);
+# "paper" converts Pe only; "rescaled" reads both in our unit (D_R = 1 / Pe)
 NOISE_READINGS = ("rescaled", "paper", "paper_rates")
 # the paper's definitions read literally: Pe = v0 / (D_R d) and alpha = 1 per d / v0
 DEFAULT_NOISE_READING = "paper_rates"

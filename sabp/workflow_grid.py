@@ -29,11 +29,14 @@ from sabp.params import (
 )
 
 STUDIES = ("trajectories", "sorting", "noisy_training", "static", "omega_scan",
-           "stokes_sorting", "learners")
-DEFAULT_NOISE_SCALING = {"stokes_sorting": "stokes"}
+           "stokes_sorting", "stokes_noisy_training", "learners")
+DEFAULT_NOISE_SCALING = {"stokes_sorting": "stokes", "stokes_noisy_training": "stokes"}
 # the studies whose tables the claims read (the union of sabp.claims.CLAIMS' studies; kept
 # here so that the Snakefile need not import pandas; a test checks the two agree)
 CLAIM_STUDIES = ("sorting", "noisy_training", "static")
+# studies whose tables are a claim study's under the Stokes friction law (D_R ~ a_p^-3 in the
+# rollouts): the readings decide that study's claims on them too (sabp.claims.reading_rows)
+STOKES_CLAIM_STUDIES = {"stokes_sorting": "sorting", "stokes_noisy_training": "noisy_training"}
 FIXED = "fixed"
 
 # --------------------------------------------------------------------------------------------
@@ -188,17 +191,19 @@ def _study_problems(config: Mapping[str, Any], studies: Mapping[str, Any]) -> li
 
 
 def _noise_reading_problems(name: str, spec: Mapping[str, Any]) -> list[str]:
-    """A noise reading (physics.noise_reading) in a study without noise contradicts it: it
-    changes nothing but the runs' keys, so every run would be trained again for nothing."""
+    """A noise axis (NOISE_AXES: physics.noise_reading, heading_noise) in a study without
+    noise contradicts it: it changes nothing but the runs' keys, so every run would be
+    trained again for nothing."""
     axes = study_axes(name, spec)
-    if not any(n == "noise_reading" for combo in axes for n, _ in combo):
+    named = sorted({n for combo in axes for n, _ in combo if n in NOISE_AXES})
+    if not named:
         return []
     pes = [_canon(parse_pe(p, f"studies.{name}.{k}"))
            for grid in (spec, spec.get("dense") or {}) for k in ("pe_train", "pe_sim")
            for p in grid.get(k) or []]
     if all(math.isinf(p) for p in pes):
-        return [f"studies.{name}: noise_reading is set but pe_train and pe_sim are all inf; "
-                "a reading of the noise changes nothing without noise"]
+        return [f"studies.{name}: {', '.join(named)} is set but pe_train and pe_sim are all "
+                "inf; a setting of the noise changes nothing without noise"]
     return []
 
 
@@ -264,7 +269,7 @@ _GRID_KEYS = {"omega", "pe_train", "pe_sim", "a_p", "seed", "seeds", "algorithm"
 _NOT_AXES = {"checkpoint_every", "keep_checkpoints", "hidden", "start", "goal"}
 BARRIER_STRENGTH = "barrier_strength"  # lambda: a derived axis, set through friction_ratio
 # physics axes that act only through the noise: not keys of the (noise-free) A* search
-NOISE_AXES = ("noise_reading",)
+NOISE_AXES = ("noise_reading", "heading_noise")
 
 
 def _axes() -> dict[str, Axis]:

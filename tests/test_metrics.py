@@ -379,3 +379,34 @@ def test_final_success_is_the_mean_over_each_runs_last_episodes():
     assert got.loc[(1, "-"), "success_last"] == pytest.approx(1 / 3)
     assert got.loc[(1, "paper"), "success_last"] == 1.0
     assert (got["n_episodes"] == 5).all()
+
+
+def test_a_comparison_shares_its_bin_edges_and_groups_alone_would_not():
+    """Two rungs of Pe_sim of one seed (the noise-free group faster than the noisy one) are
+    binned on one set of edges: the smallest mean over both groups' radii; another seed is a
+    comparison of its own."""
+    from sabp.metrics import comparison_metrics, metrics_by_group
+
+    rng = np.random.default_rng(0)
+    rows = []
+    for seed, offset in ((0, 0.0), (1, 0.3)):
+        for pe_sim, shift in ((math.inf, 0.0), (100.0, 0.5)):
+            for a_p in (1.0, 2.0):
+                t = 2.0 + offset + shift + 0.1 * a_p + 0.01 * rng.standard_normal(50)
+                rows.append(pd.DataFrame({"seed": seed, "pe_sim": pe_sim, "a_p": a_p,
+                                          "T_w": t, "Y_w": 0.0, "reached_wall": True,
+                                          "reached_target": True}))
+    rollouts = pd.concat(rows, ignore_index=True)
+    groups = ["seed", "pe_sim"]
+    common = comparison_metrics(rollouts, ["seed"], groups, t_min="auto", t_max=20.0, bins=201)
+    edges = common.esm.groupby("seed")["t_min"].unique()
+    assert [len(e) for e in edges] == [1, 1]  # one set of edges per comparison
+    free = rollouts[(rollouts["seed"] == 0) & np.isinf(rollouts["pe_sim"])]
+    assert edges[0][0] == pytest.approx(free[free["a_p"] == 1.0]["T_w"].mean())
+    assert edges[1][0] == pytest.approx(edges[0][0] + 0.3, abs=0.01)
+    # per group, the noisy rung would start at its own (later) mean
+    alone = metrics_by_group(rollouts, group_keys=groups, t_min="auto", t_max=20.0, bins=201)
+    assert alone.esm.groupby("seed")["t_min"].nunique().tolist() == [2, 2]
+    # the summary is the same either way, with the quantiles of T_w
+    pd.testing.assert_frame_equal(common.summary, alone.summary)
+    assert {"T_w_q10", "T_w_q50", "T_w_q90"} <= set(common.summary.columns)

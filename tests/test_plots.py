@@ -625,20 +625,24 @@ def test_a_registry_entry_the_workflow_cannot_build_is_named(tmp_path, entry, me
 def test_readings_draw_a_cell_per_claim_and_reading():
     from sabp.claims import READINGS_COLUMNS
 
-    rows = [("rescaled, xy_phase_goal, lambda=0.607", "2a", 3, 3, "reproduced", 0.6),
-            ("rescaled, xy_phase_goal, lambda=0.607", "2b", 3, 3, "reported", 1.75),
-            ("rescaled, xy_phase_goal, lambda=0.607", "6", 3, 0, "not reproduced", 0.0),
-            ("paper, xy_phase_goal, lambda=0.607", "6", 3, 2, "2 of 3", 0.01)]
+    rows = [("rescaled, xy_phase_goal, lambda=0.607", "2a", 3, 3, "reproduced", 0.6, 0.5, 0.7),
+            ("rescaled, xy_phase_goal, lambda=0.607", "2b", 3, 3, "contradicted", -0.23,
+             -0.25, -0.21),
+            ("rescaled, xy_phase_goal, lambda=0.607", "6", 3, 0, "undecided", 0.0, -0.1, 0.1),
+            ("paper, xy_phase_goal, lambda=0.607", "6", 1, 1, "undecided", 0.01, math.nan,
+             math.nan)]
     table = pd.DataFrame([{c: None for c in READINGS_COLUMNS} | {
-        "reading": r, "id": i, "n_seeds": n, "seeds_holding": k, "verdict": v, "value": x}
-        for r, i, n, k, v, x in rows])
+        "reading": r, "id": i, "n_seeds": n, "seeds_holding": k, "verdict": v, "effect": x,
+        "ci_low": lo, "ci_high": hi} for r, i, n, k, v, x, lo, hi in rows])
     ax = plots.draw_readings(table).axes[0]
-    share = ax.images[0].get_array()
-    assert share.shape == (3, 2)  # claims 2a, 2b, 6 x two readings
-    assert share[0, 0] == 1.0 and share[2, 0] == 0.0 and share[2, 1] == pytest.approx(2 / 3)
-    assert np.ma.is_masked(share[0, 1]) or np.isnan(share[0, 1])  # 2a: not decided there
+    code = ax.images[0].get_array()
+    assert code.shape == (3, 2)  # claims 2a, 2b, 6 x two readings
+    assert code[0, 0] == 1 and code[1, 0] == -1 and code[2, 0] == 0 and code[2, 1] == 0
+    assert np.ma.is_masked(code[0, 1]) or np.isnan(code[0, 1])  # 2a: not decided there
     texts = sorted(t.get_text() for t in ax.texts)
-    assert texts == sorted(["3/3", "1.75", "0/3", "2/3"])
+    # the effect with its interval (none with one seed) and the seeds in its direction
+    assert texts == sorted(["0.6 [0.5, 0.7]\n3/3", "-0.23 [-0.25, -0.21]\n3/3",
+                            "0 [-0.1, 0.1]\n0/3", "0.01\n1/1"])
     assert [t.get_text() for t in ax.get_yticklabels()] == ["claim 2a", "claim 2b", "claim 6"]
     assert [t.get_text().split("\n")[0] for t in ax.get_xticklabels()] == ["rescaled", "paper"]
     assert not plots.has_no_data(ax)

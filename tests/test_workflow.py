@@ -104,12 +104,6 @@ def rollout(omega, pe_train, pe_sim, radii, seed=0, root="rollouts"):
             f"seed={seed}/pe_sim={pe_sim}]")
 
 
-def metric_jobs(omega, pe_train, pe_sim, seed=0, root="metrics"):
-    """The metrics job of one (run, pe_sim), as a set for the union of planned jobs."""
-    return {f"group_metrics[metrics={root}, omega={omega}, pe_train={pe_train}, seed={seed}, "
-            f"pe_sim={pe_sim}]"}
-
-
 def aggregate(*studies):
     jobs = {f"aggregate[study={s}]" for s in studies}
     return jobs | ({"claims[]"} if set(wg.CLAIM_STUDIES) & set(studies) else set())
@@ -166,7 +160,6 @@ def test_paper_config_job_counts(tmp_path):
         # + stokes 2 Pe_sim) x 3 seeds + dense 4 Pe_train x 3 seeds + trajectories w=1/2... -
         # one job per (run, Pe_sim) for all its radii: 1962 radius files
         "rollout": 51,
-        "group_metrics": 51,  # summary, histograms, RSM, ESM of each (run, Pe_sim)
         "aggregate": 6, "optimality": 1, "claims": 1,
         **{p: 1 for p in PLOTS},
     }
@@ -183,7 +176,7 @@ def test_shared_jobs_run_once_and_stokes_never_trains(tmp_path):
     assert train == {f"train[{run(1, 'inf')}]", f"train[{run(1, 100)}]",
                      f"train[{run(1, 1000)}]", f"train[{run(0, 'inf')}]"}
     added = jobs_with - jobs_without
-    assert {rule_of(j) for j in added} == {"rollout", "group_metrics", "aggregate",
+    assert {rule_of(j) for j in added} == {"rollout", "aggregate",
                                            "plot_noise_scaling"}
     assert all("stokes" in j for j in added if not j.startswith("plot_"))
     # sorting, static, omega_scan and trajectories share omega=1, Pe=inf: one job, radii 1, 2
@@ -281,7 +274,8 @@ def test_tiny_end_to_end(tiny_run):
     assert list(opt.columns[:3]) == ["omega", "pe_train", "seed"]
     assert {"T_DRL", "T_astar", "ratio"} <= set(opt.columns)
     claims = pd.read_csv(work / "results" / "tables" / "claims.csv")
-    assert {"claim", "statistic", "value", "holds"} <= set(claims.columns)
+    assert {"claim", "statistic", "effect", "ci_low", "ci_high", "verdict"} <= set(
+        claims.columns)
     assert claims["claim"].str[0].isin(list("12345678")).all() and len(claims) >= 8
     paths = pd.read_parquet(work / "results" / "paths")
     assert {"traj", "t", "x", "y", "theta", "kind", "omega", "seed"} <= set(paths.columns)
@@ -329,7 +323,6 @@ def test_adding_a_radius_runs_only_the_new_rollouts_and_what_depends(tiny_copy):
     # the two (run, Pe_sim) groups of the study rerun (their jobs keep the existing files:
     # test_adding_a_radius_writes_only_the_new_files)
     assert jobs == ({rollout(1, "inf", "inf", (1, 2, 3)), rollout(1, "inf", 100, (1, 2, 3))}
-                    | metric_jobs(1, "inf", "inf") | metric_jobs(1, "inf", 100)
                     # every study that reads the two changed (run, Pe_sim) metric tables
                     | aggregate("trajectories", "sorting", "noisy_training", "static",
                                 "omega_scan")
@@ -362,10 +355,7 @@ def test_adding_a_radius_writes_only_the_new_files(tiny_copy):
                                         for g in groups}
     written = {f for f in before if after[f] != before[f]}
     assert not [f for f in written if f.startswith("results/rollouts")]
-    assert {f.split("/")[1] for f in written} == {"metrics", "studies", "figures", "tables"}
-    assert {f for f in written if f.startswith("results/metrics")} == {
-        f"results/metrics/{k}/{g}/{k}.parquet" for k in ("summary", "rsm", "esm", "hist")
-        for g in groups}
+    assert {f.split("/")[1] for f in written} == {"studies", "figures", "tables"}
     assert "results/figures/fig3_trajectories.png" not in written
 
     cfg["studies"]["sorting"]["a_p"].append(4.0)
@@ -385,7 +375,6 @@ def test_adding_a_seed_trains_only_the_new_runs(tiny_copy):
     assert jobs == ({f"train[{run(w, p, 1)}]" for w, p in new_runs}
                     | {f"paths[{run(w, p, 1)}]" for w, p in new_runs}
                     | {rollout(w, p, "inf", (1, 2), seed=1) for w, p in new_runs}
-                    | metric_jobs(0, "inf", "inf", seed=1) | metric_jobs(1, "inf", "inf", seed=1)
                     | aggregate("static") | plots("fig6", "training_curves")
                     # optimality.csv covers every noise-free training
                     | {"optimality[]", "plot_optimality[]", "claims[]"})
@@ -408,8 +397,7 @@ def test_adding_an_omega(tiny_copy):
     cfg = tiny_with(lambda c: c["studies"]["omega_scan"]["omega"].append(0.5))
     jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
     assert jobs == ({f"train[{run(0.5, 'inf')}]", f"paths[{run(0.5, 'inf')}]"}
-                    | {rollout(0.5, "inf", "inf", (1, 2))}
-                    | metric_jobs(0.5, "inf", "inf") | aggregate("omega_scan")
+                    | {rollout(0.5, "inf", "inf", (1, 2))} | aggregate("omega_scan")
                     | plots("esm_vs_omega", "training_curves")
                     # a noise-free training: its A* search and the optimality table
                     | {"astar[astar=omega=0.5]", "optimality[]", "plot_optimality[]", "claims[]"})
@@ -419,14 +407,13 @@ def test_adding_a_stokes_pe_sim_runs_only_stokes_rollouts(tiny_copy):
     cfg = tiny_with(lambda c: c["studies"]["stokes_sorting"]["pe_sim"].append(10))
     jobs = planned(tiny_copy, write_config(tiny_copy, cfg))
     assert jobs == ({rollout(1, "inf", 10, (1, 2), root="rollouts_stokes")}
-                    | metric_jobs(1, "inf", 10, root="metrics_stokes")
                     | aggregate("stokes_sorting") | plots("noise_scaling"))
 
 
 def test_rollout_setting_reruns_rollouts_never_training(tiny_copy):
     cfg = tiny_with(lambda c: c["rollout"].update(trajectories=30))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
-    assert counts == {"rollout": 6, "group_metrics": 6, "aggregate": 6, "claims": 1,
+    assert counts == {"rollout": 6, "aggregate": 6, "claims": 1,
                       "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
                       "plot_noise_scaling": 1}
 
@@ -445,10 +432,10 @@ def test_plot_setting_reruns_plots_only(tiny_copy):
                          "esm_vs_omega", "noise_scaling")
 
 
-def test_metric_setting_reruns_group_metrics_and_what_follows(tiny_copy):
+def test_metric_setting_reruns_the_study_tables_and_what_follows(tiny_copy):
     cfg = tiny_with(lambda c: c["metrics"].update(bins=31))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
-    assert counts == {"group_metrics": 6, "aggregate": 6, "claims": 1, "plot_fig4": 1,
+    assert counts == {"aggregate": 6, "claims": 1, "plot_fig4": 1,
                       "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
                       "plot_noise_scaling": 1}
 
@@ -475,18 +462,18 @@ def test_readings_cells_run_only_their_jobs_and_decide_the_claims_per_reading(ti
     assert "plot_readings[]" in jobs
     snakemake(tiny_copy, "--cores", "2", "--configfile", write_config(tiny_copy, cfg))
     table = pd.read_csv(tiny_copy / "results" / "tables" / "readings.csv")
-    assert set(table["reading"]) == {"rescaled, xy_phase_goal, lambda=0.607",
+    assert set(table["reading"]) == {"paper_rates, xy_phase_goal, lambda=0.607",
                                      "paper, xy_phase_goal, lambda=0.607",
-                                     "rescaled, xy_phase_goal, lambda=0.0607"}
+                                     "paper_rates, xy_phase_goal, lambda=0.0607"}
     claims = table.groupby("reading")["id"].apply(set)
     assert {"6", "7a"} <= claims["paper, xy_phase_goal, lambda=0.607"]
-    assert {"8b", "8c"} <= claims["rescaled, xy_phase_goal, lambda=0.0607"]
-    assert not {"6", "7a"} & claims["rescaled, xy_phase_goal, lambda=0.0607"]
+    assert {"8b", "8c"} <= claims["paper_rates, xy_phase_goal, lambda=0.0607"]
+    assert not {"6", "7a"} & claims["paper_rates, xy_phase_goal, lambda=0.0607"]
     assert table["verdict"].notna().all() and (table["n_seeds"] == 1).all()
     # the default reading's rows are claims.csv's, which the cells do not change
     after = pd.read_csv(tiny_copy / "results" / "tables" / "claims.csv")
     pd.testing.assert_frame_equal(before, after)
-    default = table[table["reading"] == "rescaled, xy_phase_goal, lambda=0.607"]
+    default = table[table["reading"] == "paper_rates, xy_phase_goal, lambda=0.607"]
     assert sorted(default["id"]) == sorted(after.loc[after["n_seeds"] > 0, "id"])
     assert (tiny_copy / "results" / "figures" / "readings.png").stat().st_size > 0
     # every training with its reading and last-1,000-episode success; noise-free: its ratio
@@ -496,7 +483,7 @@ def test_readings_cells_run_only_their_jobs_and_decide_the_claims_per_reading(ti
     free = runs[np.isinf(runs["pe_train"])]
     assert free["ratio"].notna().all() and runs.loc[~runs.index.isin(free.index),
                                                     "ratio"].isna().all()
-    assert set(runs["noise_reading"]) == {"rescaled", "paper"} and runs.columns.is_unique
+    assert set(runs["noise_reading"]) == {"paper_rates", "paper"} and runs.columns.is_unique
     # a provenance records the reading
     policy = NumpyPolicy.load(tiny_copy / "results" / "train" / "omega=1" / "pe_train=100"
                               / "seed=0" / "noise_reading=paper" / "policy.npz")
@@ -514,7 +501,7 @@ def test_adding_a_learner_runs_only_its_jobs_and_ours_keep_their_paths(tiny_copy
     learner = "omega=1, pe_train=inf, seed=0, algorithm=sb3_ppo"
     assert f"train_learner[{learner}]" in jobs
     assert not any(j.startswith("train[") for j in jobs)  # ours: nothing retrains
-    per_run = {j for j in jobs if j.split("[")[0] in ("paths", "rollout", "group_metrics")}
+    per_run = {j for j in jobs if j.split("[")[0] in ("paths", "rollout")}
     assert per_run and all("seed=0/algorithm=sb3_ppo" in j for j in per_run), per_run
     assert rules_of(jobs)["rollout"] == 1  # trajectories: one radius, one Pe_sim
 
@@ -534,8 +521,6 @@ def test_adding_a_barrier_strength_runs_exactly_its_new_jobs(tiny_copy):
                     | {f"astar[astar=omega={w}/barrier_strength=0.8]" for w in (0, 1)}
                     | {rollout(w, "inf", "inf", (1, 2), seed="0/barrier_strength=0.8")
                        for w in (0, 1)}
-                    | metric_jobs(0, "inf", "inf", seed="0/barrier_strength=0.8")
-                    | metric_jobs(1, "inf", "inf", seed="0/barrier_strength=0.8")
                     | {"aggregate[study=phase_diagram]", "optimality[]", "plot_optimality[]",
                        "claims[]", "plot_training_curves[]", "plot_phase_diagram[]"})
     # the run's physics: lambda through friction_ratio, recorded in its policy's metadata
@@ -592,10 +577,12 @@ def test_a_new_figure_is_a_function_and_a_registry_entry(tiny_copy):
 def test_code_version_bump_reruns_its_stage(tiny_copy):
     rules = tiny_copy / "workflow" / "rules" / "metrics.smk"
     text = rules.read_text()
-    assert "METRICS_CODE_VERSION = 1\n" in text
-    rules.write_text(text.replace("METRICS_CODE_VERSION = 1\n", "METRICS_CODE_VERSION = 2\n"))
+    version = re.search(r"METRICS_CODE_VERSION = (\d+)\n", text)
+    assert version
+    rules.write_text(text.replace(version.group(0),
+                                  f"METRICS_CODE_VERSION = {int(version.group(1)) + 1}\n"))
     counts = rules_of(planned(tiny_copy, "config/tiny.yaml"))
-    assert counts == {"group_metrics": 6, "aggregate": 6, "optimality": 1,
+    assert counts == {"aggregate": 6, "optimality": 1,
                       "claims": 1, "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1,
                       "plot_optimality": 1, "plot_esm_vs_omega": 1, "plot_noise_scaling": 1}
 
@@ -695,7 +682,7 @@ def test_a_noise_optimum_runs_the_dp_the_learners_at_its_pe_and_the_table(tiny_c
     cfg = tiny_with(lambda c: c.update(noise_optimum={
         "pe": [1000, 100], "trajectories": 20, "spacing": 2.0, "psi_nodes": 3}))
     config = write_config(tiny_copy, cfg)
-    cases = [f"omega=1/noise_reading=rescaled/pe={pe}" for pe in (1000, 100)]
+    cases = [f"omega=1/noise_reading=paper_rates/pe={pe}" for pe in (1000, 100)]
     runs = ("inf", 1000, 100)  # the noisy_training runs (the dense sub-grid's 1e3 too)
     assert planned(tiny_copy, config) == (
         {f"{r}[noise_optimum={c}]" for c in cases

@@ -68,16 +68,13 @@ def test_path_builders_and_key_parsing_round_trip():
     group = wg.GroupKey(run, 100.0, "stokes")
     assert wg.train_file(run, "policy.npz") == \
         "results/train/omega=0.25/pe_train=10000/seed=2/policy.npz"
-    assert wg.metrics_file(group, "esm") == \
-        "results/metrics_stokes/esm/omega=0.25/pe_train=10000/seed=2/pe_sim=100/esm.parquet"
     assert wg.paths_file(run) == "results/paths/omega=0.25/pe_train=10000/seed=2/paths.parquet"
     assert wg.astar_file(run.astar) == "results/astar/omega=0.25/path.parquet"
     key = wg.RolloutKey(group, 0.6)
     cols = wg.key_columns("/tmp/x/" + wg.rollout_file(key))
     assert cols == {"noise_scaling": "stokes", "omega": 0.25, "pe_train": 1e4, "seed": 2,
                     "pe_sim": 100.0, "a_p": 0.6}
-    assert wg.group_from_wildcards({"omega": "0.25", "pe_train": "10000", "seed": "2",
-                                    "pe_sim": "100"}, "metrics_stokes") == group
+    assert wg.group_from_dir(wg.group_dir(group)) == group
     assert wg.RunKey(0.5, math.inf, 0).omega_rad == math.pi / 2
 
 
@@ -257,7 +254,6 @@ def test_a_learner_other_than_ours_is_a_path_key_after_the_seed():
     # the rules downstream of training see the learner in their seed wildcard
     wc = {"omega": "1", "pe_train": "inf", "seed": "2/algorithm=sb3_ppo", "pe_sim": "100"}
     assert wg.run_from_wildcards(wc) == ppo
-    assert wg.group_from_wildcards(wc, "metrics") == key.group
     assert wg.group_from_dir(wg.group_dir(key.group)) == key.group  # the rollout rules' group
     assert wg.run_from_wildcards({**wc, "seed": "2"}) == ours
     # a study's learners, else training.algorithm
@@ -501,15 +497,15 @@ def test_the_learners_beside_each_noise_optimum():
     cfg = {**plain, "noise_optimum": {"pe": [1000, 100]}}
     learners = wg.noise_optimum_learners(cfg)
     assert sorted(k.path for k in learners) == [
-        "omega=1/barrier_strength=0.06/noise_reading=rescaled/pe=100",
-        "omega=1/barrier_strength=0.06/noise_reading=rescaled/pe=1000",
+        "omega=1/barrier_strength=0.06/noise_reading=paper_rates/pe=100",
+        "omega=1/barrier_strength=0.06/noise_reading=paper_rates/pe=1000",
         "omega=1/noise_reading=paper/pe=100", "omega=1/noise_reading=paper/pe=1000",
-        "omega=1/noise_reading=rescaled/pe=100", "omega=1/noise_reading=rescaled/pe=1000"]
+        "omega=1/noise_reading=paper_rates/pe=100", "omega=1/noise_reading=paper_rates/pe=1000"]
     for case, rollouts in learners.items():
         assert len(rollouts) == 4  # two pe_train, two seeds
         for r in rollouts:
             assert (r.group.pe_sim, r.a_p, r.group.run.astar) == (case.pe, 1.0, case.astar)
-            assert dict(r.group.run.axes).get("noise_reading", "rescaled") == case.noise_reading
+            assert dict(r.group.run.axes).get("noise_reading", "paper_rates") == case.noise_reading
     paper = learners[wg.NoiseOptimumKey(wg.AStarKey(1.0), "paper", 1000.0)]
     assert wg.rollout_file(paper[0]) == ("results/rollouts/omega=1/pe_train=100/seed=0/"
                                          "noise_reading=paper/pe_sim=1000/a_p=1/rollout.parquet")
@@ -518,3 +514,20 @@ def test_the_learners_beside_each_noise_optimum():
     assert len(added) == 3 * 4 and {(k.group.pe_sim, k.a_p) for k in added} == {(1000.0, 1.0)}
     assert wg.rollout_keys(cfg, "noisy_training") == wg.rollout_keys(plain, "noisy_training")
     assert wg.noise_optimum_learners(plain) == {}
+
+
+def test_a_noisy_job_carries_its_noise_reading_and_a_noise_free_one_does_not():
+    """The default reading is resolved into the settings of the noisy jobs only: a change of
+    it reruns those, and the noise-free jobs keep their settings (and so their outputs)."""
+    from sabp.params import DEFAULT_NOISE_READING
+
+    free, noisy = wg.RunKey(1.0, math.inf, 0), wg.RunKey(1.0, 100.0, 0)
+    assert free.physics({}) == {}
+    assert noisy.physics({}) == {"noise_reading": DEFAULT_NOISE_READING}
+    assert wg.GroupKey(free, math.inf).physics({}) == {"noise_scaling": "fixed"}
+    assert wg.GroupKey(free, 100.0).physics({}) == {"noise_reading": DEFAULT_NOISE_READING,
+                                                    "noise_scaling": "fixed"}
+    # a reading set by the config or a cell is kept as set, noisy or not
+    cell = wg.RunKey(1.0, math.inf, 0, axes=(("noise_reading", "paper"),))
+    assert cell.physics({}) == {"noise_reading": "paper"}
+    assert noisy.physics({"noise_reading": "rescaled"}) == {"noise_reading": "rescaled"}

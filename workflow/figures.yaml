@@ -119,10 +119,11 @@ readings:
   caption: readings_figure.rst
   studies: [sorting, noisy_training, static]
   needs_cells: true
-  inputs:
-    summary: [tables, summary, sorting, noisy_training, static]
-    esm: [tables, esm, sorting, noisy_training, static]
-    rsm: [tables, rsm, sorting, noisy_training, static]
+  inputs:  # the claim studies, and those under the Stokes friction law where the config has them
+    summary: [tables, summary, sorting, noisy_training, static, stokes_sorting,
+              stokes_noisy_training]
+    esm: [tables, esm, sorting, noisy_training, static, stokes_sorting, stokes_noisy_training]
+    rsm: [tables, rsm, sorting, noisy_training, static, stokes_sorting, stokes_noisy_training]
     optimality: [optimality]
     paths: [paths, static]
     logs: [train_logs]

@@ -8,6 +8,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -194,10 +195,10 @@ def draw_phase_diagram(table: pd.DataFrame, axis: str,
 def draw_readings(table: pd.DataFrame,
                   settings: dict[str, Any] | None = None) -> plt.Figure:
     """The claims under each reading of the paper (``sabp.claims.reading_rows``): a claim
-    per row, a reading per column, coloured by the share of seeds in which the claim holds
-    (1: reproduced in every seed), each cell annotated with "k/n"; a claim the reading does
-    not decide is left blank, and 2b (a value the paper reports, not a test) shows its
-    mean value in grey."""
+    per row, a reading per column, coloured by the verdict of the claim's interval
+    (reproduced, undecided, contradicted), each cell annotated with the effect, its interval
+    and the seeds in the paper's direction ("k/n"); a claim the reading does not decide is
+    left blank."""
     s = with_defaults(settings)
     with plt.rc_context(rc(s)):
         if is_empty(table):
@@ -206,30 +207,43 @@ def draw_readings(table: pd.DataFrame,
             return fig
         readings = list(dict.fromkeys(table["reading"]))
         claims = list(dict.fromkeys(table["id"]))
-        share = np.full((len(claims), len(readings)), np.nan)
-        notes = np.full(share.shape, "", dtype=object)
+        code = np.full((len(claims), len(readings)), np.nan)
+        notes = np.full(code.shape, "", dtype=object)
         for row in table.itertuples(index=False):
             i, j = claims.index(row.id), readings.index(row.reading)
-            if row.verdict == "reported":
-                notes[i, j] = f"{row.value:.3g}"
-                continue
-            share[i, j] = row.seeds_holding / row.n_seeds
-            notes[i, j] = f"{row.seeds_holding}/{row.n_seeds}"
-        fig, ax = plt.subplots(figsize=(1.2 + 0.95 * len(readings), 0.9 + 0.32 * len(claims)),
+            code[i, j] = VERDICT_CODES.get(row.verdict, np.nan)
+            notes[i, j] = interval_note(row.effect, row.ci_low, row.ci_high) + (
+                f"\n{row.seeds_holding}/{row.n_seeds}")
+        fig, ax = plt.subplots(figsize=(1.2 + 1.3 * len(readings), 0.9 + 0.45 * len(claims)),
                                layout="constrained")
-        image = ax.imshow(share, cmap="RdYlGn", vmin=0, vmax=1, aspect="auto")
+        cmap = mpl.colors.ListedColormap(["#d7301f", "#fee08b", "#1a9850"])
+        image = ax.imshow(code, cmap=cmap, vmin=-1.5, vmax=1.5, aspect="auto")
         for (i, j), text in np.ndenumerate(notes):
-            if not text:  # the reading does not decide this claim: a blank cell
-                continue
-            ax.text(j, i, text, ha="center", va="center", fontsize="small",
-                    color="0.4" if np.isnan(share[i, j]) else "black")
+            if text:  # else the reading does not decide this claim: a blank cell
+                ax.text(j, i, text, ha="center", va="center", fontsize="xx-small")
         ax.set_xticks(range(len(readings)),
                       [r.replace(", ", "\n") for r in readings], fontsize="x-small")
         ax.set_yticks(range(len(claims)), [f"claim {c}" for c in claims])
         ax.set_xlabel("reading: noise, state input, barrier strength")
-        fig.colorbar(image, ax=ax, label="share of seeds in which the claim holds")
-        ax.set_title("The paper's claims under each reading")
+        bar = fig.colorbar(image, ax=ax, ticks=[-1, 0, 1])
+        bar.ax.set_yticklabels(["contradicted", "undecided", "reproduced"])
+        ax.set_title("The paper's claims under each reading: effect [interval], seeds")
         return fig
+
+
+VERDICT_CODES = {"contradicted": -1, "undecided": 0, "reproduced": 1}
+
+
+def interval_note(effect: float, low: float, high: float) -> str:
+    """An effect with its interval, e.g. "0.057 [0.007, 0.11]" (no interval: the effect)."""
+    def finite(x) -> bool:
+        return x is not None and bool(np.isfinite(float(x)))
+
+    if not finite(effect):
+        return "no value"
+    if not (finite(low) and finite(high)):
+        return f"{effect:.3g}"
+    return f"{effect:.3g} [{low:.2g}, {high:.2g}]"
 
 
 # --------------------------------------------------------------------------------------------
