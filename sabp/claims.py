@@ -34,6 +34,15 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from sabp.metrics import (
+    BRANCH_RADII,
+    MIN_WALL_FRACTION,
+    arriving_radii,
+    branch_trend,
+    radius_minimum,
+    spearman,
+)
+
 CLAIM_COLUMNS = ("id", "claim", "statistic", "test", "effect", "ci_low", "ci_high", "level",
                  "practical", "verdict", "reason", "n_seeds", "seeds_holding", "per_seed",
                  "spread", "quote", "line")
@@ -58,7 +67,7 @@ class ClaimSettings:
     ``fastest_time`` (<T_w>(a*_p) against 1.98, claim 2b: 1 %)."""
 
     level: float = 0.95
-    min_wall_fraction: float = 0.5
+    min_wall_fraction: float = MIN_WALL_FRACTION
     esm: float = 0.05
     time: float = 0.045
     lateral: float = 0.1
@@ -280,26 +289,14 @@ def _each_seed(df: pd.DataFrame | None, stat) -> list[float] | None:
 
 
 def _arriving(summary: pd.DataFrame, settings: ClaimSettings) -> pd.DataFrame:
-    """The radii at least ``min_wall_fraction`` of whose trajectories reach the wall, sorted."""
-    if not _has(summary):
-        return pd.DataFrame()
-    return summary[summary["frac_wall"] >= settings.min_wall_fraction].sort_values("a_p")
+    return arriving_radii(summary, settings.min_wall_fraction)
 
 
 def _minimum(summary: pd.DataFrame, settings: ClaimSettings) -> tuple[float, pd.DataFrame]:
-    s = _arriving(summary, settings)
-    return float(s.loc[s["T_w_mean"].idxmin(), "a_p"]), s
-
-
-def _spearman(x: np.ndarray, y: np.ndarray) -> float:
-    """Spearman's rho (Pearson correlation of the ranks; 0 when either is constant)."""
-    rx, ry = pd.Series(x).rank().to_numpy(), pd.Series(y).rank().to_numpy()
-    if np.ptp(rx) == 0 or np.ptp(ry) == 0:
-        return 0.0
-    return float(np.corrcoef(rx, ry)[0, 1])
-
-
-BRANCH_RADII = 3  # a branch of <T_w>(a_p) needs this many radii (a*_p among them) for a trend
+    a_star = radius_minimum(summary, settings.min_wall_fraction)[0]
+    if math.isnan(a_star):
+        raise ValueError("no radius reaches the wall")
+    return a_star, _arriving(summary, settings)
 
 
 def _sorting_noise_free(inputs: ClaimInputs) -> pd.DataFrame:
@@ -338,12 +335,7 @@ def fig4a_branches(inputs: ClaimInputs) -> list[float] | None:
     settings = inputs.settings
 
     def branches(part):
-        a_star, s = _minimum(part, settings)
-        a, t = s["a_p"].to_numpy(float), s["T_w_mean"].to_numpy(float)
-        left, right = a <= a_star, a >= a_star
-        rho_left = _spearman(a[left], t[left]) if left.sum() >= BRANCH_RADII else 0.0
-        rho_right = _spearman(a[right], t[right]) if right.sum() >= BRANCH_RADII else 0.0
-        return min(-rho_left, rho_right)
+        return branch_trend(part, settings.min_wall_fraction)
 
     return _each_seed(_sorting_noise_free(inputs), branches)
 
@@ -392,7 +384,7 @@ def fig4a_spread_grows(inputs: ClaimInputs) -> list[float] | None:
         above = s[s["a_p"] > a_star]
         if len(above) < BRANCH_RADII:
             return math.nan
-        return _spearman(above["a_p"].to_numpy(float), above["T_w_std"].to_numpy(float))
+        return spearman(above["a_p"].to_numpy(float), above["T_w_std"].to_numpy(float))
 
     return _each_seed(_sorting_noise_free(inputs), spread_growth)
 

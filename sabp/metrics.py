@@ -619,12 +619,27 @@ def closest_approach(path: pd.DataFrame, physics: PhysicsParams, omega_rad: floa
     return float(d.min() / physics.barrier.sigma) if d.size else math.nan
 
 
-def radius_minimum(summary: pd.DataFrame) -> tuple[float, float, float]:
+MIN_WALL_FRACTION = 0.5  # a radius counts where at least this share of it reaches the wall
+BRANCH_RADII = 3  # a branch of <T_w>(a_p) needs this many radii (a*_p among them) for a trend
+
+
+def arriving_radii(summary: pd.DataFrame,
+                   min_wall_fraction: float = MIN_WALL_FRACTION) -> pd.DataFrame:
+    """The rows of a summary (one set of radii) at least ``min_wall_fraction`` of whose
+    trajectories reach the wall, by radius: the mean of a few arrivals is no point of a
+    curve (docs/metrics.md, "Claims")."""
+    if summary is None or summary.empty:
+        return pd.DataFrame()
+    return summary[summary["frac_wall"] >= min_wall_fraction].sort_values("a_p")
+
+
+def radius_minimum(summary: pd.DataFrame, min_wall_fraction: float = MIN_WALL_FRACTION
+                   ) -> tuple[float, float, float]:
     """(a*_p, <T_w>(a*_p), depth) of one set of radii (a summary table of one group): a*_p
-    minimises the mean wall-arrival time over the radii some trajectories of which reached
-    the wall; depth = (the faster end's <T_w> - <T_w>(a*_p)) / <T_w>(a*_p), 0 when the
-    minimum is an end of the radii, so that only an interior minimum has a depth."""
-    s = summary[summary["frac_wall"] > 0].sort_values("a_p")
+    minimises the mean wall-arrival time over the arriving radii (``arriving_radii``);
+    depth = (the faster end's <T_w> - <T_w>(a*_p)) / <T_w>(a*_p), 0 when the minimum is an
+    end of the radii, so that only an interior minimum has a depth."""
+    s = arriving_radii(summary, min_wall_fraction)
     if s.empty:
         return math.nan, math.nan, math.nan
     t = s["T_w_mean"].to_numpy(dtype=float)
@@ -633,20 +648,45 @@ def radius_minimum(summary: pd.DataFrame) -> tuple[float, float, float]:
     return float(s["a_p"].iloc[i]), float(t[i]), float((ends - t[i]) / t[i])
 
 
+def spearman(x: np.ndarray, y: np.ndarray) -> float:
+    """Spearman's rho (Pearson's correlation of the ranks; 0 when either is constant)."""
+    rx, ry = pd.Series(x).rank().to_numpy(), pd.Series(y).rank().to_numpy()
+    if rx.size < 2 or np.ptp(rx) == 0 or np.ptp(ry) == 0:
+        return 0.0
+    return float(np.corrcoef(rx, ry)[0, 1])
+
+
+def branch_trend(summary: pd.DataFrame, min_wall_fraction: float = MIN_WALL_FRACTION) -> float:
+    """How well <T_w>(a_p) descends below a*_p and ascends above it (the paper's Fig. 4a,
+    claim 2a): min(-rho_left, rho_right), Spearman's rho of <T_w> against a_p over the
+    arriving radii <= a*_p and >= a*_p; a branch of fewer than BRANCH_RADII radii shows no
+    trend (rho = 0). 1 for a V, 0 or less for a monotonic curve; NaN without arrivals."""
+    a_star = radius_minimum(summary, min_wall_fraction)[0]
+    if math.isnan(a_star):
+        return math.nan
+    s = arriving_radii(summary, min_wall_fraction)
+    a, t = s["a_p"].to_numpy(float), s["T_w_mean"].to_numpy(float)
+    left, right = a <= a_star, a >= a_star
+    rho_left = spearman(a[left], t[left]) if left.sum() >= BRANCH_RADII else 0.0
+    rho_right = spearman(a[right], t[right]) if right.sum() >= BRANCH_RADII else 0.0
+    return min(-rho_left, rho_right)
+
+
 def phase_diagram_table(summary: pd.DataFrame, esm: pd.DataFrame, astar: pd.DataFrame,
                         axis: str) -> pd.DataFrame:
     """One row per (axis value, omega, seed, pe_sim) of a study over the parameter ``axis``
     (docs/results.md, "Phase diagram"): the A* search's ``T_astar``, its closest approach
     to the barrier's peak (sigma) and ``route`` ("through" below THROUGH_BARRIER sigma,
     else "round"), and the trained policy's a*_p, <T_w>(a*_p), the minimum's depth
-    (``radius_minimum``) and the ESM averaged over the radii.
+    (``radius_minimum``), ``branch_trend`` (claim 2a's effect: ``branch_trend``) and the
+    ESM averaged over the radii.
 
     ``summary``, ``esm``: the study's tables; ``astar``: one row per search with ``omega``,
     ``axis``, ``T_astar`` and ``closest_approach``.
     """
     keys = [axis, "omega", "seed", "pe_sim"]
     columns = [*keys, "T_astar", "closest_approach", "route", "a_star_p", "T_w_at_a_star",
-               "depth", "esm_mean"]
+               "depth", "branch_trend", "esm_mean"]
     if summary.empty:
         return pd.DataFrame(columns=columns)
     rows = []
@@ -662,6 +702,7 @@ def phase_diagram_table(summary: pd.DataFrame, esm: pd.DataFrame, astar: pd.Data
                      "route": "" if math.isnan(approach) else
                      ("through" if approach < THROUGH_BARRIER else "round"),
                      "a_star_p": a_star, "T_w_at_a_star": t_at, "depth": depth,
+                     "branch_trend": branch_trend(part),
                      "esm_mean": float(mean_esm.get(key, math.nan))})
     return pd.DataFrame(rows, columns=columns)
 

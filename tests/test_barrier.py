@@ -143,13 +143,15 @@ def test_a_bad_shape_is_rejected_naming_the_key():
 def test_the_default_shape_leaves_records_and_fingerprints_as_they_were():
     """The field is left out of to_dict() at its default: the physics of every provenance
     record and the training fingerprint of an existing config stay byte for byte (the value
-    below is the fingerprint of the default run before barrier_shape existed, main 27db199)."""
-    p = PhysicsParams()
+    below is the fingerprint of the default run before barrier_shape existed, main 27db199,
+    whose default noise reading was rescaled)."""
+    p = PhysicsParams(noise_reading="rescaled")
     assert "barrier_shape" not in p.to_dict()
     assert PhysicsParams.from_dict(p.to_dict()) == p
     assert run_fingerprint(p, TrainingParams(), math.pi, math.inf, 0) == (
         "18cba28d5605995b4721dda6bc1fe9e7f3b96b3b18fe9e84ace915f2495bdd64")
-    assert run_fingerprint(PhysicsParams(cutoff_radius=5.0), TrainingParams(), 0.0, 100.0, 2) == (
+    assert run_fingerprint(PhysicsParams(cutoff_radius=5.0, noise_reading="rescaled"),
+                           TrainingParams(), 0.0, 100.0, 2) == (
         "444e648c5f424558aedb4195318d7cae6157aa39a12c0466e8e2f9acb0c3f29f")
     lor = PhysicsParams(barrier_shape="lorentzian")
     assert lor.to_dict()["barrier_shape"] == "lorentzian"

@@ -341,7 +341,26 @@ def test_phase_diagram_table_joins_the_searches_and_the_policies():
     assert table["route"].tolist() == ["through", "round"]
     assert table["a_star_p"].tolist() == [1.0, 2.0]
     assert table["depth"].tolist() == [pytest.approx(0.05), 0.0]
+    # claim 2a's effect: three radii make no branch of three on either side of an interior
+    # minimum (no trend shown), nor of a minimum at an end
+    assert table["branch_trend"].tolist() == [0.0, 0.0]
     assert table["esm_mean"].tolist() == [pytest.approx(0.2)] * 2
+
+
+def test_branch_trend_is_one_for_a_v_and_not_positive_for_a_monotonic_curve():
+    from sabp.metrics import branch_trend, radius_minimum
+
+    radii = [0.2, 0.4, 0.6, 0.8, 1.0, 2.0]
+
+    def summary(times, frac_wall=1.0):
+        return pd.DataFrame({"a_p": radii, "T_w_mean": times, "frac_wall": frac_wall})
+
+    assert branch_trend(summary([2.4, 2.2, 2.0, 2.1, 2.2, 2.5])) == pytest.approx(1.0)
+    assert branch_trend(summary([2.0, 2.1, 2.2, 2.3, 2.4, 2.5])) <= 0  # ascending only
+    # a radius with too few arrivals is no point of the curve: its fast mean is not a minimum
+    few = summary([1.0, 2.2, 2.0, 2.1, 2.2, 2.5], frac_wall=[0.1, 1, 1, 1, 1, 1])
+    assert radius_minimum(few)[0] == 0.6
+    assert radius_minimum(few, min_wall_fraction=0.05)[0] == 0.2
 
 
 def test_t_min_rules_and_early_arrivals():

@@ -221,6 +221,13 @@ BAD = {
     "noise reading without noise": (
         lambda c: c["studies"]["static"].update(cells=[{}, {"noise_reading": "paper"}]),
         "studies.static: noise_reading is set", "are all inf"),
+    "interval level out of range": (lambda c: c.update(claims={"level": 1.5}), "level", "1.5"),
+    "practical size out of range": (lambda c: c.update(claims={"esm": 0}), "esm", "0"),
+    "unknown claim setting": (lambda c: c.update(claims={"levl": 0.9}), "claims", "levl"),
+    "unknown bin rule": (lambda c: c["metrics"].update(t_min="smallest"), "t_min", "smallest"),
+    "heading noise without noise": (
+        lambda c: c["studies"]["static"].update(cells=[{}, {"heading_noise": "reset"}]),
+        "studies.static: heading_noise is set", "are all inf"),
     "axis value the package rejects": (
         lambda c: c["studies"]["static"].update(physics={"sigma": [10.0, -1.0]}),
         "studies.static at sigma = -1.0", "physics.sigma must be > 0"),
