@@ -21,5 +21,5 @@ studies:
     a_p: [0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0]
     seeds: [0, 1, 2]
     physics:
-      # 0.006: the paper's real-units example; 0.06: its literal 6 pi eta d^2 v0 / U0 = 1
+      # 0.006: a corner of the paper's parameter ranges (lambda 7e-4 to 670); 0.06: its literal 6 pi eta d^2 v0 / U0 = 1
       barrier_strength: [0.006, 0.03, 0.06, 0.1, 0.2, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
