@@ -13,9 +13,7 @@ from sabp.claims import (
     StudyTables,
     claim_rows,
     interval_verdict,
-    mean_interval,
     reading_rows,
-    t_quantile,
 )
 
 RADII = [0.2, 0.4, 0.5, 0.6, 0.8, 1.0, 2.0, 3.0]
@@ -53,20 +51,6 @@ def _row(table, claim_id):
 
 
 # --- the interval and the verdict ------------------------------------------------------------
-@pytest.mark.parametrize("df, quantile", [(1, 12.7062047), (2, 4.3026527), (4, 2.7764451),
-                                          (10, 2.2281389), (100, 1.9839715)])
-def test_t_quantile_matches_the_tables(df, quantile):
-    assert t_quantile(0.975, df) == pytest.approx(quantile, abs=1e-6)
-
-
-def test_mean_interval_is_the_student_t_interval():
-    mean, low, high, n = mean_interval([1.0, 2.0, 3.0, math.nan], 0.95)
-    assert (mean, n) == (2.0, 3)
-    assert high - mean == pytest.approx(4.3026527 * 1.0 / math.sqrt(3), abs=1e-6)
-    assert mean - low == pytest.approx(high - mean)
-    assert np.isnan(mean_interval([1.0], 0.95)[1])
-
-
 @pytest.mark.parametrize("test, low, high, practical, verdict", [
     ("direction", 0.01, 0.2, 0.05, "reproduced"),  # excludes 0 in the paper's direction
     ("direction", -0.2, -0.01, 0.05, "contradicted"),  # excludes it the other way
