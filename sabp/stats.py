@@ -66,3 +66,17 @@ def mean_interval(values: list[float], level: float) -> tuple[float, float, floa
         return mean, math.nan, math.nan, n
     half = t_quantile(0.5 + level / 2, n - 1) * float(v.std(ddof=1)) / math.sqrt(n)
     return mean, mean - half, mean + half, n
+
+
+SEED_LEVEL = 0.95  # the figures' intervals over seeds (the claims' default level)
+
+
+def interval_half_width(std: np.ndarray, n: np.ndarray, level: float = SEED_LEVEL
+                        ) -> np.ndarray:
+    """Half-widths of the Student-t intervals of means over ``n`` values with sample std
+    ``std`` (elementwise; NaN with fewer than two values)."""
+    std, n = np.asarray(std, dtype=float), np.asarray(n, dtype=float)
+    t = np.array([t_quantile(0.5 + level / 2, int(k) - 1) if k >= 2 else np.nan
+                  for k in n.ravel()]).reshape(n.shape)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return t * std / np.sqrt(n)

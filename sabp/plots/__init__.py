@@ -5,7 +5,7 @@ function that writes it as ``<out_stem>.png`` and ``<out_stem>.pdf`` (atomically
 :func:`sabp.plots.output.save`) and returns the two paths. Inputs are tidy tables with the
 key columns ``omega`` (units of pi), ``pe_train``, ``seed``, ``pe_sim``, ``a_p`` (floats, inf
 allowed) and possibly ``noise_scaling``; where several seeds are present the plots show the
-mean over seeds with the spread across seeds (a band of +-1 std, or error bars). Missing
+mean over seeds with the 95 % Student-t interval of that mean (a band, or error bars). Missing
 subsets are drawn as a panel with a note (``style.no_data``, a text of gid
 ``style.NO_DATA``), so a small test configuration still draws every figure. No network, no
 LaTeX: matplotlib's Agg backend and mathtext only. Settings: :data:`DEFAULT_SETTINGS`.

@@ -41,7 +41,7 @@ def _arrival_panel(
     inset: bool = True,
 ) -> None:
     """<T_w> vs a_p with error bars (mean over seeds of the std over trajectories), a band of
-    +-1 std of <T_w> across seeds, the argmin a*_p (red dashed) and an inset <Y_w> vs a_p."""
+    the 95 % interval of the seeds' mean <T_w>, the argmin a*_p (red dashed) and an inset <Y_w> vs a_p."""
     ax.set_xlabel("$a_p$")
     ax.set_ylabel(r"$\langle\mathcal{T}_w\rangle$")
     ax.set_title(title, fontsize="small")
@@ -364,7 +364,7 @@ def draw_fig5(
                 color="red",
                 ls="none",
                 band=False,
-                yerr="Y_w_std_seed_std",
+                yerr="Y_w_std_seed_ci",
             )
             seed_note(ax, agg)
             if agg["T_w_mean"].notna().any():

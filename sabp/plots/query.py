@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from sabp import metrics
+from sabp.stats import interval_half_width
 
 
 def is_empty(df: pd.DataFrame | None) -> bool:
@@ -66,10 +67,14 @@ def reference_rows(df: pd.DataFrame | None, s: dict[str, Any], **extra: Any) -> 
 
 
 def over_seeds(df: pd.DataFrame, value_cols: Sequence[str], keys: Sequence[str]) -> pd.DataFrame:
-    """Mean over seeds (same column names), <col>_seed_std and n_seeds, per ``keys``."""
+    """Mean over seeds (same column names), <col>_seed_std, <col>_seed_ci (the half-width of
+    the 95 % Student-t interval of the mean: the figures' error bars and bands) and n_seeds,
+    per ``keys``."""
     value_cols = [c for c in value_cols if c in df.columns]
     keys = [k for k in keys if k in df.columns]
     out = metrics.aggregate_over_seeds(df, value_cols, keys=keys)
+    for c in value_cols:
+        out[f"{c}_seed_ci"] = interval_half_width(out[f"{c}_seed_std"], out["n_seeds"])
     return out.sort_values(keys).reset_index(drop=True) if keys else out
 
 

@@ -35,7 +35,7 @@ def draw_esm_vs_omega(
     esm: pd.DataFrame, settings: dict[str, Any] | None = None
 ) -> plt.Figure:
     """Mean ESM over the radii vs omega (units of pi), one line per Pe_sim (Pe_train from
-    settings); mean over seeds with +-1 std across seeds."""
+    settings); mean over seeds with its 95 % interval."""
     s = with_defaults(settings)
     width = s["fig_width"] * 0.5
     with plt.rc_context(rc(s)):
@@ -53,7 +53,7 @@ def draw_esm_vs_omega(
             for k, pe in enumerate(pes):
                 part = per if pe is None else select(per, pe_sim=pe)
                 agg = over_seeds(part, ["esm"], ["omega"])
-                err = "esm_seed_std" if (agg["n_seeds"] > 1).any() else None
+                err = "esm_seed_ci" if (agg["n_seeds"] > 1).any() else None
                 line(
                     ax,
                     agg,
@@ -138,7 +138,7 @@ def draw_phase_diagram(table: pd.DataFrame, axis: str,
     trained policy's a*_p (the paper's 0.6 dotted): the median over seeds and each seed's
     value as a dot, since a mean +- std of an argmin over radii leaves the radii (seeds at 5,
     5 and 0.4 gave 3.5 +- 2.6); (c) <T_w>(a*_p); (d) the depth of the minimum; (e) the ESM
-    averaged over the radii. (c)-(e): mean over seeds, +-1 std across seeds.
+    averaged over the radii. (c)-(e): mean over seeds with its 95 % interval.
     ``reference``: the config's own value of the axis (a vertical line)."""
     s = with_defaults(settings)
     width = s["fig_width"]
@@ -178,7 +178,7 @@ def draw_phase_diagram(table: pd.DataFrame, axis: str,
                                linewidths=0)
                 else:
                     line(ax, agg, axis, col, color=colors[i],
-                          yerr=f"{col}_seed_std" if (agg["n_seeds"] > 1).any() else None,
+                          yerr=f"{col}_seed_ci" if (agg["n_seeds"] > 1).any() else None,
                           band=False)
         axes[1].axhline(0.6, color="0.6", ls=":", lw=0.8)
         for k, (ax, (_, label)) in enumerate(zip(axes, panels, strict=True)):
@@ -278,7 +278,7 @@ def draw_noise_optimum(table: pd.DataFrame, paths: pd.DataFrame | None, physics:
     first sampled trajectories of the DP controllers and of the replayed A* path at Pe =
     settings['pe_sim_noisy'] over the barrier; (middle) <T_w> and (bottom) std Y_w against
     the Pe of the simulation (both axes of std Y_w logarithmic) for the DP controllers and,
-    for each Pe_train, the learners (mean over seeds, a band of +-1 std across seeds).
+    for each Pe_train, the learners (mean over seeds, a band of its 95 % interval).
 
     ``table``: results/tables/noise_optimum.csv (``sabp.noise_optimum.rollout_summary``).
     ``paths``: the DP's trajectories (``controller``, ``traj``, ``t``, ``x``, ``y``) with

@@ -14,6 +14,7 @@ import pandas as pd
 import seaborn as sns
 
 from sabp import metrics
+from sabp.stats import SEED_LEVEL, interval_half_width
 
 INF = math.inf
 
@@ -140,7 +141,8 @@ def line(
     ls: str = "-",
     band: bool = True,
 ) -> None:
-    """y vs x; error bars from column ``yerr`` and a band of +-1 std across seeds."""
+    """y vs x; error bars from column ``yerr`` and a band of the 95 % Student-t interval of
+    the mean over seeds (from ``<y>_seed_std`` and ``n_seeds``, as the claims' intervals)."""
     agg = agg.sort_values(x)
     xv = agg[x].to_numpy(dtype=float)
     yv = agg[y].to_numpy(dtype=float)
@@ -163,21 +165,24 @@ def line(
         ax.plot(xv, yv, color=color, marker=marker, ls=ls, ms=3.5, lw=1.2, label=label)
     std_col = f"{y}_seed_std"
     if band and std_col in agg and (agg.get("n_seeds", pd.Series([1])) > 1).any():
-        sd = agg[std_col].to_numpy(dtype=float)
-        ok = np.isfinite(sd) & np.isfinite(yv)
+        half = interval_half_width(agg[std_col].to_numpy(dtype=float),
+                                   agg["n_seeds"].to_numpy(dtype=float))
+        ok = np.isfinite(half) & np.isfinite(yv)
         if ok.any():
-            ax.fill_between(xv[ok], (yv - sd)[ok], (yv + sd)[ok], color=color, alpha=0.2, lw=0)
+            ax.fill_between(xv[ok], (yv - half)[ok], (yv + half)[ok], color=color, alpha=0.2,
+                            lw=0)
 
 
 def seed_note(ax: plt.Axes, agg: pd.DataFrame) -> None:
-    """"n seeds: mean ± std" in the corner where ``agg`` averages over several seeds."""
+    """"n seeds: mean, 95 % interval" in the corner where ``agg`` averages over several
+    seeds."""
     if "n_seeds" in agg and len(agg):
         n = int(agg["n_seeds"].max())
         if n > 1:
             ax.text(
                 0.99,
                 0.01,
-                f"{n} seeds: mean ± std",
+                f"{n} seeds: mean, {SEED_LEVEL:.0%} interval",
                 transform=ax.transAxes,
                 ha="right",
                 va="bottom",
