@@ -484,8 +484,7 @@ def _relative_range(df: pd.DataFrame, settings: ClaimSettings) -> float:
 
 
 @claim("8a", "8 Fig.6a w = 0 path follows the brim",
-       "The red curve shows the shortest-time sABP trajectory obtained using the A2C method "
-       "when the potential barrier is static", 289,
+       "As seen, the shortest-time trajectory follows the brim of the potential", 331,
        "max |y| of the greedy path - sigma (10): > 0 for a detour round the barrier",
        studies=("static",))
 def fig6a_static_path_round_the_rim(inputs: ClaimInputs) -> list[float] | None:
@@ -498,8 +497,8 @@ def fig6a_static_path_round_the_rim(inputs: ClaimInputs) -> list[float] | None:
 
 
 @claim("8b", "8 Fig.6b <T_w> plateau over a_p at w = 0",
-       "If we assume a static barrier (w = 0), the mean wall-arrival time shows a broad "
-       "plateau across different values of a_p", 240,
+       "The mean wall-arrival time in panel (b) exhibits a plateau through nearly the whole "
+       "range of sizes considered here", 331,
        "0.5 - (relative range of <T_w> at w = 0) / (at w = pi), arriving radii",
        studies=("static",))
 def fig6b_static_plateau(inputs: ClaimInputs) -> list[float] | None:
@@ -512,7 +511,8 @@ def fig6b_static_plateau(inputs: ClaimInputs) -> list[float] | None:
 
 
 @claim("8c", "8 Fig.6c ESM at w = 0 far below w = pi",
-       "the separation is entirely precluded when the barrier is static", 282,
+       "This is corroborated further with the highly suppressed ESM values shown in panel (c)",
+       331,
        "0.5 - mean ESM(w = 0) / mean ESM(w = pi), common bins", studies=("static",))
 def fig6c_static_esm(inputs: ClaimInputs) -> list[float] | None:
     both = _static_against_rotating(inputs.study("static").esm)
