@@ -338,6 +338,24 @@ properties:
           training wall time (s, over resumes) at which a run stops, at its next progress row
           (every row without eval_every_steps; null = none)
         anyOf: [{$ref: "#/$defs/positive"}, {type: "null"}]
+      restarts:
+        description: >-
+          our A2C: pilots K trained from seeds of the run's key, the best by its greedy
+          policy's return in the training MDP continued to the run's episodes (1 = no
+          restarts; docs/physics.md, "Restarts")
+        type: integer
+        minimum: 1
+      pilot_episodes:
+        description: >-
+          episodes of each pilot before they are scored, at most episodes (null = episodes:
+          the best of K whole runs)
+        anyOf: [{type: integer, minimum: 1}, {type: "null"}]
+      pilot_evaluations:
+        description: >-
+          trajectories of the training MDP (its noise) over which a pilot's greedy return is
+          averaged (noise-free, every trajectory is the same: 1 is enough)
+        type: integer
+        minimum: 1
       algorithm:
         description: the learner of studies that name none (default a2c, ours)
         $ref: "#/$defs/algorithm"

@@ -31,7 +31,8 @@ POLICY_HEADS = ("softmax", "von_mises")  # our A2C's policy head (physics.md, "T
 # written, they must not change those results' provenance or checkpoint fingerprints
 SILENT_DEFAULTS = {"barrier_shape": DEFAULT_BARRIER_SHAPE}
 # the same for TrainingParams and SB3Params (the learners' fingerprints)
-TRAINING_SILENT_DEFAULTS = {"eval_every_steps": None, "wall_budget_s": None}
+TRAINING_SILENT_DEFAULTS = {"eval_every_steps": None, "wall_budget_s": None, "restarts": 1,
+                            "pilot_episodes": None, "pilot_evaluations": 100}
 SB3_SILENT_DEFAULTS = {"defaults": "ours"}
 SB3_DEFAULTS_MODES = ("ours", "sb3")  # SB3Params.defaults
 
@@ -224,11 +225,19 @@ class TrainingParams:
     # without eval_every_steps) at which its wall time (over resumes) reaches wall_budget_s.
     eval_every_steps: int | None = None
     wall_budget_s: float | None = None
+    # Restarts (our A2C; docs/physics.md, "Restarts"): ``restarts`` pilots from seeds of the
+    # run's own key train ``pilot_episodes`` episodes each (None: the whole run), the greedy
+    # policy of each is scored by its mean return over ``pilot_evaluations`` trajectories of
+    # the training MDP, and the best pilot (ties: the lowest index) continues to
+    # ``episodes``. 1: no restarts, the plain run (pilot 0 is that run).
+    restarts: int = 1
+    pilot_episodes: int | None = None
+    pilot_evaluations: int = 100
 
     def __post_init__(self) -> None:
         check_field_types(self, "training")
         for name in ("episodes", "trajectories_per_episode", "checkpoint_every",
-                     "keep_checkpoints"):
+                     "keep_checkpoints", "restarts", "pilot_evaluations"):
             v = getattr(self, name)
             if v < 1:
                 raise ValueError(f"training.{name} must be a positive integer, got {v!r}")
@@ -277,7 +286,7 @@ class TrainingParams:
         if not self.entropy_adapt_rate > 0:
             raise ValueError(f"training.entropy_adapt_rate must be > 0, got "
                              f"{self.entropy_adapt_rate!r}")
-        for name in ("anneal_episodes", "entropy_anneal_episodes"):
+        for name in ("anneal_episodes", "entropy_anneal_episodes", "pilot_episodes"):
             v = getattr(self, name)
             if v is None:
                 continue
@@ -294,6 +303,9 @@ class TrainingParams:
             if not self.wall_budget_s > 0:
                 raise ValueError(f"training.wall_budget_s must be > 0 (seconds) or null, got "
                                  f"{self.wall_budget_s!r}")
+            if self.restarts > 1:  # whose wall time: a pilot's, the continuation's, all?
+                raise ValueError("training.wall_budget_s is one run's wall time: it does not "
+                                 f"combine with training.restarts > 1 (got {self.restarts})")
         if int(self.hidden[0]) < 1 or len(self.hidden) != 2 or int(self.hidden[1]) < 1:
             raise ValueError(f"training.hidden must be two positive layer sizes, got "
                              f"{list(self.hidden)!r}")
@@ -309,6 +321,11 @@ class TrainingParams:
     def entropy_anneal_until(self) -> int:
         """Episode at which the entropy-weight schedule reaches its final value."""
         return self.entropy_anneal_episodes or self.anneal_until
+
+    @property
+    def pilot_until(self) -> int:
+        """Episode at which the pilots of ``restarts`` are scored and one is chosen."""
+        return self.pilot_episodes or self.episodes
 
     @classmethod
     def from_dict(cls, d: dict[str, Any] | None) -> TrainingParams:

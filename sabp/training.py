@@ -24,7 +24,7 @@ import os
 import pickle
 import sys
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -904,13 +904,192 @@ def training_seed_sequence(omega: float, pe_train: float, seed: int,
                          pe_train=pe_train, **(axes or {}))
 
 
+class RestartSeeds(NamedTuple):
+    """The seed sequences of a run with ``training.restarts`` pilots, children of the run's
+    own (``training_seed_sequence``)."""
+
+    pilots: list[tuple[np.random.SeedSequence, np.random.SeedSequence]]  # (init, episodes)
+    evaluation: np.random.SeedSequence  # the noise of every pilot's scoring
+
+
+def restart_seeds(seq: np.random.SeedSequence, restarts: int) -> RestartSeeds:
+    """Pilot 0's (initial weights, episodes) sequences are the plain run's (``seq``'s first
+    two children), so a run that chooses pilot 0 is the plain run; the scoring draws from
+    child 2 and pilot k > 0 from child 2 + k (split in two): pilot k is the same in a run
+    of any K > k. ``seq``: a fresh sequence (spawning counts its children)."""
+    children = seq.spawn(2 + restarts)
+    pilots = [(children[0], children[1])]
+    pilots += [tuple(children[2 + k].spawn(2)) for k in range(1, restarts)]
+    return RestartSeeds(pilots, children[2])
+
+
+def greedy_return(policy: NumpyPolicy, integrator: Integrator, n: int,
+                  seed_seq: np.random.SeedSequence) -> dict[str, Any]:
+    """The greedy policy's mean return (undiscounted, unscaled: the training log's
+    ``mean_return``), success rate and mean arrival time (None: no arrival) over ``n``
+    trajectories of the training MDP ``integrator``, its noise drawn from ``seed_seq``
+    (greedy actions draw nothing; noise-free, the n trajectories are the same one)."""
+    ep = run_episode(policy, integrator, n, np.random.Generator(np.random.PCG64(seed_seq)),
+                     greedy=True)
+    mean_return, arrival, success = _episode_statistics(ep.total_reward, ep.outcome,
+                                                        ep.end_time)
+    return {"return": float(mean_return), "success_rate": float(success),
+            "mean_arrival_time": None if math.isnan(arrival) else float(arrival)}
+
+
+def choose_pilot(pilots: Sequence[Mapping[str, Any]]) -> int:
+    """Index of the best pilot: the highest ``return``, a pilot that stopped early (its
+    ``stop``) after every one that did not, ties to the lowest index (NaN: the lowest
+    return)."""
+    def rank(k: int) -> tuple[bool, float]:
+        r = float(pilots[k]["return"])
+        return (not pilots[k]["stop"], -math.inf if math.isnan(r) else r)
+
+    best = 0
+    for k in range(1, len(pilots)):
+        if rank(k) > rank(best):  # strictly better: a tie keeps the lower index
+            best = k
+    return best
+
+
+class A2CRun:
+    """One learner's state along its episodes: the weights (with the von Mises head's
+    trainable set), Adam, the episodes' generator, the log, the entropy controller's weight
+    and the progress rows; ``train_to`` trains it on, writing checkpoints; ``restore``
+    continues from one. A plain run is one of these; with restarts each pilot is one and the
+    chosen pilot's continues."""
+
+    def __init__(self, physics: PhysicsParams, training: TrainingParams, omega: float,
+                 pe_train: float, init_seq: np.random.SeedSequence,
+                 episode_seq: np.random.SeedSequence):
+        self.physics, self.training = physics, training
+        angles = physics.action_angles()
+        self.params = initial_parameters(n_features(training.state_input), training.hidden,
+                                         angles.shape[0], init_seq)
+        self.grad = self.params.like()
+        self.head = policy_head(training, self.params, angles)
+        # what Adam and checkpoints hold
+        self.trainable = self.head.trainable if self.head is not None else self.params
+        self.adam = Adam.zeros(self.trainable.flat.shape[0], self.trainable.flat.dtype)
+        self.rng = np.random.Generator(np.random.PCG64(episode_seq))
+        self.log: list[LogRow] = []
+        self.adapted_entropy_weight = training.entropy_weight  # the controller's state
+        self.episode = 0  # episodes done
+        self.policy = NumpyPolicy(self.params.as_dict(), angles, training.state_input,
+                                  physics)  # live views
+        self.integrator = training_integrator(physics, omega, pe_train, training.a_p)
+        self.buffers = EpisodeBuffers(self.policy, physics, training.trajectories_per_episode,
+                                      self.head)
+        self.progress = Progress(training, physics, omega)
+
+    @property
+    def stopped(self) -> str:
+        """Why the run stopped early (Progress.STOPS), "" if it did not."""
+        return self.log[-1].stop if self.log else ""
+
+    def restore(self, state: Mapping[str, Any]) -> None:
+        """Continue from a checkpoint's ``state`` (``checkpoint_state``)."""
+        self.trainable.flat[:] = state["params"]
+        if self.head is not None:
+            self.head.expand()
+        self.adam = Adam(state["adam_m"].astype(self.adam.m.dtype),
+                         state["adam_v"].astype(self.adam.v.dtype), int(state["adam_step"]))
+        self.rng.bit_generator.state = state["numpy_rng"]
+        rows = state["log"]
+        if isinstance(rows, bytes):  # pickled on its own (see checkpoint_state)
+            rows = pickle.loads(rows)
+        self.log = [LogRow(*row) for row in rows]
+        self.adapted_entropy_weight = float(state["entropy_weight"])
+        self.episode = int(state["episode"])
+        self.progress.restore(state.get("progress"))
+
+    def resume(self, ckdir: Path, fingerprint: str, label: str) -> dict[str, Any] | None:
+        """Restore the newest valid checkpoint of ``fingerprint`` in ``ckdir``; returns its
+        state (None: there is none, the run starts at episode 0)."""
+        state = load_newest_valid(ckdir, fingerprint)
+        if state is not None:
+            self.restore(state)
+            print(f"sabp: resuming {label} from episode {self.episode}", file=sys.stderr)
+        return state
+
+    def checkpoint_state(self, fingerprint: str) -> dict[str, Any]:
+        return {
+            "fingerprint": fingerprint, "episode": self.episode,
+            "params": self.trainable.flat.copy(),
+            "adam_m": self.adam.m.copy(), "adam_v": self.adam.v.copy(),
+            "adam_step": self.adam.step, "numpy_rng": self.rng.bit_generator.state,
+            # the log as one bytes object: torch.save's pickler calls a Python hook per
+            # object, 2.8 CPU s per 20,000-episode training for the rows, 0.6 s this way
+            "log": pickle.dumps([tuple(r) for r in self.log], protocol=pickle.HIGHEST_PROTOCOL),
+            "entropy_weight": self.adapted_entropy_weight,
+            **({"progress": self.progress.state()} if self.progress.active else {}),
+        }
+
+    def greedy_policy(self) -> NumpyPolicy:
+        """The policy with the network's weights of now (training reads only the head's
+        trainable set, from which they follow)."""
+        if self.head is not None:
+            self.head.expand()
+        return self.policy
+
+    def train_to(self, until: int, ckdir: Path, fingerprint: str, label: str,
+                 extra: Mapping[str, Any] | None = None, progress_every: int = 0) -> int:
+        """Train episodes ``self.episode`` to ``until`` (fewer if the run stops early),
+        checkpointing in ``ckdir`` every ``checkpoint_every`` episodes, at ``until`` and at
+        a stop, with ``extra`` in every checkpoint; returns the episodes trained."""
+        training, head = self.training, self.head
+        if self.stopped:  # a run that stopped early and was killed before its outputs
+            return 0
+        start = self.episode
+        t_start = time.perf_counter()
+        for episode in range(start, until):
+            if head is not None and episode > 0 and training.concentration_gain_final != 1.0:
+                # the weights hold gain(episode - 1), from the last update or the checkpoint
+                head.rescale(concentration_gain_at(training, episode)
+                             / concentration_gain_at(training, episode - 1))
+            ep = run_episode(self.policy, self.integrator, training.trajectories_per_episode,
+                             self.rng, head=head, buffers=self.buffers)
+            entropy_weight = entropy_weight_at(training, episode, self.adapted_entropy_weight)
+            losses = a2c_update(self.params, self.grad, self.adam, ep, training, episode,
+                                entropy_weight, head)
+            if training.entropy_target is not None:
+                self.adapted_entropy_weight = adapt_entropy_weight(
+                    training, episode, self.adapted_entropy_weight, losses[2])
+            row = LogRow(episode,
+                         *_episode_statistics(ep.total_reward, ep.outcome, ep.end_time),
+                         *losses, int(ep.rewards.shape[0]), entropy_weight)
+            row = self.progress.record(row, self.greedy_policy, lambda: self.trainable.flat)
+            self.log.append(row)
+            done = self.episode = episode + 1
+            if done % training.checkpoint_every == 0 or done == until or row.stop:
+                save_checkpoint(ckdir, done, {**self.checkpoint_state(fingerprint),
+                                              **(extra or {})},
+                                keep=training.keep_checkpoints)
+            if row.stop:
+                report_stop(label, row)
+                break
+            if progress_every and done % progress_every == 0:
+                rate = (done - start) / (time.perf_counter() - t_start)
+                recent = self.log[-progress_every:]
+                print(f"episode {done}: success {np.mean([r.success_rate for r in recent]):.2f} "
+                      f"arrival {np.nanmean([r.mean_arrival_time for r in recent]):.3f} "
+                      f"({rate:.0f} episodes/s)", file=sys.stderr)
+        return self.episode - start
+
+
 @dataclass
 class TrainResult:
     policy_pt: Path
     policy_npz: Path
     train_log: Path
-    episodes_run: int  # in this call (0 when everything came from a checkpoint)
-    resumed_from: int | None  # episode of the checkpoint resumed from
+    episodes_run: int  # in this call, every pilot's included (0: all from a checkpoint)
+    # episode of the checkpoint resumed from (with restarts: the continuation's; None while
+    # the pilots ran in this call, whose own resumes are reported on stderr)
+    resumed_from: int | None
+    pilots: list[dict[str, Any]] | None = None  # with restarts: the pilots' table
+
+
+PILOTS_FOLDER = "pilot-{k}"  # a pilot's checkpoints, in the run's checkpoints folder
 
 
 def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_train: float,
@@ -920,105 +1099,67 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     ``axes``: the run's parameter-axis values (``sabp.workflow_grid.RunKey.axes``), keys of
     its seeds.
 
+    With ``training.restarts`` K > 1: K pilots (``restart_seeds``) train the first
+    ``pilot_episodes`` episodes of the run's schedules, each resumable from its own
+    checkpoints (``checkpoints/pilot-<k>``); each is scored by its greedy policy's mean
+    return over ``pilot_evaluations`` trajectories of the training MDP (``greedy_return``,
+    the same noise for all), the best (``choose_pilot``) is written as the run's
+    checkpoint at that episode with the pilots' table, and trained on to ``episodes``. The
+    table is in every later checkpoint and in the outputs' metadata (``pilots``).
+
     Writes ``policy.pt`` (state dict + metadata), ``policy.npz`` (torch-free weights) and
-    ``train_log.parquet`` (one row per episode) into ``outdir``.
+    ``train_log.parquet`` (one row per episode of the chosen run) into ``outdir``.
     """
     outdir = Path(outdir)
     ckdir = outdir / "checkpoints"
     fingerprint = run_fingerprint(physics, training, omega, pe_train, seed,
                                   (provenance or {}).get("code_version"))
-    seq = training_seed_sequence(omega, pe_train, seed, axes)
-    torch_seed_seq, episode_seq = seq.spawn(2)
+    seeds = restart_seeds(training_seed_sequence(omega, pe_train, seed, axes),
+                          training.restarts)
 
-    angles = physics.action_angles()
-    params = initial_parameters(n_features(training.state_input), training.hidden,
-                                angles.shape[0], torch_seed_seq)
-    grad = params.like()
-    head = policy_head(training, params, angles)
-    trainable = head.trainable if head is not None else params  # what Adam and checkpoints hold
-    adam = Adam.zeros(trainable.flat.shape[0], trainable.flat.dtype)
-    rng = np.random.Generator(np.random.PCG64(episode_seq))
-    log: list[LogRow] = []
-    adapted_entropy_weight = training.entropy_weight  # the controller's state (entropy_target)
-    start_episode = 0
-    resumed_from = None
-    progress_state = None
+    def new_run(k: int) -> A2CRun:
+        return A2CRun(physics, training, omega, pe_train, *seeds.pilots[k])
 
-    state = load_newest_valid(ckdir, fingerprint)
-    if state is not None:
-        trainable.flat[:] = state["params"]
-        if head is not None:
-            head.expand()
-        adam = Adam(state["adam_m"].astype(adam.m.dtype), state["adam_v"].astype(adam.v.dtype),
-                    int(state["adam_step"]))
-        rng.bit_generator.state = state["numpy_rng"]
-        rows = state["log"]
-        if isinstance(rows, bytes):  # pickled on its own (see the checkpoint below)
-            rows = pickle.loads(rows)
-        log = [LogRow(*row) for row in rows]
-        adapted_entropy_weight = float(state["entropy_weight"])
-        start_episode = resumed_from = int(state["episode"])
-        progress_state = state.get("progress")
-        print(f"sabp: resuming {outdir} from episode {start_episode}", file=sys.stderr)
+    run = new_run(0)
+    state = run.resume(ckdir, fingerprint, str(outdir))
+    resumed_from = None if state is None else run.episode
+    episodes_run = 0
+    pilots = None if state is None else state.get("pilots")
+    if training.restarts > 1 and state is None:
+        pilots, chosen, episodes_run = [], None, 0
+        for k in range(training.restarts):
+            pilot = new_run(k)
+            label = f"{outdir} pilot {k}"
+            pilot.resume(ckdir / PILOTS_FOLDER.format(k=k), fingerprint, label)
+            episodes_run += pilot.train_to(training.pilot_until,
+                                           ckdir / PILOTS_FOLDER.format(k=k), fingerprint,
+                                           label, progress_every=progress_every)
+            score = greedy_return(pilot.greedy_policy(), pilot.integrator,
+                                  training.pilot_evaluations, seeds.evaluation)
+            pilots.append({"pilot": k, "episodes": pilot.episode, **score,
+                           "stop": pilot.stopped})
+            print(f"sabp: {label}: greedy return {score['return']:.4f} (success "
+                  f"{score['success_rate']:.2f} over {training.pilot_evaluations} "
+                  f"trajectories)", file=sys.stderr)
+            if choose_pilot(pilots) == k:
+                run, chosen = pilot, k
+        for row in pilots:
+            row["chosen"] = row["pilot"] == chosen
+        print(f"sabp: {outdir}: pilot {chosen} continues", file=sys.stderr)
+        # the choice, made once: from here the run resumes as the chosen pilot's state
+        save_checkpoint(ckdir, run.episode,
+                        {**run.checkpoint_state(fingerprint), "pilots": pilots},
+                        keep=training.keep_checkpoints)
+    extra = None if pilots is None else {"pilots": pilots}
+    episodes_run += run.train_to(training.episodes, ckdir, fingerprint, str(outdir), extra,
+                                 progress_every)
 
-    policy = NumpyPolicy(params.as_dict(), angles, training.state_input, physics)  # live views
-    integrator = training_integrator(physics, omega, pe_train, training.a_p)
-    buffers = EpisodeBuffers(policy, physics, training.trajectories_per_episode, head)
-    progress = Progress(training, physics, omega, progress_state)
-    if log and log[-1].stop:  # a run that stopped early and was killed before its outputs
-        start_episode = training.episodes
-
-    def greedy_policy() -> NumpyPolicy:
-        if head is not None:
-            head.expand()  # the network's weights (training reads the trainable set only)
-        return policy
-
-    t_start = time.perf_counter()
-    for episode in range(start_episode, training.episodes):
-        if head is not None and episode > 0 and training.concentration_gain_final != 1.0:
-            # the weights hold gain(episode - 1), from the last update or the checkpoint
-            head.rescale(concentration_gain_at(training, episode)
-                         / concentration_gain_at(training, episode - 1))
-        ep = run_episode(policy, integrator, training.trajectories_per_episode, rng, head=head,
-                         buffers=buffers)
-        entropy_weight = entropy_weight_at(training, episode, adapted_entropy_weight)
-        losses = a2c_update(params, grad, adam, ep, training, episode, entropy_weight, head)
-        if training.entropy_target is not None:
-            adapted_entropy_weight = adapt_entropy_weight(training, episode,
-                                                          adapted_entropy_weight, losses[2])
-        row = LogRow(episode, *_episode_statistics(ep.total_reward, ep.outcome, ep.end_time),
-                     *losses, int(ep.rewards.shape[0]), entropy_weight)
-        row = progress.record(row, greedy_policy, lambda: trainable.flat)
-        log.append(row)
-        done = episode + 1
-        if done % training.checkpoint_every == 0 or done == training.episodes or row.stop:
-            save_checkpoint(ckdir, done, {
-                "fingerprint": fingerprint, "episode": done, "params": trainable.flat.copy(),
-                "adam_m": adam.m.copy(), "adam_v": adam.v.copy(), "adam_step": adam.step,
-                "numpy_rng": rng.bit_generator.state,
-                # the log as one bytes object: torch.save's pickler calls a Python hook per
-                # object, 2.8 CPU s per 20,000-episode training for the rows, 0.6 s this way
-                "log": pickle.dumps([tuple(r) for r in log], protocol=pickle.HIGHEST_PROTOCOL),
-                "entropy_weight": adapted_entropy_weight,
-                **({"progress": progress.state()} if progress.active else {}),
-            }, keep=training.keep_checkpoints)
-        if row.stop:
-            report_stop(outdir, row)
-            break
-        if progress_every and done % progress_every == 0:
-            rate = (done - start_episode) / (time.perf_counter() - t_start)
-            recent = log[-progress_every:]
-            print(f"episode {done}: success {np.mean([r.success_rate for r in recent]):.2f} "
-                  f"arrival {np.nanmean([r.mean_arrival_time for r in recent]):.3f} "
-                  f"({rate:.0f} episodes/s)", file=sys.stderr)
-
-    if head is not None:
-        head.expand()  # the network's weights from the trained head, for the policy files
+    policy = run.greedy_policy()  # the network's weights from the trained head
     meta = {**(provenance or {}), "omega": float(omega), "pe_train": format_key(pe_train),
             "seed": int(seed), "episodes": training.episodes, "fingerprint": fingerprint,
-            "training": training.to_dict()}
-    return TrainResult(*_write_outputs(outdir, params, policy, log, physics, meta),
-                       episodes_run=len(log) - (resumed_from or 0), resumed_from=resumed_from)
+            "training": training.to_dict(), **(extra or {})}
+    return TrainResult(*_write_outputs(outdir, run.params, policy, run.log, physics, meta),
+                       episodes_run=episodes_run, resumed_from=resumed_from, pilots=pilots)
 
 
 def initial_parameters(n_in: int, hidden: tuple[int, int], n_actions: int,

@@ -35,6 +35,7 @@ NOT_IN_SCHEMA = {
 CONTEXT = {
     "training.anneal_episodes": {"episodes": 10**9},  # at most training.episodes
     "training.entropy_anneal_episodes": {"episodes": 10**9},
+    "training.pilot_episodes": {"episodes": 10**9},
     "training.policy_head": {"concentration_gain_final": 1.0},  # a gain needs von_mises
 }
 SECTIONS = {
@@ -117,6 +118,7 @@ def test_the_contexts_are_needed():
     """Each CONTEXT entry stands for a real cross-field rule: without it the dataclass
     rejects a value the schema accepts (so the context is not hiding a disagreement)."""
     assert not _accepted_by_params(TrainingParams, "anneal_episodes", 10**9)
+    assert not _accepted_by_params(TrainingParams, "pilot_episodes", 10**9)
     assert not _accepted_by_params(TrainingParams, "policy_head", "softmax")
 
 
