@@ -1092,6 +1092,13 @@ class TrainResult:
 PILOTS_FOLDER = "pilot-{k}"  # a pilot's checkpoints, in the run's checkpoints folder
 
 
+def _canonical(table: list[dict[str, Any]] | None) -> list[dict[str, Any]] | None:
+    """The pilots' table as fresh JSON values: pickle writes a string that another part of
+    the metadata holds too (a key such as "episodes") as a reference to it, so the table made
+    in this process and the one read from a checkpoint would pickle to other bytes."""
+    return None if table is None else json.loads(json.dumps(table))
+
+
 def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_train: float,
           seed: int, outdir: str | os.PathLike, provenance: dict[str, Any] | None = None,
           progress_every: int = 0, axes: Mapping[str, Any] | None = None) -> TrainResult:
@@ -1124,7 +1131,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     state = run.resume(ckdir, fingerprint, str(outdir))
     resumed_from = None if state is None else run.episode
     episodes_run = 0
-    pilots = None if state is None else state.get("pilots")
+    pilots = None if state is None else _canonical(state.get("pilots"))
     if training.restarts > 1 and state is None:
         pilots, chosen, episodes_run = [], None, 0
         for k in range(training.restarts):
@@ -1145,6 +1152,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
                 run, chosen = pilot, k
         for row in pilots:
             row["chosen"] = row["pilot"] == chosen
+        pilots = _canonical(pilots)
         print(f"sabp: {outdir}: pilot {chosen} continues", file=sys.stderr)
         # the choice, made once: from here the run resumes as the chosen pilot's state
         save_checkpoint(ckdir, run.episode,

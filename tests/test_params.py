@@ -99,3 +99,25 @@ def test_bad_pe_names_the_key(value):
 def test_an_unknown_noise_reading_is_named():
     with pytest.raises(ValueError, match=r"physics.noise_reading must be one of .*'papr'"):
         PhysicsParams(noise_reading="papr")
+
+
+@pytest.mark.parametrize(("settings", "message"), [
+    ({"restarts": 0}, r"training.restarts must be a positive integer, got 0"),
+    ({"restarts": 2, "episodes": 100, "pilot_episodes": 101},
+     r"training.pilot_episodes must be an integer in \[1, training.episodes = 100\], got 101"),
+    ({"restarts": 2, "pilot_episodes": 0}, r"training.pilot_episodes must be an integer in"),
+    ({"restarts": 2, "pilot_evaluations": 0},
+     r"training.pilot_evaluations must be a positive integer, got 0"),
+    ({"restarts": 2, "wall_budget_s": 60.0}, r"training.wall_budget_s .* training.restarts"),
+])
+def test_bad_restart_settings_are_named(settings, message):
+    with pytest.raises(ValueError, match=message):
+        TrainingParams.from_dict(settings)
+
+
+def test_restarts_left_at_their_defaults_leave_the_runs_identity():
+    # K = 1 is the plain run: its settings (fingerprint, provenance) do not name restarts
+    assert not {"restarts", "pilot_episodes", "pilot_evaluations"} & set(
+        TrainingParams().to_dict())
+    assert TrainingParams(restarts=2, episodes=10).pilot_until == 10
+    assert TrainingParams(restarts=2, episodes=10, pilot_episodes=4).pilot_until == 4

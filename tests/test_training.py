@@ -15,7 +15,13 @@ import pytest
 from sabp.checkpoint import checkpoint_episode, list_checkpoints, load_checkpoint, save_checkpoint
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.policy import NumpyPolicy, n_features, state_features
-from sabp.training import LogRow, train
+from sabp.training import (
+    LogRow,
+    choose_pilot,
+    greedy_return,
+    train,
+    training_integrator,
+)
 
 FAST = TrainingParams(episodes=40, checkpoint_every=10, hidden=(16, 16), learning_rate=1e-3)
 
@@ -197,9 +203,50 @@ def test_sigkill_at_any_point_then_rerun_is_bit_identical(tmp_path):
                                   pd.read_parquet(run / "train_log.parquet"))
 
 
-def _newest_checkpoint(run) -> int:
-    found = list_checkpoints(run / "checkpoints")
+def _newest_checkpoint(run, folder="checkpoints") -> int:
+    found = list_checkpoints(run / folder)
     return checkpoint_episode(found[0]) if found else 0
+
+
+@pytest.mark.slow
+def test_sigkill_in_a_pilot_and_in_the_continuation_then_rerun_is_bit_identical(tmp_path):
+    """With restarts: SIGKILL the CLI in pilot 1, then in the continuation, rerun: the
+    outputs are the bytes of an uninterrupted run's."""
+    cfg = tmp_path / "cfg.yaml"
+    cfg.write_text("training:\n  episodes: 600\n  checkpoint_every: 10\n  hidden: [16, 16]\n"
+                   "  learning_rate: 0.001\n  restarts: 2\n  pilot_episodes: 300\n"
+                   "  pilot_evaluations: 2\n")
+    cmd = [sys.executable, "-m", "sabp", "train", "--config", str(cfg), "--omega", "1",
+           "--pe-train", "100", "--seed", "5"]
+    subprocess.run(cmd + ["--outdir", str(tmp_path / "full")], check=True, capture_output=True)
+    run = tmp_path / "killed"
+    # in pilot 1 (a checkpoint of its own written), then in the continuation (one past the
+    # choice, at episode 300)
+    for folder, after in (("checkpoints/pilot-1", 0), ("checkpoints", 300)):
+        proc = subprocess.Popen(cmd + ["--outdir", str(run)], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        deadline = time.time() + 300
+        while time.time() < deadline and _newest_checkpoint(run, folder) <= after:
+            time.sleep(0.02)
+        time.sleep(0.137)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+        assert proc.returncode == -signal.SIGKILL, "the run ended before it was killed"
+    assert _newest_checkpoint(run) < 600 and not (run / "policy.npz").exists()
+    subprocess.run(cmd + ["--outdir", str(run)], check=True, capture_output=True)
+    for name in ("policy.npz", "train_log.parquet"):
+        # the provenance names the command's own --outdir: compare what is not
+        a, b = tmp_path / "full" / name, run / name
+        if name.endswith(".npz"):
+            x, y = _npz_arrays(a), _npz_arrays(b)
+            for k in x:
+                if k != "metadata_json":
+                    np.testing.assert_array_equal(x[k], y[k])
+        else:
+            pd.testing.assert_frame_equal(pd.read_parquet(a), pd.read_parquet(b))
+    from sabp.io import read_provenance
+    assert (read_provenance(tmp_path / "full" / "train_log.parquet")["pilots"]
+            == read_provenance(run / "train_log.parquet")["pilots"])
 
 
 @pytest.mark.slow
@@ -295,3 +342,116 @@ def test_a_diverging_run_ends_with_a_row_saying_so(tmp_path, physics, monkeypatc
     log = pd.read_parquet(r.train_log)
     assert len(log) == 6 and log["stop"].iloc[-1] == "diverged"
     assert "(diverged)" in capfd.readouterr().err
+
+
+# --- restarts (training.restarts) ---------------------------------------------------------
+RESTARTS = TrainingParams(episodes=40, checkpoint_every=10, hidden=(16, 16), learning_rate=1e-3,
+                          restarts=2, pilot_episodes=20, pilot_evaluations=3)
+OUTPUTS = ("policy.pt", "policy.npz", "train_log.parquet")
+
+
+def _constant_heading_policy(physics, heading, hidden=(4, 4)):
+    """A hand-made policy: zero weights but the policy bias, whose argmax is ``heading``."""
+    from sabp.policy import WEIGHT_NAMES, weight_shapes
+
+    angles = physics.action_angles()
+    shapes = weight_shapes(n_features("xy_phase_goal"), hidden, angles.shape[0])
+    weights = {k: np.zeros(shapes[k], np.float32) for k in WEIGHT_NAMES}
+    weights["policy_head.bias"][heading] = 1.0
+    return NumpyPolicy(weights, angles, "xy_phase_goal", physics)
+
+
+def test_the_pilot_choice_picks_the_better_of_two_hand_made_policies():
+    # without the barrier, heading 0 (east) goes straight from S to G; heading 16 (north)
+    # leaves the box: scored in the training MDP, noise-free or with its noise, the first is
+    # better in whichever place it stands
+    physics = PhysicsParams(U0=0.0)
+    seq = np.random.SeedSequence(7)
+    for pe, east_success in ((math.inf, 1.0), (1000.0, 0.4)):
+        integrator = training_integrator(physics, math.pi, pe, 1.0)
+        east, north = (greedy_return(_constant_heading_policy(physics, h), integrator, 5, seq)
+                       for h in (0, 16))
+        assert east["success_rate"] == east_success and north["success_rate"] == 0.0
+        assert east["return"] > north["return"]
+        assert choose_pilot([{**east, "stop": ""}, {**north, "stop": ""}]) == 0
+        assert choose_pilot([{**north, "stop": ""}, {**east, "stop": ""}]) == 1
+    # ties: the lowest index; a pilot that stopped early: after every one that did not
+    assert choose_pilot([{**east, "stop": ""}, {**east, "stop": ""}]) == 0
+    assert choose_pilot([{**east, "stop": "diverged"}, {**north, "stop": ""}]) == 1
+    assert choose_pilot([{"return": math.nan, "stop": ""}, {**north, "stop": ""}]) == 1
+
+
+def test_the_choice_and_every_pilots_return_are_in_the_log(tmp_path, physics):
+    result = train(physics, RESTARTS, math.pi, 50.0, 1, tmp_path / "run")
+    pilots = result.pilots
+    assert [p["pilot"] for p in pilots] == [0, 1] and all(p["episodes"] == 20 for p in pilots)
+    chosen = [p for p in pilots if p["chosen"]]
+    assert len(chosen) == 1
+    assert chosen[0]["return"] == max(p["return"] for p in pilots)
+    for output in OUTPUTS:
+        assert read_provenance_any(tmp_path / "run" / output)["pilots"] == pilots
+    log = pd.read_parquet(result.train_log)
+    assert list(log["episode"]) == list(range(RESTARTS.episodes))  # the run's budget
+    # the chosen pilot's rows, then its continuation
+    pilot_state = load_checkpoint(list_checkpoints(
+        tmp_path / "run" / "checkpoints" / f"pilot-{chosen[0]['pilot']}")[0])
+    pilot_log = pd.DataFrame(pickle.loads(pilot_state["log"]), columns=log.columns)
+    pd.testing.assert_frame_equal(pilot_log.astype(log.dtypes), log.iloc[:20])
+    assert result.episodes_run == 2 * 20 + 20
+
+
+def read_provenance_any(path):
+    """The provenance record of a run's output file (parquet, npz or pt)."""
+    import json
+
+    from sabp.io import read_provenance
+
+    if path.suffix == ".parquet":
+        return read_provenance(path)
+    if path.suffix == ".npz":
+        return NumpyPolicy.load(path).metadata
+    import torch
+
+    return json.loads(json.dumps(torch.load(path, weights_only=False)["metadata"]))
+
+
+def test_pilot_0_is_the_plain_run(tmp_path, physics):
+    # a run that chooses pilot 0 is the plain run: pilot 0 has the plain run's seeds
+    plain_training = TrainingParams(**{**RESTARTS.to_dict(), "hidden": RESTARTS.hidden,
+                                       "restarts": 1})
+    plain = tmp_path / "plain"
+    train(physics, plain_training, math.pi, 50.0, 1, plain)
+    train(physics, RESTARTS, math.pi, 50.0, 1, tmp_path / "run")
+    at_20 = [load_checkpoint(next(p for p in list_checkpoints(d)
+                                  if checkpoint_episode(p) == 20))
+             for d in (plain / "checkpoints", tmp_path / "run" / "checkpoints" / "pilot-0")]
+    np.testing.assert_array_equal(at_20[0]["params"], at_20[1]["params"])
+    assert at_20[0]["log"] == at_20[1]["log"] and at_20[0]["numpy_rng"] == at_20[1]["numpy_rng"]
+
+
+@pytest.mark.parametrize("interrupted", ["pilot", "choice", "continuation"])
+def test_restarts_resume_bit_identically(tmp_path, physics, interrupted):
+    """A run killed in a pilot (pilot 1 at episode 10), after the pilots but before the
+    choice was written, or in the continuation (at episode 30) resumes to the bytes of an
+    uninterrupted run."""
+    full = train(physics, RESTARTS, math.pi, 50.0, 1, tmp_path / "full")
+    run = tmp_path / "run"
+    train(physics, RESTARTS, math.pi, 50.0, 1, run)
+    ckdir = run / "checkpoints"
+    for name in OUTPUTS:
+        (run / name).unlink()
+    main = list_checkpoints(ckdir)  # 40, 30, 20 (the choice)
+    if interrupted == "continuation":
+        main[0].unlink()
+        expected_run, resumed_from = 10, 30
+    else:
+        for ck in main:
+            ck.unlink()
+        if interrupted == "pilot":
+            list_checkpoints(ckdir / "pilot-1")[0].unlink()  # pilot 1's episode 20
+        expected_run, resumed_from = 20 + (10 if interrupted == "pilot" else 0), None
+    resumed = train(physics, RESTARTS, math.pi, 50.0, 1, run)
+    assert resumed.episodes_run == expected_run and resumed.resumed_from == resumed_from
+    assert resumed.pilots == full.pilots
+    for name in OUTPUTS:
+        assert (run / name).read_bytes() == (tmp_path / "full" / name).read_bytes()

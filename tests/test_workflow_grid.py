@@ -204,6 +204,19 @@ def test_check_config_names_the_key(changes, message):
         wg.check_config(_tiny_with(**changes), _schema_validate)
 
 
+@pytest.mark.parametrize(("changes", "message"), [
+    ({"training__restarts": 0}, "restarts"),
+    ({"training__restarts": 2, "training__pilot_evaluations": 0}, "pilot_evaluations"),
+    ({"training__restarts": 2, "training__pilot_episodes": 21},  # tiny: 20 episodes
+     r"training.pilot_episodes must be an integer in \[1, training.episodes = 20\]"),
+])
+def test_bad_restart_settings_stop_the_config_before_any_job(changes, message):
+    from snakemake.exceptions import WorkflowError
+
+    with pytest.raises((wg.ConfigError, WorkflowError), match=message):
+        wg.check_config(_tiny_with(**changes), _schema_validate)
+
+
 def test_hist_radii_default_is_checked_too():
     cfg = _tiny_with()
     del cfg["plots"]["settings"]["hist_radii"]  # the schema's default [2, 3]; tiny has 1, 2
