@@ -455,3 +455,16 @@ def test_restarts_resume_bit_identically(tmp_path, physics, interrupted):
     assert resumed.pilots == full.pilots
     for name in OUTPUTS:
         assert (run / name).read_bytes() == (tmp_path / "full" / name).read_bytes()
+
+
+def test_noise_free_training_does_not_see_the_noise_reading(tmp_path, physics):
+    # the reading (decision 9) sets the noise's rates only: at Pe_train = inf the runs of
+    # the readings' cells X and PX differ only by their seeds (noise_reading is an axis)
+    runs = [train(dataclasses.replace(physics, noise_reading=reading), RESTARTS, math.pi,
+                  math.inf, 2, tmp_path / reading) for reading in ("rescaled", "paper")]
+    x, y = (_npz_arrays(r.policy_npz) for r in runs)
+    for k in ("body.0.weight", "policy_head.weight", "value_head.bias"):
+        np.testing.assert_array_equal(x[k], y[k])
+    pd.testing.assert_frame_equal(pd.read_parquet(runs[0].train_log),
+                                  pd.read_parquet(runs[1].train_log))
+    assert runs[0].pilots == runs[1].pilots
