@@ -155,8 +155,10 @@ def study_tables(study, *kinds):
 
 
 def train_runtime(wildcards, attempt):
-    # minutes; a generous guess from the measured rate (docs/workflow.md)
-    episodes = int(TRAINING.get("episodes", 20000))
+    # minutes; a generous guess from the measured rate (docs/workflow.md), over the run's
+    # episodes and those of its restarts' other pilots
+    training = TrainingParams.from_dict(TRAINING)
+    episodes = training.episodes + (training.restarts - 1) * training.pilot_until
     return int(30 + episodes * 0.02 * attempt)
 
 
