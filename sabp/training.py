@@ -13,6 +13,10 @@ initialisation, the forward pass, the gradient and Adam against torch
 Exact resume: a checkpoint (every ``checkpoint_every`` episodes, atomic, checksummed) holds
 the weights, the optimiser state, the episode counter, the numpy generator state and the log
 so far; a run restarted from it computes exactly what the uninterrupted run computes.
+
+Restarts (``training.restarts``): K pilots of the run, each an ``A2CRun`` with its own seeds
+and checkpoints, are scored by their greedy return in the training MDP and the best is
+trained on (``train``; docs/physics.md, "Restarts").
 """
 
 from __future__ import annotations
