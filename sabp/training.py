@@ -966,7 +966,7 @@ class A2CRun:
     def __init__(self, physics: PhysicsParams, training: TrainingParams, omega: float,
                  pe_train: float, init_seq: np.random.SeedSequence,
                  episode_seq: np.random.SeedSequence):
-        self.physics, self.training = physics, training
+        self.training = training
         angles = physics.action_angles()
         self.params = initial_parameters(n_features(training.state_input), training.hidden,
                                          angles.shape[0], init_seq)
@@ -1017,6 +1017,7 @@ class A2CRun:
         return state
 
     def checkpoint_state(self, fingerprint: str) -> dict[str, Any]:
+        """What a checkpoint holds to continue this run exactly (``restore``)."""
         return {
             "fingerprint": fingerprint, "episode": self.episode,
             "params": self.trainable.flat.copy(),
