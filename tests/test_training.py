@@ -415,18 +415,29 @@ def read_provenance_any(path):
     return json.loads(json.dumps(torch.load(path, weights_only=False)["metadata"]))
 
 
-def test_pilot_0_is_the_plain_run(tmp_path, physics):
-    # a run that chooses pilot 0 is the plain run: pilot 0 has the plain run's seeds
-    plain_training = TrainingParams(**{**RESTARTS.to_dict(), "hidden": RESTARTS.hidden,
-                                       "restarts": 1})
-    plain = tmp_path / "plain"
-    train(physics, plain_training, math.pi, 50.0, 1, plain)
-    train(physics, RESTARTS, math.pi, 50.0, 1, tmp_path / "run")
-    at_20 = [load_checkpoint(next(p for p in list_checkpoints(d)
-                                  if checkpoint_episode(p) == 20))
-             for d in (plain / "checkpoints", tmp_path / "run" / "checkpoints" / "pilot-0")]
-    np.testing.assert_array_equal(at_20[0]["params"], at_20[1]["params"])
-    assert at_20[0]["log"] == at_20[1]["log"] and at_20[0]["numpy_rng"] == at_20[1]["numpy_rng"]
+def test_pilot_0_is_the_plain_run_and_pilot_k_the_same_at_every_k(tmp_path, physics):
+    # a run that chooses pilot 0 is the plain run: pilot 0 has the plain run's seeds; and
+    # pilot 1 of K = 2 is pilot 1 of K = 3, so a run of K pilots tells what fewer would do
+    def replaced(**changes):
+        return TrainingParams(**{**RESTARTS.to_dict(), "hidden": RESTARTS.hidden, **changes})
+
+    runs = {k: tmp_path / f"K{k}" for k in (1, 2, 3)}
+    for k, outdir in runs.items():
+        train(physics, replaced(restarts=k), math.pi, 50.0, 1, outdir)
+
+    def at_20(folder):
+        return load_checkpoint(next(p for p in list_checkpoints(folder)
+                                    if checkpoint_episode(p) == 20))
+
+    for a, b in ((runs[1] / "checkpoints", runs[2] / "checkpoints" / "pilot-0"),
+                 (runs[2] / "checkpoints" / "pilot-1", runs[3] / "checkpoints" / "pilot-1")):
+        x, y = at_20(a), at_20(b)
+        np.testing.assert_array_equal(x["params"], y["params"])
+        assert x["log"] == y["log"] and x["numpy_rng"] == y["numpy_rng"]
+    scores = [train(physics, replaced(restarts=k), math.pi, 50.0, 1, runs[k]).pilots
+              for k in (2, 3)]
+    assert scores[0] == [{**p, "chosen": p["pilot"] == choose_pilot(scores[0])}
+                         for p in scores[1][:2]]
 
 
 @pytest.mark.parametrize("interrupted", ["pilot", "choice", "continuation"])
