@@ -9,7 +9,7 @@
 # (measured in two parts: 1,000-5,000 in 12 min on 2 cores, 7,500-10,000 in 26 min on 1)
 #   python benchmarks/learner_budget.py default=. generic=<its workdir>  # the table per budget
 physics: {}
-training: {}   # sabp.params.TrainingParams defaults: the default learner
+training: {}   # the plain learner (TrainingParams' defaults: one run, no pilots) at each budget
 rollout: {trajectories: 1000, n_paths: 5, root_seed: 0}
 metrics: {bins: 201, t_min: auto, t_max: 20.0}
 astar:

@@ -6,7 +6,9 @@
 # The paper's learner instead: --configfile config/learner.yaml config/paper-a2c.yaml (one
 # --configfile with both files: a second --configfile flag would replace the first).
 physics: {}
-training: {}   # sabp.params.TrainingParams defaults: the default learner
+training:      # the default learner: TrainingParams' defaults with config/config.yaml's restarts
+  restarts: 2
+  pilot_episodes: 5000
 rollout: {trajectories: 1000, n_paths: 5, root_seed: 0}
 metrics: {bins: 201, t_min: auto, t_max: 20.0}
 astar:

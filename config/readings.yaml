@@ -10,9 +10,11 @@
 #     under the paper noise, beside the default persistent psi.
 #   state_input (decision 6): the default xy_phase_goal, and xy_phase (no direction to G,
 #     the paper's MDP) with the entropy weight 1e-2 -> 0 over the first 20,000 of 60,000
-#     episodes (docs/physics.md, "Without the goal direction at w = pi"), under the default
-#     and the paper noise readings: the hypothesis of claims 6-7 (a policy without feedback
-#     correction).
+#     episodes (docs/physics.md, "Without the goal direction at w = pi"), the better of two
+#     whole runs by their own greedy return (pilot_episodes = episodes: a pilot's return
+#     early in the run does not predict this learner's route; docs/physics.md, "Restarts"),
+#     under the default and the paper noise readings: the hypothesis of claims 6-7 (a policy
+#     without feedback correction).
 #   barrier_strength (lambda, decision 2): 0.607 (the default), 0.0607 (the paper's literal
 #     6 pi eta d^2 v0 / U0 = 1) and 0.006 (one corner of the paper's parameter ranges, which
 #     allow lambda from about 7e-4 to 670: d = 1 um, v0 = 200 um/s, U0 = 100 k_B T); the
@@ -29,7 +31,9 @@
 # 5 seeds; 2,000 trajectories per radius (the default has 10,000).
 # Run: snakemake --cores 2 --configfile config/readings.yaml
 physics: {}
-training: {}      # the default learner
+training:         # the default learner (config/config.yaml's): two pilots of 5,000 episodes
+  restarts: 2
+  pilot_episodes: 5000
 rollout: {trajectories: 2000, n_paths: 5, root_seed: 0}
 metrics: {bins: 201, t_min: auto, t_max: 20.0}
 astar:
@@ -49,8 +53,8 @@ studies:
       - {noise_reading: paper}
       - {noise_reading: rescaled}
       - {heading_noise: reset, noise_reading: paper}
-      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000}
-      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, noise_reading: paper}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, pilot_episodes: 60000}
+      - {state_input: xy_phase, entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, pilot_episodes: 60000, noise_reading: paper}
       - {barrier_strength: 0.0607}
       - {barrier_strength: 0.006}
       - {barrier_strength: 0.0607, noise_reading: paper}
