@@ -60,4 +60,5 @@ rule all:
         ["results/tables/optimality.csv"] if NOISE_FREE_RUNS else [],
         ["results/tables/claims.csv"] if CLAIM_STUDIES else [],
         ["results/tables/noise_optimum.csv"] if NOISE_OPTIMA else [],
+        ["results/tables/claim6_dp.csv"] if CLAIM6 else [],
         [wg.paths_file(r) for r in RUNS],

@@ -40,3 +40,15 @@ studies:
 noise_optimum:
   pe: [1.0e+4, 1.0e+3, 100]
   trajectories: 10000
+  # Claim 6 (docs/noise_optimum.md, "Claim 6"): QMDP solved at a_p = 1 at each pe_design
+  # (inf: the noise-free DP) and observe_psi at 100, simulated at Pe_sim = 100 over the
+  # study's 50 radii (1,000 trajectories each), beside the learners of the same reading on
+  # common bins; results/tables/claim6_dp.csv and the claim6_dp figure. QMDP costs about
+  # 15 CPU s per 1,000 trajectories and radius (observe_psi and the noise-free DP about 3):
+  # a QMDP rung is about 12 CPU minutes, the 10 rungs about 80 with their 8 DP solutions.
+  claim6:
+    pe_design: [inf, 1.0e+4, 1.0e+3, 100]
+    observe_psi: [100]
+    pe_sim: 100
+    trajectories: 1000
+    noise_readings: [paper_rates, paper]

@@ -502,6 +502,43 @@ properties:
         description: Gauss-Hermite points of the lateral scatter (odd)
         type: integer
         minimum: 1
+      claim6:
+        description: >-
+          claim 6 (Fig. 5b) against the DP (docs/noise_optimum.md, "Claim 6"): per reading
+          of `noise_readings`, the QMDP controller solved at the training radius at every
+          `pe_design` and observe_psi at every `observe_psi` Pe, simulated at `pe_sim` over
+          the noisy_training study's radii, their mean ESM beside the study's learners'
+          ladder on common bins; results/tables/claim6_dp.csv and its figure. Absent: no
+          such jobs
+        type: object
+        additionalProperties: false
+        required: [pe_design, noise_readings]
+        properties:
+          pe_design:
+            description: Pe labels of the QMDP rungs (inf - the noise-free DP)
+            $ref: "#/$defs/pe_list"
+            uniqueItems: true
+          observe_psi:
+            description: Pe labels of the observe_psi rungs (finite; the psi-aware reference)
+            type: array
+            uniqueItems: true
+            items: {$ref: "#/$defs/pe"}
+            default: [100]
+          pe_sim:
+            description: Pe of the simulation (a pe_sim of the noisy_training study)
+            $ref: "#/$defs/pe"
+            default: 100
+          trajectories:
+            description: trajectories per radius and DP rung in the simulation stage
+            type: integer
+            minimum: 1
+            default: 1000
+          noise_readings:
+            description: the noise readings compared (each one of the study's runs' readings)
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: string, enum: [rescaled, paper, paper_rates]}
   astar:
     type: object
     default: {}

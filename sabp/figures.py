@@ -21,6 +21,7 @@ from typing import Any
 INPUT_KINDS = {  # kind -> number of arguments (None: one or more)
     "paths": 1, "astar": 1, "tables": None, "rollouts": 2, "train_logs": 0,
     "study_train_logs": 1, "optimality": 0, "noise_optimum": 0, "noise_optimum_paths": 0,
+    "claim6_dp": 0,
 }
 PARAM_KINDS = ("physics", "training", "metrics")
 
@@ -44,6 +45,7 @@ class Figure:
     needs_noise_free_runs: bool = False
     needs_cells: bool = False  # drawn only where the claim studies hold several axis cells
     needs_noise_optimum: bool = False  # drawn only with noise optima (the noise_optimum key)
+    needs_claim6: bool = False  # drawn only with noise_optimum.claim6
     mem_mb: int = 2000
 
     def draw_function(self) -> Callable[..., Any]:
@@ -53,7 +55,7 @@ class Figure:
 
 _KEYS = {"rule", "title", "caption", "studies", "inputs", "draw", "params", "tables",
          "table_caption", "needs_noise_free_runs", "needs_cells", "needs_noise_optimum",
-         "mem_mb"}
+         "needs_claim6", "mem_mb"}
 
 
 def load_registry(path: str | Path) -> dict[str, Figure]:
@@ -103,6 +105,7 @@ def load_registry(path: str | Path) -> dict[str, Figure]:
             needs_noise_free_runs=bool(entry.get("needs_noise_free_runs", False)),
             needs_cells=bool(entry.get("needs_cells", False)),
             needs_noise_optimum=bool(entry.get("needs_noise_optimum", False)),
+            needs_claim6=bool(entry.get("needs_claim6", False)),
             mem_mb=int(entry.get("mem_mb", 2000)))
     return figures
 
@@ -307,3 +310,13 @@ def noise_optimum(inp, params, settings, out_stem, outputs):
     paths = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     plots.plot_noise_optimum(pd.read_csv(inp.table), paths, _physics(params), out_stem,
                              settings)
+
+
+def claim6_dp(inp, params, settings, out_stem, outputs):
+    """Claim 6 against the DP: the mean ESM against Pe_design / Pe_train per noise reading
+    (results/tables/claim6_dp.csv)."""
+    import pandas as pd
+
+    from sabp import plots
+
+    plots.plot_claim6_dp(pd.read_csv(inp.table), out_stem, settings)

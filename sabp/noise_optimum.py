@@ -1132,3 +1132,84 @@ def rollout_summary(optima: list[tuple[dict[str, Any], dict[str, float], Any]],
                           na_position="first")
     columns = [*TABLE_COLUMNS[:4], *extra, *TABLE_COLUMNS[4:]]
     return out[[*case, *columns]].reset_index(drop=True)
+
+
+# ------------------------------------------------------------------------------------------
+# Claim 6: the DP's controllers of (x, y, t) over the radii beside the learners' ladder
+# the columns of results/tables/claim6_dp.csv after a comparison's keys (docs/noise_optimum.md)
+CLAIM6_COLUMNS = ("controller", "pe_design", "seed", "esm_mean", "n_radii", "t_min",
+                  "trajectories", "a_p_train", "success_rate", "T_w_mean", "T_w_std")
+_NO_SEED = -1  # the DP rows' seed inside claim6_table (NaN in the table)
+
+
+def claim6_table(comparisons: list[tuple[dict[str, Any], Any]], t_max: float, bins: int,
+                 early_arrivals: str = "clip", a_p_train: float = 1.0):
+    """The table of results/tables/claim6_dp.csv: per comparison (one noise reading, the DP
+    rungs and the learners' ladder) and row (``controller``, ``pe_design``, ``seed``) the
+    mean ESM over the radii on **common bins**: one T_min for every row of the comparison,
+    the ``auto`` rule (``sabp.metrics.auto_t_min``: the smallest mean wall-arrival time over
+    the radii) taken over all its rows together, ``t_max`` and ``bins`` as given
+    (``sabp.metrics.metrics_by_group`` with that fixed T_min), and the simulation stage's
+    statistics at the training radius ``a_p_train``: ``success_rate`` (the target disc
+    touched before the wall), ``T_w_mean``, ``T_w_std`` (over the wall arrivals).
+
+    ``comparisons``: (keys of the comparison, e.g. omega, noise_reading, pe_sim; a rollout
+    table of all its rows: the simulation stage's columns plus ``controller``,
+    ``pe_design`` (Pe_train for the learners), ``seed`` (NaN for the DP) and ``a_p``)."""
+    import pandas as pd
+
+    from sabp.metrics import auto_t_min, metrics_by_group, summary_table
+
+    rows = []
+    by = ["controller", "pe_design", "seed"]
+    for keys, rollouts in comparisons:
+        frame = rollouts.copy()
+        frame["seed"] = frame["seed"].fillna(_NO_SEED).astype(np.int64)
+        frame["pe_design"] = frame["pe_design"].astype(float)
+        summary = summary_table(frame, by=[*by, "a_p"])
+        t_min = auto_t_min(summary, t_max)  # over every row of the comparison together
+        esm = metrics_by_group(frame, by, t_min=t_min, t_max=t_max, bins=bins,
+                               early_arrivals=early_arrivals).esm
+        per_row = (esm.groupby(by, sort=False)
+                   .agg(esm_mean=("esm", "mean"), n_radii=("esm", "count"),
+                        t_min=("t_min", "first"))
+                   .reset_index())
+        at_ref = summary[np.isclose(summary["a_p"].astype(float), a_p_train)]
+        at_ref = at_ref[[*by, "n", "frac_target", "T_w_mean", "T_w_std"]].rename(
+            columns={"n": "trajectories", "frac_target": "success_rate"})
+        part = per_row.merge(at_ref, on=by, how="left")
+        part["a_p_train"] = float(a_p_train)
+        for k, v in reversed(list(keys.items())):
+            part.insert(0, k, v)
+        rows.append(part)
+    if not rows:
+        return pd.DataFrame(columns=list(CLAIM6_COLUMNS))
+    out = pd.concat(rows, ignore_index=True)
+    key_cols = [c for c in out.columns if c not in CLAIM6_COLUMNS]
+    # qmdp by pe_design (inf first, the paper's ladder), then observe_psi, then the learners
+    order = {"qmdp": 0, "observe_psi": 1, LEARNER: 2}
+    out["_c"] = out["controller"].map(lambda c: order.get(c, len(order)))
+    out["_p"] = -out["pe_design"].astype(float)
+    out = out.sort_values([*key_cols, "_c", "_p", "seed"], kind="stable")
+    out["seed"] = out["seed"].astype(float).where(out["seed"] != _NO_SEED, math.nan)
+    out["trajectories"] = out["trajectories"].astype("Int64")
+    return out[[*key_cols, *CLAIM6_COLUMNS]].reset_index(drop=True)
+
+
+def claim6_ladder(table: Any, level: float = 0.95):
+    """Per (comparison, controller, pe_design) of a claim-6 table: ``esm_mean`` averaged
+    over its rows (seeds for the learners, one row for a DP rung), ``n_seeds``, the std and
+    a ``level`` t-interval over seeds (``esm_lo``, ``esm_hi``; NaN with one row)."""
+    from scipy import stats
+
+    key_cols = [c for c in table.columns if c not in CLAIM6_COLUMNS]
+    by = [*key_cols, "controller", "pe_design"]
+    g = table.groupby(by, sort=False, dropna=False)["esm_mean"]
+    out = g.agg(esm="mean", esm_std="std", n_seeds="count").reset_index()
+    n = out["n_seeds"].to_numpy(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        half = (stats.t.ppf(0.5 + level / 2, np.maximum(n - 1, 1)) * out["esm_std"]
+                / np.sqrt(n))
+    half = half.where(n > 1, math.nan)
+    out["esm_lo"], out["esm_hi"] = out["esm"] - half, out["esm"] + half
+    return out

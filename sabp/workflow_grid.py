@@ -138,6 +138,7 @@ def check_config(config: Mapping[str, Any],
             f"{MIN_DECISIONS} decisions")
     studies = config.get("studies") or {}
     problems += _study_problems(config, studies)
+    problems += _claim6_problems(config)
     hist = ((config.get("plots") or {}).get("settings") or {}).get("hist_radii")
     if "sorting" in studies and hist is not None:  # Fig. 4 draws the sorting study's radii
         radii = sorted({k.a_p for k in study_rollouts("sorting", studies["sorting"])})
@@ -471,6 +472,185 @@ def noise_optimum_from_wildcards(wc: Mapping[str, str]) -> NoiseOptimumKey:
         raise ValueError(f"noise_optimum wildcard {text!r}: expected "
                          "omega=<value>[/axes]/noise_reading=<r>/pe=<Pe>")
     return NoiseOptimumKey(astar_from_wildcards({"astar": astar_text}), reading, parse_pe(pe))
+
+
+# --- claim 6: the DP's controllers of (x, y, t) over the radii (docs/noise_optimum.md) -------
+CLAIM6_CONTROLLERS = ("qmdp", "observe_psi")
+CLAIM6_PATTERN = "claim6/pe_sim={pe_sim}/controller={controller}"
+
+
+@dataclass(frozen=True, order=True)
+class Claim6Key:
+    """One DP rung of the claim-6 comparison: a noise optimum (A* search, noise reading and
+    Pe_design, the Pe its DP was solved at) and one of its controllers, simulated at Pe_sim
+    over the radii of the ``noisy_training`` study."""
+
+    case: NoiseOptimumKey
+    controller: str
+    pe_sim: float
+
+    @property
+    def path(self) -> str:
+        return f"{self.case.path}/" + CLAIM6_PATTERN.format(
+            pe_sim=format_key(self.pe_sim), controller=self.controller)
+
+    @property
+    def keys(self) -> dict[str, Any]:
+        """Keys of its random streams and provenance: the case's (``pe`` = Pe_design), the
+        controller and Pe_sim."""
+        return {**self.case.keys, "controller": self.controller, "pe_sim": self.pe_sim}
+
+
+@dataclass(frozen=True)
+class Claim6Comparison:
+    """The rows of claim 6 on one set of bin edges: per (A* search, noise reading) the DP
+    rungs and the learners' ladder, all simulated at ``pe_sim`` over ``radii``."""
+
+    astar: AStarKey
+    noise_reading: str
+    pe_sim: float
+    radii: tuple[float, ...]
+    rungs: tuple[Claim6Key, ...]
+    learners: tuple[RolloutKey, ...]  # the study's own rollouts, ``radii`` of every run
+
+    @property
+    def keys(self) -> dict[str, Any]:
+        """The comparison's table keys: omega (units of pi), the A* search's axes, the
+        reading, Pe_sim."""
+        return {"omega": self.astar.omega, **dict(self.astar.axes),
+                "noise_reading": self.noise_reading, "pe_sim": self.pe_sim}
+
+
+def claim6_file(key: Claim6Key, a_p: float) -> str:
+    return f"results/noise_optimum/{key.path}/a_p={format_key(a_p)}/rollout.parquet"
+
+
+def claim6_from_wildcards(wc: Mapping[str, str]) -> Claim6Key:
+    """The claim-6 rung of the wildcards ``noise_optimum``, ``pe_sim``, ``controller``."""
+    controller = str(wc["controller"])
+    if controller not in CLAIM6_CONTROLLERS:
+        raise ValueError(f"controller {controller!r}: expected one of {CLAIM6_CONTROLLERS}")
+    return Claim6Key(noise_optimum_from_wildcards(wc), controller,
+                     parse_pe(str(wc["pe_sim"])))
+
+
+def _claim6_learner_runs(config: Mapping[str, Any], astar: AStarKey,
+                         reading: str) -> list[RunKey]:
+    """The study's runs of one A* search and noise reading. Where runs name the reading as
+    an axis and others take it as the config's default, the named ones (one set of runs per
+    reading: two sets of the same physics would count as twice the seeds)."""
+    from sabp.params import DEFAULT_NOISE_READING
+
+    default = (config.get("physics") or {}).get("noise_reading", DEFAULT_NOISE_READING)
+    runs = [r for r in run_keys(config, NOISE_OPTIMUM_STUDY) if r.astar == astar
+            and dict(r.axes).get("noise_reading", default) == reading]
+    named = [r for r in runs if "noise_reading" in dict(r.axes)]
+    return named or runs
+
+
+def claim6_comparisons(config: Mapping[str, Any]) -> list[Claim6Comparison]:
+    """The claim-6 comparisons of a config (``noise_optimum.claim6``): per A* search of the
+    ``noisy_training`` study's runs and reading of ``claim6.noise_readings``, the QMDP
+    controller at every ``pe_design`` and ``observe_psi`` at every ``observe_psi`` Pe
+    (solved at the training radius), simulated at ``pe_sim`` over the study's radii (its
+    main grid's ``a_p``), beside the study's runs of that reading simulated at ``pe_sim``
+    over those radii (fixed noise scaling, as the DP's). None without the section."""
+    section = (config.get("noise_optimum") or {}).get("claim6")
+    studies = config.get("studies") or {}
+    if not section or NOISE_OPTIMUM_STUDY not in studies:
+        return []
+    spec = studies[NOISE_OPTIMUM_STUDY]
+    where = "noise_optimum.claim6"
+    pe_sim = _canon(parse_pe(section.get("pe_sim", 100), f"{where}.pe_sim"))
+    radii = tuple(sorted({_canon(a) for a in spec["a_p"]}))
+    qmdp = [_canon(parse_pe(p, f"{where}.pe_design")) for p in section.get("pe_design") or []]
+    psi = [_canon(parse_pe(p, f"{where}.observe_psi"))
+           for p in section.get("observe_psi", [100])]
+    study_keys = rollout_keys(config, NOISE_OPTIMUM_STUDY)
+    group_radii = radii_by_group(study_keys)
+    out = []
+    astars = sorted({r.astar for r in run_keys(config, NOISE_OPTIMUM_STUDY)})
+    for astar in astars:
+        for reading in section.get("noise_readings") or []:
+            runs = set(_claim6_learner_runs(config, astar, reading))
+            # the groups simulated at every radius (not the dense grid's one-radius runs)
+            learners = tuple(k for k in study_keys if k.group.run in runs
+                             and k.group.pe_sim == pe_sim and k.group.noise_scaling == FIXED
+                             and k.a_p in radii
+                             and set(radii) <= set(group_radii[k.group]))
+            rungs = tuple([Claim6Key(NoiseOptimumKey(astar, reading, p), "qmdp", pe_sim)
+                           for p in qmdp]
+                          + [Claim6Key(NoiseOptimumKey(astar, reading, p), "observe_psi",
+                                       pe_sim) for p in psi])
+            out.append(Claim6Comparison(astar, reading, pe_sim, radii, rungs, learners))
+    return out
+
+
+def _claim6_problems(config: Mapping[str, Any]) -> list[str]:
+    """The ``noise_optimum.claim6`` settings that no job could run: before any job, each
+    naming its key."""
+    section = (config.get("noise_optimum") or {}).get("claim6")
+    if not section:
+        return []
+    where = "noise_optimum.claim6"
+    studies = config.get("studies") or {}
+    if NOISE_OPTIMUM_STUDY not in studies:
+        return [f"{where}: needs the study {NOISE_OPTIMUM_STUDY} (its learners are the "
+                "ladder the DP's controllers are compared with)"]
+    from sabp.noise_optimum import NoiseOptimumSettings, psi_chain
+    from sabp.params import DEFAULT_NOISE_READING, PhysicsParams, TrainingParams
+
+    problems = []
+    spec = studies[NOISE_OPTIMUM_STUDY]
+    grid = study_grids(NOISE_OPTIMUM_STUDY, spec)[0]
+    try:
+        pe_sim = _canon(parse_pe(section.get("pe_sim", 100), f"{where}.pe_sim"))
+    except ValueError as err:
+        return [str(err)]
+    if pe_sim not in grid["pe_sim"]:
+        known = [format_key(p) for p in grid["pe_sim"]]
+        problems.append(f"{where}.pe_sim ({format_key(pe_sim)}) is not a pe_sim of "
+                        f"studies.{NOISE_OPTIMUM_STUDY} ({known}): the learners' ladder "
+                        "would have no rollouts there")
+    if len(set(grid["a_p"])) < 2:
+        problems.append(f"{where}: studies.{NOISE_OPTIMUM_STUDY}.a_p has one radius; the "
+                        "ESM needs at least two")
+    default = (config.get("physics") or {}).get("noise_reading", DEFAULT_NOISE_READING)
+    readings = {dict(r.axes).get("noise_reading", default)
+                for r in run_keys(config, NOISE_OPTIMUM_STUDY)}
+    bad = [r for r in section.get("noise_readings") or [] if r not in readings]
+    if bad:
+        problems.append(f"{where}.noise_readings {bad} are not noise readings of the runs of "
+                        f"studies.{NOISE_OPTIMUM_STUDY} ({sorted(readings)})")
+    psi = section.get("observe_psi", [100])
+    if any(math.isinf(parse_pe(p, f"{where}.observe_psi")) for p in psi):
+        problems.append(f"{where}.observe_psi: inf is no psi-aware controller (without "
+                        "noise in its DP it has no psi to use); the noise-free DP is the "
+                        "qmdp rung at pe_design inf")
+    settings_dict = {k: v for k, v in config["noise_optimum"].items()
+                     if k not in ("pe", "trajectories", "claim6")}
+    try:
+        settings = NoiseOptimumSettings.from_dict(settings_dict)
+    except ValueError as err:
+        return [*problems, str(err)]
+    physics = config.get("physics") or {}
+    training = split_training(config.get("training"))[1]
+    a_p = TrainingParams.from_dict(training).a_p
+    for reading in sorted(set(section.get("noise_readings") or []) & readings):
+        p = PhysicsParams.from_dict({**physics, "noise_reading": reading})
+        for name, values in (("pe_design", section.get("pe_design") or []),
+                             ("observe_psi", psi)):
+            for pe in values:
+                value = parse_pe(pe, f"{where}.{name}")
+                if math.isinf(value):
+                    continue
+                try:
+                    psi_chain(p, value, a_p, settings)
+                except ValueError as err:
+                    problems.append(f"{where}.{name} = {format_key(value)} under "
+                                    f"noise_reading {reading}: "
+                                    + str(err).replace("noise_optimum.pe = ", "Pe ", 1))
+    return problems
 
 
 @dataclass(frozen=True, order=True)
@@ -905,6 +1085,34 @@ def read_with_keys(paths: Iterable[str]):
     if "algorithm" in df:  # ours' paths have no learner key
         df["algorithm"] = df["algorithm"].fillna(DEFAULT_ALGORITHM)
     return df
+
+
+def claim6_rollouts(comparisons: Iterable[Claim6Comparison],
+                    available: Iterable[str] | None = None) -> list[tuple[dict[str, Any], Any]]:
+    """The rollout tables of each claim-6 comparison (``sabp.noise_optimum.claim6_table``'s
+    input): (its keys, every DP rung's and learner's trajectories at every radius, with the
+    columns ``controller``, ``pe_design`` (Pe_train for the learners), ``seed`` (NaN for
+    the DP) and ``a_p``). ``available``: the files the caller may read (a rule's inputs);
+    one outside it raises ValueError."""
+    import pandas as pd
+
+    from sabp.io import read_parquet
+
+    allowed = None if available is None else set(available)
+
+    def read(path: str, **cols: Any) -> Any:
+        if allowed is not None and path not in allowed:
+            raise ValueError(f"{path}: a file of the claim-6 comparison that is not an input")
+        return read_parquet(path).assign(**cols)
+
+    out = []
+    for comp in comparisons:
+        parts = [read(claim6_file(k, a), controller=k.controller, pe_design=k.case.pe,
+                      seed=math.nan, a_p=a) for k in comp.rungs for a in comp.radii]
+        parts += [read(rollout_file(k), controller="learner", pe_design=k.group.run.pe_train,
+                       seed=float(k.group.run.seed), a_p=k.a_p) for k in comp.learners]
+        out.append((comp.keys, pd.concat(parts, ignore_index=True)))
+    return out
 
 
 # --------------------------------------------------------------------------------------------

@@ -13,6 +13,7 @@
 #   [optimality]                results/tables/optimality.csv
 #   [noise_optimum]             results/tables/noise_optimum.csv
 #   [noise_optimum_paths]       the DP controllers' sampled paths of every noise optimum
+#   [claim6_dp]                 results/tables/claim6_dp.csv
 # params: physics, training (the config's), metrics (bins, t_min, t_max); every rule also
 # gets plots.settings and PLOTS_CODE_VERSION.
 # caption: a file under workflow/report/ (the report shows it with the figure); tables:
@@ -141,3 +142,12 @@ noise_optimum:
     paths: [noise_optimum_paths]
   params: [physics]
   draw: sabp.figures:noise_optimum
+claim6_dp:
+  rule: plot_claim6_dp
+  title: "Beyond the paper: claim 6 against the DP's controllers"
+  caption: claim6_dp.rst
+  studies: [noisy_training]
+  needs_claim6: true
+  inputs:
+    table: [claim6_dp]
+  draw: sabp.figures:claim6_dp

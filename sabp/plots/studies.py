@@ -1,6 +1,6 @@
 """Layouts of the studies' figures: the ESM against omega, the noise scalings, the phase
-diagram over a parameter axis, the claims under each reading and the noise-aware optimum
-beside the learners (docs/noise_optimum.md)."""
+diagram over a parameter axis, the claims under each reading, the noise-aware optimum
+beside the learners and claim 6 against the DP's controllers (docs/noise_optimum.md)."""
 
 from __future__ import annotations
 
@@ -344,6 +344,90 @@ def draw_noise_optimum(table: pd.DataFrame, paths: pd.DataFrame | None, physics:
         fig.suptitle(f"The noise-aware optimum (ω = {fmt_omega(s['omega'])}) beside the "
                      "learners", fontsize="small")
         return fig
+
+
+# --------------------------------------------------------------------------------------------
+# Claim 6 against the DP (docs/noise_optimum.md, "Claim 6")
+# --------------------------------------------------------------------------------------------
+def _pe_label(pe: float) -> str:
+    return "∞" if np.isinf(float(pe)) else fmt_value(pe)
+
+
+def draw_claim6_dp(table: pd.DataFrame, settings: dict[str, Any] | None = None) -> plt.Figure:
+    """Claim 6 against the DP, one panel per noise reading: the mean ESM over the radii at
+    Pe_sim (one set of bin edges per panel: the table's ``t_min``) against Pe_design (the
+    DP's QMDP controller, a policy of (x, y, t), solved at a_p = 1) and Pe_train (the
+    learners: the mean over seeds with its 95 % t-interval), Pe falling from the left (inf,
+    the noise-free DP and learners, first); observe_psi (sees psi) as a horizontal
+    reference line per Pe_design.
+
+    ``table``: results/tables/claim6_dp.csv (``sabp.noise_optimum.claim6_table``)."""
+    from sabp.noise_optimum import LEARNER, claim6_ladder
+    from sabp.params import NOISE_READINGS
+
+    s = with_defaults(settings)
+    width = s["fig_width"]
+    with plt.rc_context(rc(s)):
+        if is_empty(table) or "noise_reading" not in table:
+            fig, ax = plt.subplots(figsize=(width * 0.5, width * 0.3))
+            no_data(ax, "no claim-6 table")
+            return fig
+        present = list(dict.fromkeys(table["noise_reading"]))
+        readings = [r for r in NOISE_READINGS if r in present] + sorted(
+            r for r in present if r not in NOISE_READINGS)
+        n = len(readings)
+        fig, axes = plt.subplots(1, n, figsize=(width * min(1.0, 0.42 * n + 0.1), width * 0.42),
+                                 squeeze=False, layout="constrained", sharey=True)
+        ladder = claim6_ladder(table)
+        for j, reading in enumerate(readings):
+            ax = axes[0, j]
+            here = ladder[ladder["noise_reading"] == reading]
+            rows = table[table["noise_reading"] == reading]
+            ladder_pes = here.loc[here["controller"] != "observe_psi", "pe_design"]
+            pes = sorted({float(p) for p in ladder_pes}, key=lambda v: -v)
+            x_of = {p: i for i, p in enumerate(pes)}
+            dp = here[here["controller"] == "qmdp"].copy()
+            if len(dp):
+                dp["_x"] = dp["pe_design"].astype(float).map(x_of)
+                dp = dp.sort_values("_x")
+                ax.plot(dp["_x"], dp["esm"], color="tab:red", marker="o", ms=4, lw=1.4,
+                        label="DP, QMDP (policy of x, y, t)")
+            lr = here[here["controller"] == LEARNER].copy()
+            if len(lr):
+                lr["_x"] = lr["pe_design"].astype(float).map(x_of)
+                lr = lr.sort_values("_x")
+                err = np.vstack([lr["esm"] - lr["esm_lo"], lr["esm_hi"] - lr["esm"]])
+                ax.errorbar(lr["_x"] + 0.06, lr["esm"], yerr=np.nan_to_num(err), color="tab:blue",
+                            marker="s", ms=4, lw=1.2, capsize=3,
+                            label="learners (mean, 95 % t-interval over seeds)")
+                seeds = rows[rows["controller"] == LEARNER]
+                ax.scatter(seeds["pe_design"].astype(float).map(x_of) + 0.12, seeds["esm_mean"],
+                           color="tab:blue", s=6, alpha=0.5, zorder=1)
+            for k, (_, ref) in enumerate(here[here["controller"] == "observe_psi"].iterrows()):
+                ax.axhline(ref["esm"], color="black", ls=("--", ":", "-.")[k % 3], lw=1.0,
+                           label=f"DP, ψ observed, Pe$_{{design}}$ = {_pe_label(ref['pe_design'])}")
+            ax.set_xticks(range(len(pes)), [_pe_label(p) for p in pes])
+            ax.set_xlim(-0.4, max(len(pes) - 1, 0) + 0.5)
+            ax.set_xlabel("Pe$_{design}$ (DP) / Pe$_{train}$ (learners)")
+            t_min = rows["t_min"].dropna().unique()
+            pe_sim = rows["pe_sim"].iloc[0] if "pe_sim" in rows and len(rows) else np.nan
+            ax.set_title(f"{reading}: Pe$_{{sim}}$ = {_pe_label(pe_sim)}, T$_{{min}}$ = "
+                         + (", ".join(f"{t:.3f}" for t in t_min) or "-"), fontsize="small")
+            if j == 0:
+                ax.set_ylabel("mean ESM over the radii")
+        handles, labels = axes[0, 0].get_legend_handles_labels()
+        if handles:
+            fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 3),
+                       fontsize="x-small")
+        fig.suptitle("Claim 6 (Fig. 5b): can a controller of (x, y, t) raise the ESM?",
+                     fontsize="small")
+        return fig
+
+
+def plot_claim6_dp(table: pd.DataFrame, out_stem: str | os.PathLike,
+                   settings: dict[str, Any] | None = None) -> list[Path]:
+    """Claim 6 against the DP (:func:`draw_claim6_dp`) as <out_stem>.png and .pdf."""
+    return save(draw_claim6_dp(table, settings), out_stem, settings)
 
 
 def plot_esm_vs_omega(

@@ -216,6 +216,8 @@ def figure_inputs(figure):
             return "results/tables/noise_optimum.csv"
         if kind == "noise_optimum_paths":
             return [f"{wg.noise_optimum_dir(k)}/paths.parquet" for k in NOISE_OPTIMA]
+        if kind == "claim6_dp":
+            return "results/tables/claim6_dp.csv"
         raise ValueError(f"figure {figure.name}: unknown input kind {kind!r}")
 
     return {name: files(*spec) for name, spec in figure.inputs.items()}

@@ -17,7 +17,7 @@ NOISE_OPTIMUM_LEARNERS = wg.unique(wg.rollout_file(r) for rollouts in
 # the solver's settings (sabp.noise_optimum.NoiseOptimumSettings): the section without the
 # Pe list and the simulation's settings
 NOISE_OPTIMUM_SETTINGS = {k: v for k, v in NOISE_OPTIMUM.items()
-                          if k not in ("pe", "trajectories")}
+                          if k not in ("pe", "trajectories", "claim6")}
 NOISE_OPTIMUM_WILDCARD = rf"omega=[0-9][0-9.e+-]*({AXIS_FOLDER})*/noise_reading=[A-Za-z0-9_]+/pe=(inf|[0-9][0-9.e+-]*)"
 
 # its input functions: noise_optimum_physics, noise_optimum_astar (common.smk)
@@ -93,3 +93,65 @@ rule noise_optimum_table:
         CONDA_ENV
     script:
         "../scripts/noise_optimum_table.py"
+
+
+# Claim 6 (docs/noise_optimum.md, "Claim 6"): the DP's controllers solved at the training
+# radius (the noise_optimum rule's solutions, at each Pe_design), simulated at Pe_sim over the
+# noisy_training study's radii, their mean ESM beside the study's learners on common bins:
+# results/tables/claim6_dp.csv. Only with noise_optimum.claim6 (no jobs without it).
+CLAIM6 = wg.claim6_comparisons(config)
+CLAIM6_SETTINGS = NOISE_OPTIMUM.get("claim6") or {}
+CLAIM6_RUNGS = sorted({k for c in CLAIM6 for k in c.rungs})
+CLAIM6_RADII = sorted({a for c in CLAIM6 for a in c.radii})
+CLAIM6_LEARNERS = wg.unique(wg.rollout_file(k) for c in CLAIM6 for k in c.learners)
+
+if CLAIM6:
+
+    rule noise_optimum_claim6_rollouts:
+        input:
+            solution="results/noise_optimum/{noise_optimum}/solution.npz",
+        output:
+            [f"results/noise_optimum/{{noise_optimum}}/{wg.CLAIM6_PATTERN}/a_p={format_key(a)}/rollout.parquet"
+             for a in CLAIM6_RADII],
+        wildcard_constraints:
+            noise_optimum=NOISE_OPTIMUM_WILDCARD,
+            controller="|".join(wg.CLAIM6_CONTROLLERS),
+        params:
+            rollout={"trajectories": CLAIM6_SETTINGS.get("trajectories", 1000),
+                     "root_seed": ROLLOUT["root_seed"]},
+            code_version=(NOISE_OPTIMUM_CODE_VERSION, ROLLOUT_CODE_VERSION),
+        log:
+            f"logs/noise_optimum/{{noise_optimum}}/{wg.CLAIM6_PATTERN}.log",
+        benchmark:
+            f"logs/benchmarks/noise_optimum/{{noise_optimum}}/{wg.CLAIM6_PATTERN}.tsv"
+        threads: 1
+        resources:
+            mem_mb=3000,
+            # minutes: QMDP about 15 CPU s per 1,000 trajectories and radius, 4x margin
+            runtime=int(10 + 4 * 15 * len(CLAIM6_RADII)
+                        * CLAIM6_SETTINGS.get("trajectories", 1000) / 1000 / 60),
+        conda:
+            CONDA_ENV
+        script:
+            "../scripts/noise_optimum_claim6_rollouts.py"
+
+    rule noise_optimum_claim6_table:
+        input:
+            dp=[wg.claim6_file(k, a) for k in CLAIM6_RUNGS for a in CLAIM6_RADII],
+            learners=CLAIM6_LEARNERS,
+        output:
+            report("results/tables/claim6_dp.csv", category="Tables"),
+        params:
+            metrics={k: METRICS[k] for k in ("bins", "t_max", "early_arrivals")},
+            a_p=TRAIN_A_P,
+            code_version=NOISE_OPTIMUM_CODE_VERSION,
+        log:
+            "logs/tables/claim6_dp.log",
+        threads: 1
+        resources:
+            mem_mb=4000,
+            runtime=10,
+        conda:
+            CONDA_ENV
+        script:
+            "../scripts/noise_optimum_claim6.py"

@@ -16,6 +16,7 @@ DRAWN = [
     and (not f.needs_noise_free_runs or NOISE_FREE_RUNS)
     and (not f.needs_cells or CLAIM_CELLS)
     and (not f.needs_noise_optimum or NOISE_OPTIMA)
+    and (not f.needs_claim6 or CLAIM6)
 ]
 FIGURES = [f.name for f in DRAWN]
 
