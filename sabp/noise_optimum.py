@@ -1200,16 +1200,52 @@ def claim6_ladder(table: Any, level: float = 0.95):
     """Per (comparison, controller, pe_design) of a claim-6 table: ``esm_mean`` averaged
     over its rows (seeds for the learners, one row for a DP rung), ``n_seeds``, the std and
     a ``level`` t-interval over seeds (``esm_lo``, ``esm_hi``; NaN with one row)."""
-    from scipy import stats
-
     key_cols = [c for c in table.columns if c not in CLAIM6_COLUMNS]
     by = [*key_cols, "controller", "pe_design"]
     g = table.groupby(by, sort=False, dropna=False)["esm_mean"]
     out = g.agg(esm="mean", esm_std="std", n_seeds="count").reset_index()
     n = out["n_seeds"].to_numpy(float)
+    quantile = np.array([t_quantile(0.5 + level / 2, int(max(k - 1, 1))) for k in n])
     with np.errstate(invalid="ignore", divide="ignore"):
-        half = (stats.t.ppf(0.5 + level / 2, np.maximum(n - 1, 1)) * out["esm_std"]
-                / np.sqrt(n))
+        half = quantile * out["esm_std"] / np.sqrt(n)
     half = half.where(n > 1, math.nan)
     out["esm_lo"], out["esm_hi"] = out["esm"] - half, out["esm"] + half
     return out
+
+
+def _t_cdf(t: float, df: int) -> float:
+    """Student's t distribution function at ``t`` for a whole number of degrees of freedom
+    (the closed finite series of Abramowitz and Stegun 26.7.3-4)."""
+    theta = math.atan(abs(t) / math.sqrt(df))
+    c2 = math.cos(theta) ** 2
+    if df % 2:
+        term, total = math.cos(theta), 0.0
+        if df > 1:
+            total = term
+            for k in range(3, df - 1, 2):  # 2 4 ... (k - 1) / (1 3 ... k) cos^k
+                term *= c2 * (k - 1) / k
+                total += term
+        a = 2.0 / math.pi * (theta + math.sin(theta) * total)
+    else:
+        term, total = 1.0, 1.0
+        for k in range(2, df - 1, 2):  # 1 3 ... (k - 1) / (2 4 ... k) cos^k
+            term *= c2 * (k - 1) / k
+            total += term
+        a = math.sin(theta) * total
+    return 0.5 + math.copysign(a / 2.0, t)
+
+
+def t_quantile(p: float, df: int) -> float:
+    """The ``p`` quantile of Student's t with ``df`` (whole) degrees of freedom, by
+    bisection of :func:`_t_cdf` (to 1e-10; t(0.975, 2) = 4.3027)."""
+    if not 0.0 < p < 1.0 or df < 1:
+        raise ValueError(f"t_quantile needs 0 < p < 1 and df >= 1, got {p!r}, {df!r}")
+    lo, hi = -1.0, 1.0
+    while _t_cdf(lo, df) > p:
+        lo *= 2.0
+    while _t_cdf(hi, df) < p:
+        hi *= 2.0
+    while hi - lo > 1e-10:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _t_cdf(mid, df) < p else (lo, mid)
+    return 0.5 * (lo + hi)
