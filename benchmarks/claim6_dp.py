@@ -1,0 +1,96 @@
+"""Claim 6 against the DP from the workflow's files, complete or not (docs/noise_optimum.md,
+"Claim 6"): the rows of results/tables/claim6_dp.csv (sabp.noise_optimum.claim6_table) for
+every DP rung and learner run of the config's noise_optimum.claim6 whose rollout files at
+every radius exist, on common bins over those rows (so T_min is the full table's only when
+every row is there). For a run that is still under way, or to read the DP rows before the
+learners are trained:
+
+    python benchmarks/claim6_dp.py --config config/noise-optimum.yaml [--out table.csv]
+
+The solutions and rollouts are the workflow's (rules noise_optimum and
+noise_optimum_claim6_rollouts, e.g. `snakemake --cores 1 --configfile
+config/noise-optimum.yaml <a rung's rollout file>`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import sys
+
+import yaml
+
+import sabp.workflow_grid as wg
+from sabp.noise_optimum import LEARNER, claim6_ladder, claim6_table
+from sabp.params import TrainingParams, split_training
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def load_config(path: str) -> dict:
+    """A config as the Snakefile reads it: numbers coerced, seeds applied, the schema's
+    defaults set, check_config's rules."""
+    from snakemake.utils import validate
+
+    with open(path) as fh:
+        cfg = wg.apply_seeds(wg.coerce_numbers(yaml.safe_load(fh)))
+    wg.check_config(cfg, lambda c: validate(c, os.path.join(REPO, "config", "schema.yaml"),
+                                            set_default=True))
+    return cfg
+
+
+def complete(comp: wg.Claim6Comparison) -> wg.Claim6Comparison:
+    """The comparison restricted to the rungs and learner runs whose files all exist."""
+    rungs = tuple(k for k in comp.rungs
+                  if all(os.path.exists(wg.claim6_file(k, a)) for a in comp.radii))
+    by_run: dict = {}
+    for k in comp.learners:
+        by_run.setdefault(k.group, []).append(k)
+    learners = tuple(k for keys in by_run.values()
+                     if all(os.path.exists(wg.rollout_file(k)) for k in keys) for k in keys)
+    return dataclasses.replace(comp, rungs=rungs, learners=learners)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--config", default="config/noise-optimum.yaml")
+    ap.add_argument("--out", default=None, help="write the table here (CSV)")
+    args = ap.parse_args(argv)
+    cfg = load_config(args.config)
+    comps = []
+    for full in wg.claim6_comparisons(cfg):
+        comp = complete(full)
+        print(f"{comp.noise_reading}: {len(comp.rungs)} of {len(full.rungs)} DP rungs, "
+              f"{len({k.group for k in comp.learners})} of "
+              f"{len({k.group for k in full.learners})} learner runs", file=sys.stderr)
+        if comp.rungs or comp.learners:
+            comps.append(comp)
+    if not comps:
+        print("no complete rung or learner run yet", file=sys.stderr)
+        return 1
+    metrics = cfg["metrics"]
+    a_p = TrainingParams.from_dict(split_training(cfg.get("training"))[1]).a_p
+    table = claim6_table(wg.claim6_rollouts(comps), float(metrics["t_max"]),
+                         int(metrics["bins"]), str(metrics["early_arrivals"]), a_p)
+    with_pd_options(lambda: print(table.to_string(index=False)))
+    ladder = claim6_ladder(table)
+    learners = ladder[ladder["controller"] == LEARNER]
+    if len(learners):
+        print("\nthe learners' ladder (mean over seeds, 95 % t-interval):")
+        with_pd_options(lambda: print(learners.to_string(index=False)))
+    if args.out:
+        table.to_csv(args.out, index=False)
+    return 0
+
+
+def with_pd_options(fn) -> None:
+    import pandas as pd
+
+    with pd.option_context("display.width", 200, "display.max_columns", 30,
+                           "display.float_format", "{:.4f}".format):
+        fn()
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
