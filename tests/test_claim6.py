@@ -241,3 +241,33 @@ def test_t_quantile_is_students():
     for df, ref in ((1, 12.7062), (2, 4.3027), (3, 3.1824), (4, 2.7764), (10, 2.2281)):
         assert t_quantile(0.975, df) == pytest.approx(ref, abs=1e-4)
     assert t_quantile(0.025, 4) == pytest.approx(-2.7764, abs=1e-4)
+
+
+def test_the_workflow_plans_the_claim6_jobs_and_rejects_a_bad_key(tmp_path):
+    """A dry run of config/tiny.yaml with the section: the DP of each Pe, each rung's
+    rollouts over the radii, the table and its figure; a bad value stops it before any job,
+    naming the key. (Dry runs only: seconds.)"""
+    from tests.conftest import copy_workflow
+    from tests.test_workflow import planned, snakemake, tiny_with, write_config
+
+    work = copy_workflow(tmp_path / "wf")
+    claim6 = {"pe_design": ["inf", 100], "observe_psi": [100], "trajectories": 5,
+              "noise_readings": ["rescaled"]}
+    cfg = tiny_with(lambda c: c.update(noise_optimum={
+        "pe": [100], "trajectories": 5, "spacing": 2.0, "psi_nodes": 3, "claim6": claim6}))
+    jobs = planned(work, write_config(work, cfg))
+    cases = {pe: f"omega=1/noise_reading=rescaled/pe={pe}" for pe in ("inf", "100")}
+    assert {j for j in jobs if j.startswith("noise_optimum[")} == {
+        f"noise_optimum[noise_optimum={c}]" for c in cases.values()}
+    assert {j for j in jobs if j.startswith("noise_optimum_claim6_rollouts")} == {
+        f"noise_optimum_claim6_rollouts[noise_optimum={cases[pe]}, pe_sim=100, controller={c}]"
+        for c, pe in (("qmdp", "inf"), ("qmdp", "100"), ("observe_psi", "100"))}
+    assert {"noise_optimum_claim6_table[]", "plot_claim6_dp[]"} <= jobs
+    without = planned(work, write_config(work, tiny_with(lambda c: c.update(noise_optimum={
+        "pe": [100], "trajectories": 5, "spacing": 2.0, "psi_nodes": 3})), "plain.yaml"))
+    assert not {j for j in without if "claim6" in j}
+    claim6["pe_sim"] = 1000
+    proc = snakemake(work, "-n", "--configfile", write_config(work, cfg, "bad.yaml"),
+                     check=False)
+    assert proc.returncode != 0
+    assert "noise_optimum.claim6.pe_sim (1000) is not a pe_sim" in proc.stdout + proc.stderr
