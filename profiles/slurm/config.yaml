@@ -37,6 +37,7 @@ groups:
   noise_optimum: noise_optimum
   noise_optimum_rollouts: noise_optimum
   noise_optimum_table: finish
+  noise_optimum_claim6_table: finish
   aggregate: finish
   optimality: finish
   claims: finish
@@ -51,6 +52,7 @@ groups:
   plot_learners: finish
   plot_phase_diagram: finish
   plot_noise_optimum: finish
+  plot_claim6_dp: finish
 group-components:
   rollouts: 4
   paths: 1000
