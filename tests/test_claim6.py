@@ -271,3 +271,20 @@ def test_the_workflow_plans_the_claim6_jobs_and_rejects_a_bad_key(tmp_path):
                      check=False)
     assert proc.returncode != 0
     assert "noise_optimum.claim6.pe_sim (1000) is not a pe_sim" in proc.stdout + proc.stderr
+
+
+def test_the_shipped_config_has_the_documented_comparisons():
+    from tests.test_workflow_grid import load
+
+    cfg = load("noise-optimum.yaml")
+    wg.check_config(cfg, _schema_validate)
+    comps = wg.claim6_comparisons(cfg)
+    assert [c.noise_reading for c in comps] == ["paper_rates", "paper"]
+    for comp in comps:
+        assert len(comp.radii) == 50 and comp.pe_sim == 100.0
+        assert [(k.controller, k.case.pe) for k in comp.rungs] == [
+            ("qmdp", math.inf), ("qmdp", 1e4), ("qmdp", 1e3), ("qmdp", 100.0),
+            ("observe_psi", 100.0)]
+        assert len({k.group for k in comp.learners}) == 12  # 4 Pe_train x 3 seeds
+        assert len(comp.learners) == 12 * 50
+    assert cfg["noise_optimum"]["claim6"]["trajectories"] == 1000
