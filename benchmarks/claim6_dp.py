@@ -56,6 +56,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--config", default="config/noise-optimum.yaml")
     ap.add_argument("--out", default=None, help="write the table here (CSV)")
+    ap.add_argument("--bootstrap", type=int, default=0,
+                    help="resamples of each DP rung's trajectories (per radius) for the "
+                         "standard error of its mean ESM on the table's bins")
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
     comps = []
@@ -71,7 +74,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     metrics = cfg["metrics"]
     a_p = TrainingParams.from_dict(split_training(cfg.get("training"))[1]).a_p
-    table = claim6_table(wg.claim6_rollouts(comps), float(metrics["t_max"]),
+    inputs = wg.claim6_rollouts(comps)
+    table = claim6_table(inputs, float(metrics["t_max"]),
                          int(metrics["bins"]), str(metrics["early_arrivals"]), a_p)
     with_pd_options(lambda: print(table.to_string(index=False)))
     ladder = claim6_ladder(table)
@@ -79,9 +83,42 @@ def main(argv: list[str] | None = None) -> int:
     if len(learners):
         print("\nthe learners' ladder (mean over seeds, 95 % t-interval):")
         with_pd_options(lambda: print(learners.to_string(index=False)))
+    if args.bootstrap:
+        print(f"\nthe DP rows' mean ESM: standard error over {args.bootstrap} bootstrap "
+              "resamples of the trajectories of each radius (the bins fixed):")
+        for comp, (_, rollouts) in zip(comps, inputs, strict=True):
+            t_min = float(table.loc[table["noise_reading"] == comp.noise_reading,
+                                    "t_min"].iloc[0])
+            for rung in comp.rungs:
+                mine = rollouts[(rollouts["controller"] == rung.controller)
+                                & (rollouts["pe_design"] == rung.case.pe)]
+                se = bootstrap_se(mine, t_min, metrics, args.bootstrap)
+                print(f"  {comp.noise_reading} {rung.controller} pe_design "
+                      f"{rung.case.pe:g}: SE {se:.4f}")
     if args.out:
         table.to_csv(args.out, index=False)
     return 0
+
+
+def bootstrap_se(rollouts, t_min: float, metrics: dict, n: int, seed: int = 0) -> float:
+    """The standard error of one row's mean ESM over ``n`` resamples (with replacement) of
+    its trajectories within each radius, on fixed bins."""
+    import numpy as np
+    import pandas as pd
+
+    from sabp.metrics import metrics_by_group
+
+    rng = np.random.default_rng(seed)
+    parts = list(rollouts.groupby("a_p", sort=True))
+    values = []
+    for _ in range(n):
+        sample = [part.iloc[rng.integers(0, len(part), len(part))] for _, part in parts]
+        frame = pd.concat(sample, ignore_index=True)
+        esm = metrics_by_group(frame, [], t_min=t_min, t_max=float(metrics["t_max"]),
+                               bins=int(metrics["bins"]),
+                               early_arrivals=str(metrics["early_arrivals"])).esm
+        values.append(float(esm["esm"].mean()))
+    return float(np.std(values, ddof=1))
 
 
 def with_pd_options(fn) -> None:

@@ -127,8 +127,9 @@ if CLAIM6:
         threads: 1
         resources:
             mem_mb=3000,
-            # minutes: QMDP about 15 CPU s per 1,000 trajectories and radius, 4x margin
-            runtime=int(10 + 4 * 15 * len(CLAIM6_RADII)
+            # minutes: QMDP about 26 CPU s per 1,000 trajectories and radius (1,314 CPU s
+            # for 50 radii measured), 3x margin
+            runtime=int(10 + 3 * 26 * len(CLAIM6_RADII)
                         * CLAIM6_SETTINGS.get("trajectories", 1000) / 1000 / 60),
         conda:
             CONDA_ENV
