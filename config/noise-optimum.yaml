@@ -43,11 +43,12 @@ noise_optimum:
   # Claim 6 (docs/noise_optimum.md, "Claim 6"): QMDP solved at a_p = 1 at each pe_design
   # (inf: the noise-free DP) and observe_psi at 100, simulated at Pe_sim = 100 over the
   # study's 50 radii (1,000 trajectories each), beside the learners of the same reading on
-  # common bins; results/tables/claim6_dp.csv and the claim6_dp figure. Measured at
-  # 4906fcf (the rollout script since) on the shared 2-core machine (load 4-6): a QMDP rung's rollouts 1,314
-  # CPU s (50 radii x 1,000 trajectories; 34 min wall), observe_psi's 127 CPU s, the
-  # noise-free DP's 109 CPU s; a DP solution about 250 CPU s (9-10 min wall at that load),
-  # the noise-free one 10 CPU s. The 10 rungs: about 4.5 CPU hours with their 8 solutions.
+  # common bins; results/tables/claim6_dp.csv and the claim6_dp figure. Measured at 4906fcf
+  # (the rollout script since) on the shared 2-core machine at load 4-6: a QMDP rung's
+  # rollouts 1,314 CPU s (50 radii x 1,000 trajectories; 34 min wall), observe_psi's 127 CPU
+  # s, the noise-free DP's 109 CPU s; a DP solution about 250 CPU s (9-10 min wall at that
+  # load), the noise-free one 10 CPU s. The 10 rungs: about 4.5 CPU hours with their 8
+  # solutions.
   claim6:
     pe_design: [inf, 1.0e+4, 1.0e+3, 100]
     observe_psi: [100]
