@@ -47,8 +47,8 @@ noise_optimum:
   # (the rollout script since) on the shared 2-core machine at load 4-6: a QMDP rung's
   # rollouts 1,314 CPU s (50 radii x 1,000 trajectories; 34 min wall), observe_psi's 127 CPU
   # s, the noise-free DP's 109 CPU s; a DP solution about 250 CPU s (9-10 min wall at that
-  # load), the noise-free one 10 CPU s. The 10 rungs: about 4.5 CPU hours with their 8
-  # solutions.
+  # load), the noise-free one 10 CPU s. The 10 rungs with their 8 solutions: about 2.8 CPU
+  # hours (6 QMDP rungs at noise 2.2 h), the 24 learners' trainings and rollouts besides.
   claim6:
     pe_design: [inf, 1.0e+4, 1.0e+3, 100]
     observe_psi: [100]
