@@ -417,8 +417,9 @@ def draw_claim6_dp(table: pd.DataFrame, settings: dict[str, Any] | None = None) 
                 ax.set_ylabel("mean ESM over the radii")
         handles, labels = axes[0, 0].get_legend_handles_labels()
         if handles:
-            fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 3),
-                       fontsize="x-small")
+            # one column under a single panel: three would be wider than the figure
+            fig.legend(handles, labels, loc="outside lower center",
+                       ncol=1 if n == 1 else min(len(labels), 3), fontsize="x-small")
         fig.suptitle("Claim 6 (Fig. 5b): can a controller of (x, y, t) raise the ESM?",
                      fontsize="small")
         return fig
