@@ -1132,3 +1132,120 @@ def rollout_summary(optima: list[tuple[dict[str, Any], dict[str, float], Any]],
                           na_position="first")
     columns = [*TABLE_COLUMNS[:4], *extra, *TABLE_COLUMNS[4:]]
     return out[[*case, *columns]].reset_index(drop=True)
+
+
+# ------------------------------------------------------------------------------------------
+# Claim 6: the DP's controllers of (x, y, t) over the radii beside the learners' ladder
+# the columns of results/tables/claim6_dp.csv after a comparison's keys (docs/noise_optimum.md)
+CLAIM6_COLUMNS = ("controller", "pe_design", "seed", "esm_mean", "n_radii", "t_min",
+                  "trajectories", "a_p_train", "success_rate", "T_w_mean", "T_w_std")
+_NO_SEED = -1  # the DP rows' seed inside claim6_table (NaN in the table)
+
+
+def claim6_table(comparisons: list[tuple[dict[str, Any], Any]], t_max: float, bins: int,
+                 early_arrivals: str = "clip", a_p_train: float = 1.0):
+    """The table of results/tables/claim6_dp.csv: per comparison (one noise reading, the DP
+    rungs and the learners' ladder) and row (``controller``, ``pe_design``, ``seed``) the
+    mean ESM over the radii on **common bins**: one T_min for every row of the comparison,
+    the ``auto`` rule (``sabp.metrics.auto_t_min``: the smallest mean wall-arrival time over
+    the radii) taken over all its rows together, ``t_max`` and ``bins`` as given
+    (``sabp.metrics.metrics_by_group`` with that fixed T_min), and the simulation stage's
+    statistics at the training radius ``a_p_train``: ``success_rate`` (the target disc
+    touched before the wall), ``T_w_mean``, ``T_w_std`` (over the wall arrivals).
+
+    ``comparisons``: (keys of the comparison, e.g. omega, noise_reading, pe_sim; a rollout
+    table of all its rows: the simulation stage's columns plus ``controller``,
+    ``pe_design`` (Pe_train for the learners), ``seed`` (NaN for the DP) and ``a_p``)."""
+    import pandas as pd
+
+    from sabp.metrics import auto_t_min, metrics_by_group, summary_table
+
+    rows = []
+    by = ["controller", "pe_design", "seed"]
+    for keys, rollouts in comparisons:
+        frame = rollouts.copy()
+        frame["seed"] = frame["seed"].fillna(_NO_SEED).astype(np.int64)
+        frame["pe_design"] = frame["pe_design"].astype(float)
+        summary = summary_table(frame, by=[*by, "a_p"])
+        t_min = auto_t_min(summary, t_max)  # over every row of the comparison together
+        esm = metrics_by_group(frame, by, t_min=t_min, t_max=t_max, bins=bins,
+                               early_arrivals=early_arrivals).esm
+        per_row = (esm.groupby(by, sort=False)
+                   .agg(esm_mean=("esm", "mean"), n_radii=("esm", "count"),
+                        t_min=("t_min", "first"))
+                   .reset_index())
+        at_ref = summary[np.isclose(summary["a_p"].astype(float), a_p_train)]
+        at_ref = at_ref[[*by, "n", "frac_target", "T_w_mean", "T_w_std"]].rename(
+            columns={"n": "trajectories", "frac_target": "success_rate"})
+        part = per_row.merge(at_ref, on=by, how="left")
+        part["a_p_train"] = float(a_p_train)
+        for k, v in reversed(list(keys.items())):
+            part.insert(0, k, v)
+        rows.append(part)
+    if not rows:
+        return pd.DataFrame(columns=list(CLAIM6_COLUMNS))
+    out = pd.concat(rows, ignore_index=True)
+    key_cols = [c for c in out.columns if c not in CLAIM6_COLUMNS]
+    # qmdp by pe_design (inf first, the paper's ladder), then observe_psi, then the learners
+    order = {"qmdp": 0, "observe_psi": 1, LEARNER: 2}
+    out["_c"] = out["controller"].map(lambda c: order.get(c, len(order)))
+    out["_p"] = -out["pe_design"].astype(float)
+    out = out.sort_values([*key_cols, "_c", "_p", "seed"], kind="stable")
+    out["seed"] = out["seed"].astype(float).where(out["seed"] != _NO_SEED, math.nan)
+    out["trajectories"] = out["trajectories"].astype("Int64")
+    return out[[*key_cols, *CLAIM6_COLUMNS]].reset_index(drop=True)
+
+
+def claim6_ladder(table: Any, level: float = 0.95):
+    """Per (comparison, controller, pe_design) of a claim-6 table: ``esm_mean`` averaged
+    over its rows (seeds for the learners, one row for a DP rung), ``n_seeds``, the std and
+    a ``level`` t-interval over seeds (``esm_lo``, ``esm_hi``; NaN with one row)."""
+    key_cols = [c for c in table.columns if c not in CLAIM6_COLUMNS]
+    by = [*key_cols, "controller", "pe_design"]
+    g = table.groupby(by, sort=False, dropna=False)["esm_mean"]
+    out = g.agg(esm="mean", esm_std="std", n_seeds="count").reset_index()
+    n = out["n_seeds"].to_numpy(float)
+    quantile = np.array([t_quantile(0.5 + level / 2, int(max(k - 1, 1))) for k in n])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        half = quantile * out["esm_std"] / np.sqrt(n)
+    half = half.where(n > 1, math.nan)
+    out["esm_lo"], out["esm_hi"] = out["esm"] - half, out["esm"] + half
+    return out
+
+
+def _t_cdf(t: float, df: int) -> float:
+    """Student's t distribution function at ``t`` for a whole number of degrees of freedom
+    (the closed finite series of Abramowitz and Stegun 26.7.3-4)."""
+    theta = math.atan(abs(t) / math.sqrt(df))
+    c2 = math.cos(theta) ** 2
+    if df % 2:
+        term, total = math.cos(theta), 0.0
+        if df > 1:
+            total = term
+            for k in range(3, df - 1, 2):  # 2 4 ... (k - 1) / (1 3 ... k) cos^k
+                term *= c2 * (k - 1) / k
+                total += term
+        a = 2.0 / math.pi * (theta + math.sin(theta) * total)
+    else:
+        term, total = 1.0, 1.0
+        for k in range(2, df - 1, 2):  # 1 3 ... (k - 1) / (2 4 ... k) cos^k
+            term *= c2 * (k - 1) / k
+            total += term
+        a = math.sin(theta) * total
+    return 0.5 + math.copysign(a / 2.0, t)
+
+
+def t_quantile(p: float, df: int) -> float:
+    """The ``p`` quantile of Student's t with ``df`` (whole) degrees of freedom, by
+    bisection of :func:`_t_cdf` (to 1e-10; t(0.975, 2) = 4.3027)."""
+    if not 0.0 < p < 1.0 or df < 1:
+        raise ValueError(f"t_quantile needs 0 < p < 1 and df >= 1, got {p!r}, {df!r}")
+    lo, hi = -1.0, 1.0
+    while _t_cdf(lo, df) > p:
+        lo *= 2.0
+    while _t_cdf(hi, df) < p:
+        hi *= 2.0
+    while hi - lo > 1e-10:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _t_cdf(mid, df) < p else (lo, mid)
+    return 0.5 * (lo + hi)
