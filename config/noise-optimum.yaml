@@ -15,7 +15,9 @@
 # Run in a copy of the readings study's results:
 #   snakemake --cores 2 --configfile config/noise-optimum.yaml
 physics: {}
-training: {}      # the default learner
+training:         # the default learner (config/config.yaml's), as in config/readings.yaml
+  restarts: 2
+  pilot_episodes: 5000
 rollout: {trajectories: 2000, n_paths: 5, root_seed: 0}
 metrics: {bins: 201, t_min: auto, t_max: 20.0}
 astar:
@@ -33,10 +35,10 @@ studies:
     dense:
       pe_train: [500]
       a_p: [1.0]
-    cells:
+    cells:                # the default reading (paper_rates) and the two others
       - {}
       - {noise_reading: paper}
-      - {noise_reading: paper_rates}
+      - {noise_reading: rescaled}
 noise_optimum:
   pe: [1.0e+4, 1.0e+3, 100]
   trajectories: 10000

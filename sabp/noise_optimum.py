@@ -1158,7 +1158,7 @@ def claim6_table(comparisons: list[tuple[dict[str, Any], Any]], t_max: float, bi
     ``pe_design`` (Pe_train for the learners), ``seed`` (NaN for the DP) and ``a_p``)."""
     import pandas as pd
 
-    from sabp.metrics import auto_t_min, metrics_by_group, summary_table
+    from sabp.metrics import comparison_metrics
 
     rows = []
     by = ["controller", "pe_design", "seed"]
@@ -1166,10 +1166,10 @@ def claim6_table(comparisons: list[tuple[dict[str, Any], Any]], t_max: float, bi
         frame = rollouts.copy()
         frame["seed"] = frame["seed"].fillna(_NO_SEED).astype(np.int64)
         frame["pe_design"] = frame["pe_design"].astype(float)
-        summary = summary_table(frame, by=[*by, "a_p"])
-        t_min = auto_t_min(summary, t_max)  # over every row of the comparison together
-        esm = metrics_by_group(frame, by, t_min=t_min, t_max=t_max, bins=bins,
-                               early_arrivals=early_arrivals).esm
+        # one comparison: every row of it on the edges of the auto rule over all of them
+        m = comparison_metrics(frame, comparison_keys=[], group_keys=by, t_min="auto",
+                               t_max=t_max, bins=bins, early_arrivals=early_arrivals)
+        summary, esm = m.summary, m.esm
         per_row = (esm.groupby(by, sort=False)
                    .agg(esm_mean=("esm", "mean"), n_radii=("esm", "count"),
                         t_min=("t_min", "first"))
@@ -1204,48 +1204,8 @@ def claim6_ladder(table: Any, level: float = 0.95):
     by = [*key_cols, "controller", "pe_design"]
     g = table.groupby(by, sort=False, dropna=False)["esm_mean"]
     out = g.agg(esm="mean", esm_std="std", n_seeds="count").reset_index()
-    n = out["n_seeds"].to_numpy(float)
-    quantile = np.array([t_quantile(0.5 + level / 2, int(max(k - 1, 1))) for k in n])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        half = quantile * out["esm_std"] / np.sqrt(n)
-    half = half.where(n > 1, math.nan)
+    from sabp.stats import interval_half_width
+
+    half = interval_half_width(out["esm_std"], out["n_seeds"], level)
     out["esm_lo"], out["esm_hi"] = out["esm"] - half, out["esm"] + half
     return out
-
-
-def _t_cdf(t: float, df: int) -> float:
-    """Student's t distribution function at ``t`` for a whole number of degrees of freedom
-    (the closed finite series of Abramowitz and Stegun 26.7.3-4)."""
-    theta = math.atan(abs(t) / math.sqrt(df))
-    c2 = math.cos(theta) ** 2
-    if df % 2:
-        term, total = math.cos(theta), 0.0
-        if df > 1:
-            total = term
-            for k in range(3, df - 1, 2):  # 2 4 ... (k - 1) / (1 3 ... k) cos^k
-                term *= c2 * (k - 1) / k
-                total += term
-        a = 2.0 / math.pi * (theta + math.sin(theta) * total)
-    else:
-        term, total = 1.0, 1.0
-        for k in range(2, df - 1, 2):  # 1 3 ... (k - 1) / (2 4 ... k) cos^k
-            term *= c2 * (k - 1) / k
-            total += term
-        a = math.sin(theta) * total
-    return 0.5 + math.copysign(a / 2.0, t)
-
-
-def t_quantile(p: float, df: int) -> float:
-    """The ``p`` quantile of Student's t with ``df`` (whole) degrees of freedom, by
-    bisection of :func:`_t_cdf` (to 1e-10; t(0.975, 2) = 4.3027)."""
-    if not 0.0 < p < 1.0 or df < 1:
-        raise ValueError(f"t_quantile needs 0 < p < 1 and df >= 1, got {p!r}, {df!r}")
-    lo, hi = -1.0, 1.0
-    while _t_cdf(lo, df) > p:
-        lo *= 2.0
-    while _t_cdf(hi, df) < p:
-        hi *= 2.0
-    while hi - lo > 1e-10:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if _t_cdf(mid, df) < p else (lo, mid)
-    return 0.5 * (lo + hi)

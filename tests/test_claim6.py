@@ -188,7 +188,7 @@ def test_the_comparisons_of_a_config():
 
 
 def _tiny_claim6(**claim6):
-    section = {"pe_design": ["inf", 1000, 100], "noise_readings": ["rescaled"], **claim6}
+    section = {"pe_design": ["inf", 1000, 100], "noise_readings": ["paper_rates"], **claim6}
     return _tiny_with(noise_optimum={"pe": [100], "spacing": 2.0, "psi_nodes": 3,
                                      "claim6": section})
 
@@ -197,7 +197,7 @@ def test_a_good_section_passes_and_gets_its_defaults():
     cfg = _tiny_claim6()
     wg.check_config(cfg, _schema_validate)
     assert cfg["noise_optimum"]["claim6"] == {
-        "pe_design": ["inf", 1000, 100], "noise_readings": ["rescaled"], "observe_psi": [100],
+        "pe_design": ["inf", 1000, 100], "noise_readings": ["paper_rates"], "observe_psi": [100],
         "pe_sim": 100, "trajectories": 1000}
 
 
@@ -208,7 +208,7 @@ def test_a_good_section_passes_and_gets_its_defaults():
                                     r"noise readings of the runs"),
     ({"observe_psi": ["inf"]}, r"noise_optimum.claim6.observe_psi: inf is no psi-aware"),
     ({"pe_design": [100, 0.5]}, r"noise_optimum.claim6.pe_design = 0.5 under noise_reading "
-                              r"rescaled: .*cannot resolve"),
+                              r"paper_rates: .*cannot resolve"),
 ])
 def test_check_config_rejects_a_bad_section_naming_the_key(changes, message):
     with pytest.raises(wg.ConfigError, match=message):
@@ -235,14 +235,6 @@ def test_the_schema_rejects_bad_values(changes):
         wg.check_config(_tiny_claim6(**changes), _schema_validate)
 
 
-def test_t_quantile_is_students():
-    from sabp.noise_optimum import t_quantile
-
-    for df, ref in ((1, 12.7062), (2, 4.3027), (3, 3.1824), (4, 2.7764), (10, 2.2281)):
-        assert t_quantile(0.975, df) == pytest.approx(ref, abs=1e-4)
-    assert t_quantile(0.025, 4) == pytest.approx(-2.7764, abs=1e-4)
-
-
 def test_the_workflow_plans_the_claim6_jobs_and_rejects_a_bad_key(tmp_path):
     """A dry run of config/tiny.yaml with the section: the DP of each Pe, each rung's
     rollouts over the radii, the table and its figure; a bad value stops it before any job,
@@ -252,11 +244,11 @@ def test_the_workflow_plans_the_claim6_jobs_and_rejects_a_bad_key(tmp_path):
 
     work = copy_workflow(tmp_path / "wf")
     claim6 = {"pe_design": ["inf", 100], "observe_psi": [100], "trajectories": 5,
-              "noise_readings": ["rescaled"]}
+              "noise_readings": ["paper_rates"]}
     cfg = tiny_with(lambda c: c.update(noise_optimum={
         "pe": [100], "trajectories": 5, "spacing": 2.0, "psi_nodes": 3, "claim6": claim6}))
     jobs = planned(work, write_config(work, cfg))
-    cases = {pe: f"omega=1/noise_reading=rescaled/pe={pe}" for pe in ("inf", "100")}
+    cases = {pe: f"omega=1/noise_reading=paper_rates/pe={pe}" for pe in ("inf", "100")}
     assert {j for j in jobs if j.startswith("noise_optimum[")} == {
         f"noise_optimum[noise_optimum={c}]" for c in cases.values()}
     assert {j for j in jobs if j.startswith("noise_optimum_claim6_rollouts")} == {

@@ -41,7 +41,8 @@ def _arrival_panel(
     inset: bool = True,
 ) -> None:
     """<T_w> vs a_p with error bars (mean over seeds of the std over trajectories), a band of
-    the 95 % interval of the seeds' mean <T_w>, the argmin a*_p (red dashed) and an inset <Y_w> vs a_p."""
+    the 95 % interval of the seeds' mean <T_w>, the argmin a*_p (red dashed) and an inset
+    <Y_w> vs a_p."""
     ax.set_xlabel("$a_p$")
     ax.set_ylabel(r"$\langle\mathcal{T}_w\rangle$")
     ax.set_title(title, fontsize="small")
