@@ -132,7 +132,7 @@ def test_a_file_of_code_version_1_loads_as_its_model(tmp_path):
 
 
 def test_psi_chain_has_the_ou_moments():
-    p = PhysicsParams()
+    p = PhysicsParams(noise_reading="rescaled")  # alpha and 1 / Pe per our unit
     chain = psi_chain(p, 100.0, 1.0, NoiseOptimumSettings())
     law = chain.laws[-1]  # 20 time units from psi = 0: stationary
     var = law @ chain.nodes**2
@@ -248,7 +248,7 @@ def test_rescaled_at_large_pe_is_unchanged_by_the_step_model():
     """Under rescaled at Pe = 1e4 psi's fluctuation within a decision is tiny (lateral
     scatter 0.002 per decision): the predictions with and without it agree, the times
     within a quarter of a substep (the hit test's time quantum; measured: 0.1 substep)."""
-    p = small_rotating()
+    p = dataclasses.replace(small_rotating(), noise_reading="rescaled")
     new, old = (solve(p, OMEGA, 1e4, 1.0, NoiseOptimumSettings(spacing=0.5, within_step=w))
                 for w in (True, False))
     assert p.v0 * new.chain.integral_std < 0.003

@@ -67,7 +67,7 @@ def _psi_after(physics, pe, steps, n, seed=0):
 
 
 def test_reset_noise_variance_after_one_decision():
-    p = PhysicsParams(U0=0.0, heading_noise="reset")
+    p = PhysicsParams(U0=0.0, heading_noise="reset", noise_reading="rescaled")
     pe = 10.0
     n = 40000
     psi = _psi_after(p, pe, steps=3, n=n)
@@ -183,10 +183,11 @@ def test_each_noise_reading_gives_its_stationary_variance(reading, var_at_pe_100
     assert psi.var() == pytest.approx(var_at_pe_100, rel=5 * math.sqrt(2 / n) + 0.01)
 
 
-def test_the_default_reading_keeps_the_integrators_constants_bit_for_bit():
-    """Runs of today's reading keep their bytes: the same alpha and noise amplitude, to the
-    last bit, as the formula before the readings existed; and no noise at Pe = inf."""
-    p = PhysicsParams()
+def test_the_rescaled_reading_keeps_the_integrators_constants_bit_for_bit():
+    """Runs of the rescaled reading (the default before paper_rates) keep their bytes: the
+    same alpha and noise amplitude, to the last bit, as the formula before the readings
+    existed; and no noise at Pe = inf under any reading."""
+    p = PhysicsParams(noise_reading="rescaled")
     integ = Integrator(p, math.pi, 1.0, 100.0, stop_at_wall=True, stop_at_target=False)
     dt = p.substep_dt
     assert integ.alpha == p.alpha

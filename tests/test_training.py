@@ -365,7 +365,7 @@ def test_the_pilot_choice_picks_the_better_of_two_hand_made_policies():
     # without the barrier, heading 0 (east) goes straight from S to G; heading 16 (north)
     # leaves the box: scored in the training MDP, noise-free or with its noise, the first is
     # better in whichever place it stands
-    physics = PhysicsParams(U0=0.0)
+    physics = PhysicsParams(U0=0.0, noise_reading="rescaled")  # the noise of the 0.4 below
     seq = np.random.SeedSequence(7)
     for pe, east_success in ((math.inf, 1.0), (1000.0, 0.4)):
         integrator = training_integrator(physics, math.pi, pe, 1.0)
