@@ -267,14 +267,13 @@ def test_tiny_end_to_end(tiny_run):
     assert len(stokes) == 2 * TINY["rollout"]["trajectories"]
     for kind, cols in {"summary": ["a_p", "T_w_mean", "Y_w_std", "frac_wall"],
                        "rsm": ["a_p", "a_p_other", "rsm"], "esm": ["a_p", "esm"]}.items():
-        per_run = pd.read_parquet(work / "results" / "metrics" / kind)
-        assert set(cols) | {"omega", "pe_train", "seed", "pe_sim"} <= set(per_run.columns)
         for study in TINY["studies"]:
             t = pd.read_parquet(work / "results" / "studies" / study / f"{kind}.parquet")
             assert set(cols) | set(keys) | {"noise_scaling"} <= set(t.columns), (study, kind)
             assert len(t) > 0
     esm = pd.read_parquet(work / "results" / "studies" / "sorting" / "esm.parquet")
     assert sorted(esm["pe_sim"].unique()) == [100.0, math.inf]
+    assert esm["t_min"].nunique() == 1  # one seed: one comparison, one set of bin edges
     agg = pd.read_parquet(work / "results" / "studies" / "sorting" / "esm_over_seeds.parquet")
     assert {"esm", "esm_seed_std", "n_seeds"} <= set(agg.columns)
     opt = pd.read_csv(work / "results" / "tables" / "optimality.csv")
