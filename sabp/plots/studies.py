@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 
-from sabp.params import PhysicsParams
+from sabp.params import NOISE_READINGS, PhysicsParams
 from sabp.plots.barrier import draw_barrier, snapshot_time
 from sabp.plots.output import save
 from sabp.plots.query import is_empty, over_seeds, select, values_present
@@ -258,6 +258,13 @@ NOISE_OPTIMUM_CONTROLLERS = {
 _CASE_CORE = ("omega", "noise_reading", "pe")
 
 
+def _readings_in_order(column: pd.Series) -> list[str]:
+    """The noise readings of a column, the package's in its order, then any other."""
+    present = list(dict.fromkeys(column))
+    return [r for r in NOISE_READINGS if r in present] + sorted(
+        r for r in present if r not in NOISE_READINGS)
+
+
 def _noise_optimum_cases(table: pd.DataFrame, s: dict[str, Any]) -> pd.DataFrame:
     """The rows of the figure's cases: omega = settings['omega'], the config's own physics
     (no A* axis: the case columns before ``controller`` other than omega, reading and Pe
@@ -284,7 +291,6 @@ def draw_noise_optimum(table: pd.DataFrame, paths: pd.DataFrame | None, physics:
     ``paths``: the DP's trajectories (``controller``, ``traj``, ``t``, ``x``, ``y``) with
     their case's ``omega``, ``noise_reading`` and ``pe``."""
     from sabp.noise_optimum import LEARNER
-    from sabp.params import NOISE_READINGS
 
     s = with_defaults(settings)
     rows = _noise_optimum_cases(table, s)
@@ -294,9 +300,7 @@ def draw_noise_optimum(table: pd.DataFrame, paths: pd.DataFrame | None, physics:
             fig, ax = plt.subplots(figsize=(width * 0.5, width * 0.3))
             no_data(ax, "no noise optimum")
             return fig
-        present = list(dict.fromkeys(rows["noise_reading"]))
-        readings = [r for r in NOISE_READINGS if r in present] + sorted(
-            r for r in present if r not in NOISE_READINGS)
+        readings = _readings_in_order(rows["noise_reading"])
         n = len(readings)
         fig, axes = plt.subplots(3, n, figsize=(width * min(1.0, 0.36 * n + 0.1), width * 1.05),
                                  squeeze=False, layout="constrained")
@@ -377,7 +381,6 @@ def draw_claim6_dp(table: pd.DataFrame, settings: dict[str, Any] | None = None) 
 
     ``table``: results/tables/claim6_dp.csv (``sabp.noise_optimum.claim6_table``)."""
     from sabp.noise_optimum import LEARNER, claim6_ladder
-    from sabp.params import NOISE_READINGS
 
     s = with_defaults(settings)
     width = s["fig_width"]
@@ -386,9 +389,7 @@ def draw_claim6_dp(table: pd.DataFrame, settings: dict[str, Any] | None = None) 
             fig, ax = plt.subplots(figsize=(width * 0.5, width * 0.3))
             no_data(ax, "no claim-6 table")
             return fig
-        present = list(dict.fromkeys(table["noise_reading"]))
-        readings = [r for r in NOISE_READINGS if r in present] + sorted(
-            r for r in present if r not in NOISE_READINGS)
+        readings = _readings_in_order(table["noise_reading"])
         n = len(readings)
         fig, axes = plt.subplots(1, n, figsize=(width * min(1.0, 0.42 * n + 0.1), width * 0.42),
                                  squeeze=False, layout="constrained", sharey=True)
