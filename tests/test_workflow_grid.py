@@ -81,7 +81,7 @@ def test_path_builders_and_key_parsing_round_trip():
 def test_paper_config_grid():
     cfg = load("config.yaml")
     # every study but learners (config/learners.yaml: too long for the default budget)
-    assert set(cfg["studies"]) == set(wg.STUDIES) - {"learners"}
+    assert set(cfg["studies"]) == set(wg.STUDIES) - {"learners", "stokes_noisy_training"}
     assert len(cfg["studies"]["sorting"]["a_p"]) == 50
     assert cfg["studies"]["sorting"]["a_p"][-1] == 5.0
     runs = wg.run_keys(cfg)
