@@ -26,13 +26,11 @@ default-resources:
 # caps every rule's threads (all rules use 1 now); raise it if a rule ever asks for more.
 cores: 1
 
-# Bundling: each (training run, pe_sim) component -- its rollouts over all radii plus the
-# group_metrics on them -- is one connected piece of the DAG; group-components packs
-# several such pieces into one SLURM job. The noise-free paths of all runs go into one job,
+# Bundling: the rollout job of each (training run, pe_sim), all its radii, is one piece of
+# the DAG; group-components packs several such pieces into one SLURM job. The noise-free paths of all runs go into one job,
 # and the aggregation tables, the optimality table and the figures into another.
 groups:
   rollout: rollouts
-  group_metrics: rollouts
   paths: paths
   noise_optimum: noise_optimum
   noise_optimum_rollouts: noise_optimum
