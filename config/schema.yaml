@@ -92,18 +92,39 @@ $defs:
               type: array
               minItems: 1
               items: {type: integer, minimum: 0}
+            trajectories:
+              description: the cell's own trajectories per radius, in place of the study's
+              type: integer
+              minimum: 1
           additionalProperties:
             anyOf:
               - {$ref: "#/$defs/finite"}
               - {type: string, pattern: "^[A-Za-z0-9_.+-]+$"}
+      trajectories:
+        description: >-
+          trajectories per radius of the study's rollouts, in place of rollout.trajectories
+          (a group that two studies list is simulated at the larger count)
+        type: integer
+        minimum: 1
       dense:
-        description: an extra grid that shares omega, pe_sim and seeds (Fig. 5d)
-        type: object
-        additionalProperties: false
-        minProperties: 1
-        properties:
-          pe_train: {$ref: "#/$defs/pe_list"}
-          a_p: {$ref: "#/$defs/radius_list"}
+        description: >-
+          an extra grid that shares omega, pe_sim and seeds (Fig. 5d), or a list of them;
+          one with `cells` extends the runs of those of the study's cells only
+        anyOf:
+          - {$ref: "#/$defs/dense"}
+          - {type: array, minItems: 1, items: {$ref: "#/$defs/dense"}}
+  dense:
+    type: object
+    additionalProperties: false
+    minProperties: 1
+    properties:
+      pe_train: {$ref: "#/$defs/pe_list"}
+      a_p: {$ref: "#/$defs/radius_list"}
+      cells:
+        description: cells of the study (each as written there) whose runs this grid extends
+        type: array
+        minItems: 1
+        items: {type: object}
   axis_values:
     type: array
     minItems: 1

@@ -200,7 +200,7 @@ def _noise_reading_problems(name: str, spec: Mapping[str, Any]) -> list[str]:
     if not named:
         return []
     pes = [_canon(parse_pe(p, f"studies.{name}.{k}"))
-           for grid in (spec, spec.get("dense") or {}) for k in ("pe_train", "pe_sim")
+           for grid in (spec, *dense_grids(name, spec)) for k in ("pe_train", "pe_sim")
            for p in grid.get(k) or []]
     if all(math.isinf(p) for p in pes):
         return [f"studies.{name}: {', '.join(named)} is set but pe_train and pe_sim are all "
@@ -445,6 +445,15 @@ class NoiseOptimumKey:
 NOISE_OPTIMUM_STUDY = "noisy_training"  # the study whose runs it serves
 
 
+def noise_optimum_runs(config: Mapping[str, Any]) -> list[RunKey]:
+    """The runs of the ``noisy_training`` study that the noise optima and claim 6's ladder
+    serve: the config's learner and physics but for the noise reading (the study's other
+    cells, a barrier strength or a learner of their own, would need a DP solve each or are
+    not the ladder's learner; docs/noise_optimum.md)."""
+    return [run for run in run_keys(config, NOISE_OPTIMUM_STUDY)
+            if all(name == "noise_reading" for name, _ in run.axes)]
+
+
 def noise_optimum_keys(config: Mapping[str, Any]) -> list[NoiseOptimumKey]:
     """The noise optima of a config: one per (A* search, noise reading) of the
     ``noisy_training`` study's runs and Pe of ``noise_optimum.pe``; none without the key."""
@@ -457,7 +466,7 @@ def noise_optimum_keys(config: Mapping[str, Any]) -> list[NoiseOptimumKey]:
     default_reading = (config.get("physics") or {}).get("noise_reading", DEFAULT_NOISE_READING)
     pes = [_canon(parse_pe(p, "noise_optimum.pe")) for p in section.get("pe") or []]
     out = set()
-    for run in run_keys(config, NOISE_OPTIMUM_STUDY):
+    for run in noise_optimum_runs(config):
         reading = dict(run.axes).get("noise_reading", default_reading)
         out.update(NoiseOptimumKey(run.astar, reading, pe) for pe in pes)
     return sorted(out)
@@ -476,7 +485,7 @@ def noise_optimum_learners(config: Mapping[str, Any]) -> dict[NoiseOptimumKey, l
 
     default_reading = (config.get("physics") or {}).get("noise_reading", DEFAULT_NOISE_READING)
     a_p = _canon(TrainingParams.from_dict(split_training(config.get("training"))[1]).a_p)
-    runs = run_keys(config, NOISE_OPTIMUM_STUDY)
+    runs = noise_optimum_runs(config)
     return {key: [RolloutKey(GroupKey(run, key.pe, FIXED), a_p) for run in runs
                   if run.astar == key.astar
                   and dict(run.axes).get("noise_reading", default_reading) == key.noise_reading]
@@ -567,7 +576,7 @@ def _claim6_learner_runs(config: Mapping[str, Any], astar: AStarKey,
     from sabp.params import DEFAULT_NOISE_READING
 
     default = (config.get("physics") or {}).get("noise_reading", DEFAULT_NOISE_READING)
-    runs = [r for r in run_keys(config, NOISE_OPTIMUM_STUDY) if r.astar == astar
+    runs = [r for r in noise_optimum_runs(config) if r.astar == astar
             and dict(r.axes).get("noise_reading", default) == reading]
     named = [r for r in runs if "noise_reading" in dict(r.axes)]
     return named or runs
@@ -594,7 +603,7 @@ def claim6_comparisons(config: Mapping[str, Any]) -> list[Claim6Comparison]:
     study_keys = rollout_keys(config, NOISE_OPTIMUM_STUDY)
     group_radii = radii_by_group(study_keys)
     out = []
-    astars = sorted({r.astar for r in run_keys(config, NOISE_OPTIMUM_STUDY)})
+    astars = sorted({r.astar for r in noise_optimum_runs(config)})
     for astar in astars:
         for reading in section.get("noise_readings") or []:
             runs = set(_claim6_learner_runs(config, astar, reading))
@@ -641,8 +650,7 @@ def _claim6_problems(config: Mapping[str, Any]) -> list[str]:
         problems.append(f"{where}: studies.{NOISE_OPTIMUM_STUDY}.a_p has one radius; the "
                         "ESM needs at least two")
     default = (config.get("physics") or {}).get("noise_reading", DEFAULT_NOISE_READING)
-    readings = {dict(r.axes).get("noise_reading", default)
-                for r in run_keys(config, NOISE_OPTIMUM_STUDY)}
+    readings = {dict(r.axes).get("noise_reading", default) for r in noise_optimum_runs(config)}
     bad = [r for r in section.get("noise_readings") or [] if r not in readings]
     if bad:
         problems.append(f"{where}.noise_readings {bad} are not noise readings of the runs of "
@@ -726,10 +734,24 @@ def _canon(value: float) -> float:
     return float(format_key(value)) if math.isfinite(float(value)) else math.inf
 
 
+def dense_grids(study: str, spec: Mapping[str, Any]) -> list[Mapping[str, Any]]:
+    """The study's ``dense`` sub-grids: one mapping, or a list of them (each may list the
+    ``cells`` of the study whose runs it extends; all cells where it lists none)."""
+    dense = spec.get("dense")
+    if not dense:
+        return []
+    if isinstance(dense, Mapping):
+        return [dense]
+    if not isinstance(dense, list) or not all(isinstance(d, Mapping) for d in dense):
+        raise ConfigError(f"studies.{study}.dense: expected a mapping or a list of mappings")
+    return list(dense)
+
+
 def study_grids(study: str, spec: Mapping[str, Any],
                 default_algorithm: str = DEFAULT_ALGORITHM) -> list[dict[str, list]]:
-    """The product grids of one study (the main one, and the ``dense`` sub-grid if any).
-    ``algorithm``: the study's learners, else ``default_algorithm`` (training.algorithm)."""
+    """The product grids of one study (the main one, and each ``dense`` sub-grid, whose
+    ``axes`` are those of its ``cells`` where it lists some). ``algorithm``: the study's
+    learners, else ``default_algorithm`` (training.algorithm)."""
     base = {
         "algorithm": list(spec.get("algorithm") or [default_algorithm]),
         "omega": [_canon(w) for w in spec["omega"]],
@@ -741,16 +763,43 @@ def study_grids(study: str, spec: Mapping[str, Any],
     }
     base["axes"] = study_axes(study, spec)
     grids = [base]
-    dense = spec.get("dense")
-    if dense:
+    for i, dense in enumerate(dense_grids(study, spec)):
+        where = f"studies.{study}.dense" + (f"[{i}]" if isinstance(spec["dense"], list) else "")
         sub = dict(base)
         if "pe_train" in dense:
-            sub["pe_train"] = [_canon(parse_pe(p, f"studies.{study}.dense.pe_train"))
+            sub["pe_train"] = [_canon(parse_pe(p, f"{where}.pe_train"))
                                for p in dense["pe_train"]]
         if "a_p" in dense:
             sub["a_p"] = [_canon(a) for a in dense["a_p"]]
+        if "cells" in dense:
+            sub["axes"] = _dense_cells_axes(study, spec, dense["cells"], where)
         grids.append(sub)
     return grids
+
+
+def _dense_cells_axes(study: str, spec: Mapping[str, Any], cells: Any,
+                      where: str) -> list[tuple[tuple[str, Any], ...]]:
+    """The axes of the study's cells that a dense sub-grid lists (each must be a cell)."""
+    study_cells = spec.get("cells")
+    if not study_cells:
+        raise ConfigError(f"{where}.cells: the study has no cells to choose from")
+    if not isinstance(cells, list) or not cells:
+        raise ConfigError(f"{where}.cells: expected a non-empty list of the study's cells")
+    by_cell = _axes_by_cell(study, spec)
+    out = []
+    for j, cell in enumerate(cells):
+        try:
+            index = [_cell_axes_only(c) for c in study_cells].index(_cell_axes_only(cell))
+        except (ValueError, AttributeError):
+            raise ConfigError(f"{where}.cells[{j}]: {cell!r} is not one of "
+                              f"studies.{study}.cells") from None
+        out += by_cell[index]
+    return out
+
+
+def _cell_axes_only(cell: Mapping[str, Any]) -> dict[str, Any]:
+    """A cell's axis values, without its options (its own seeds or trajectories)."""
+    return {k: v for k, v in cell.items() if k not in CELL_OPTIONS}
 
 
 def study_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, Any], ...]]:
@@ -773,7 +822,7 @@ def study_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, Any
             raise ConfigError(f"{where}: expected a mapping {{axis: value}}, got {cell!r}")
         values = []
         for name, raw in cell.items():
-            if name == CELL_SEEDS:  # the cell's own seeds (cell_seeds), not an axis
+            if name in CELL_OPTIONS:  # the cell's own seeds or trajectories, not axes
                 continue
             axis = AXES.get(name)
             if axis is None:
@@ -791,6 +840,16 @@ def study_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, Any
 
 
 CELL_SEEDS = "seeds"  # a cell's own seeds, in place of its study's
+CELL_TRAJECTORIES = "trajectories"  # a cell's own trajectories per radius, in place of its study's
+CELL_OPTIONS = (CELL_SEEDS, CELL_TRAJECTORIES)
+
+
+def _axes_by_cell(study: str, spec: Mapping[str, Any]) -> list[list[tuple]]:
+    """The combinations of axes (as ``study_axes`` gives them) of each of the study's cells."""
+    cells = spec.get("cells") or []
+    axes = study_axes(study, spec)
+    per_cell = len(axes) // len(cells) if cells else 0
+    return [axes[i * per_cell:(i + 1) * per_cell] for i in range(len(cells))]
 
 
 def cell_seeds(study: str, spec: Mapping[str, Any]) -> dict[tuple, list[int]]:
@@ -798,10 +857,8 @@ def cell_seeds(study: str, spec: Mapping[str, Any]) -> dict[tuple, list[int]]:
     own ``seeds`` (e.g. five where a verdict sits within three seeds' spread), with those
     seeds; the other combinations take the study's."""
     out: dict[tuple, list[int]] = {}
-    cells = spec.get("cells") or []
-    axes = study_axes(study, spec)
-    per_cell = len(axes) // len(cells) if cells else 0
-    for i, cell in enumerate(cells):
+    for i, (cell, combos) in enumerate(zip(spec.get("cells") or [], _axes_by_cell(study, spec),
+                                           strict=True)):
         if not isinstance(cell, Mapping) or CELL_SEEDS not in cell:
             continue
         seeds = cell[CELL_SEEDS]
@@ -809,9 +866,31 @@ def cell_seeds(study: str, spec: Mapping[str, Any]) -> dict[tuple, list[int]]:
                 isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in seeds)):
             raise ConfigError(f"studies.{study}.cells[{i}].seeds: expected a non-empty list "
                               f"of integers >= 0, got {seeds!r}")
-        for combo in axes[i * per_cell:(i + 1) * per_cell]:
+        for combo in combos:
             out[combo] = sorted(set(seeds))
     return out
+
+
+def cell_trajectories(study: str, spec: Mapping[str, Any],
+                      default: int) -> dict[tuple, int]:
+    """The trajectories per radius of every combination of axes of the study: its cell's
+    ``trajectories``, else the study's, else ``default`` (rollout.trajectories)."""
+    own = spec.get(CELL_TRAJECTORIES, default)
+    out = {combo: _trajectories(own, f"studies.{study}.trajectories")
+           for combo in study_axes(study, spec)}
+    for i, (cell, combos) in enumerate(zip(spec.get("cells") or [], _axes_by_cell(study, spec),
+                                           strict=True)):
+        if isinstance(cell, Mapping) and CELL_TRAJECTORIES in cell:
+            count = _trajectories(cell[CELL_TRAJECTORIES],
+                                  f"studies.{study}.cells[{i}].trajectories")
+            out.update(dict.fromkeys(combos, count))
+    return out
+
+
+def _trajectories(value: Any, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ConfigError(f"{where}: expected an integer >= 1, got {value!r}")
+    return value
 
 
 def _check_one_quantity(names: Iterable[str], where: str) -> None:
@@ -839,17 +918,27 @@ def _product_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, 
     return [tuple(zip(names, combo, strict=True)) for combo in product(*(lists[n] for n in names))]
 
 
-def study_rollouts(study: str, spec: Mapping[str, Any],
-                   default_algorithm: str = DEFAULT_ALGORITHM) -> list[RolloutKey]:
-    keys = set()
+def study_rollout_counts(study: str, spec: Mapping[str, Any],
+                         default_algorithm: str = DEFAULT_ALGORITHM,
+                         default_trajectories: int = 1) -> dict[RolloutKey, int]:
+    """The study's rollout jobs, each with its trajectories per radius (``cell_trajectories``;
+    ``default_trajectories``: rollout.trajectories)."""
+    counts: dict[RolloutKey, int] = {}
     own_seeds = cell_seeds(study, spec)
+    trajectories = cell_trajectories(study, spec, default_trajectories)
     for g in study_grids(study, spec, default_algorithm):
         for w, pt, ps, a, alg, axes in product(g["omega"], g["pe_train"], g["pe_sim"],
                                                g["a_p"], g["algorithm"], g["axes"]):
             ns = effective_noise_scaling(g["noise_scaling"], ps)
-            keys.update(RolloutKey(GroupKey(RunKey(w, pt, s, alg, axes), ps, ns), a)
-                        for s in own_seeds.get(axes, g["seeds"]))
-    return sorted(keys)
+            for s in own_seeds.get(axes, g["seeds"]):
+                key = RolloutKey(GroupKey(RunKey(w, pt, s, alg, axes), ps, ns), a)
+                counts[key] = max(counts.get(key, 0), trajectories[axes])
+    return counts
+
+
+def study_rollouts(study: str, spec: Mapping[str, Any],
+                   default_algorithm: str = DEFAULT_ALGORITHM) -> list[RolloutKey]:
+    return sorted(study_rollout_counts(study, spec, default_algorithm))
 
 
 def _studies(config: Mapping[str, Any], study: str | None) -> dict[str, Mapping[str, Any]]:
@@ -874,6 +963,22 @@ def rollout_keys(config: Mapping[str, Any], study: str | None = None) -> list[Ro
 
 def run_keys(config: Mapping[str, Any], study: str | None = None) -> list[RunKey]:
     return sorted({k.group.run for k in rollout_keys(config, study)})
+
+
+def group_trajectories(config: Mapping[str, Any]) -> dict[GroupKey, int]:
+    """The trajectories per radius of every rollout group: the most that a study (or cell)
+    listing one of its radii asks for (``trajectories`` of a study or a cell), else
+    rollout.trajectories. One job simulates a group's radii, so at one count."""
+    default = int(config["rollout"]["trajectories"])
+    algorithm = split_training(config.get("training"))[0]
+    out: dict[GroupKey, int] = {}
+    for name, spec in _studies(config, None).items():
+        for key, count in study_rollout_counts(name, spec, algorithm, default).items():
+            out[key.group] = max(out.get(key.group, 0), count)
+    for learners in noise_optimum_learners(config).values():
+        for key in learners:
+            out.setdefault(key.group, default)
+    return dict(sorted(out.items()))
 
 
 def radii_of_group(config: Mapping[str, Any], group: GroupKey) -> list[float]:

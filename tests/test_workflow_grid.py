@@ -502,29 +502,30 @@ def test_a_cell_may_have_its_own_seeds_and_a_top_level_list_replaces_them():
 def test_the_learners_beside_each_noise_optimum():
     """Every noisy_training run of a case's A* search and reading, at the case's Pe, at the
     training radius; rollout_keys adds those the study does not simulate, and nothing
-    without the noise_optimum key."""
+    without the noise_optimum key. Cells that change more than the noise reading (another
+    barrier, another learner) get no optimum and are not its learners."""
     spec = {"omega": [1], "pe_train": ["inf", 100], "pe_sim": [100], "a_p": [1, 2],
             "seeds": [0, 1], "cells": [{}, {"noise_reading": "paper"},
-                                       {"barrier_strength": 0.06}]}
+                                       {"barrier_strength": 0.06},
+                                       {"state_input": "xy_phase"}]}
     plain = {"studies": {"noisy_training": spec}}
     cfg = {**plain, "noise_optimum": {"pe": [1000, 100]}}
     learners = wg.noise_optimum_learners(cfg)
     assert sorted(k.path for k in learners) == [
-        "omega=1/barrier_strength=0.06/noise_reading=paper_rates/pe=100",
-        "omega=1/barrier_strength=0.06/noise_reading=paper_rates/pe=1000",
         "omega=1/noise_reading=paper/pe=100", "omega=1/noise_reading=paper/pe=1000",
         "omega=1/noise_reading=paper_rates/pe=100", "omega=1/noise_reading=paper_rates/pe=1000"]
     for case, rollouts in learners.items():
         assert len(rollouts) == 4  # two pe_train, two seeds
         for r in rollouts:
             assert (r.group.pe_sim, r.a_p, r.group.run.astar) == (case.pe, 1.0, case.astar)
+            assert "state_input" not in dict(r.group.run.axes)
             assert dict(r.group.run.axes).get("noise_reading", "paper_rates") == case.noise_reading
     paper = learners[wg.NoiseOptimumKey(wg.AStarKey(1.0), "paper", 1000.0)]
     assert wg.rollout_file(paper[0]) == ("results/rollouts/omega=1/pe_train=100/seed=0/"
                                          "noise_reading=paper/pe_sim=1000/a_p=1/rollout.parquet")
     # the study's own rollouts and, at Pe = 1000, one radius per run
     added = set(wg.rollout_keys(cfg)) - set(wg.rollout_keys(plain))
-    assert len(added) == 3 * 4 and {(k.group.pe_sim, k.a_p) for k in added} == {(1000.0, 1.0)}
+    assert len(added) == 2 * 4 and {(k.group.pe_sim, k.a_p) for k in added} == {(1000.0, 1.0)}
     assert wg.rollout_keys(cfg, "noisy_training") == wg.rollout_keys(plain, "noisy_training")
     assert wg.noise_optimum_learners(plain) == {}
 
@@ -544,3 +545,42 @@ def test_a_noisy_job_carries_its_noise_reading_and_a_noise_free_one_does_not():
     cell = wg.RunKey(1.0, math.inf, 0, axes=(("noise_reading", "paper"),))
     assert cell.physics({}) == {"noise_reading": "paper"}
     assert noisy.physics({"noise_reading": "rescaled"}) == {"noise_reading": "rescaled"}
+
+
+def test_a_study_or_cell_sets_its_own_trajectories_and_a_shared_group_takes_the_most():
+    """rollout.trajectories is the default; a study's ``trajectories`` replaces it, a cell's
+    replaces the study's, and a group that two studies list gets the larger count."""
+    spec = {**READINGS_STUDY, "trajectories": 300,
+            "cells": [{"trajectories": 1000}, {"noise_reading": "paper"}]}
+    counts = wg.study_rollout_counts("sorting", spec, default_trajectories=20)
+    by_axes = {k.group.run.axes: n for k, n in counts.items()}
+    assert by_axes == {(): 1000, (("noise_reading", "paper"),): 300}
+    other = {"omega": [1], "pe_train": ["inf"], "pe_sim": ["inf"], "a_p": [1.0],
+             "seeds": [0]}
+    config = {"rollout": {"trajectories": 20}, "studies": {"sorting": spec, "trajectories": other}}
+    groups = wg.group_trajectories(config)
+    shared = wg.GroupKey(wg.RunKey(1.0, math.inf, 0), math.inf)
+    assert groups[shared] == 1000  # the sorting study's default cell, not the default 20
+    alone = {"rollout": {"trajectories": 20}, "studies": {"trajectories": other}}
+    assert wg.group_trajectories(alone) == {shared: 20}
+    for bad in (0, 2.5, True):
+        where = "studies.sorting.cells[0].trajectories"
+        with pytest.raises(wg.ConfigError, match=re.escape(where)):
+            wg.study_rollout_counts("sorting", {**spec, "cells": [{"trajectories": bad}]})
+
+
+def test_a_dense_grid_per_cell():
+    """``dense`` may be a list of grids; one that lists ``cells`` extends those cells' runs
+    only; a cell it names must be one of the study's."""
+    spec = {"omega": [1], "pe_train": ["inf", 100], "pe_sim": [100], "a_p": [1, 2],
+            "seeds": [0], "cells": [{"trajectories": 50}, {"noise_reading": "paper"}],
+            "dense": [{"pe_train": [500], "a_p": [1]},
+                      {"pe_train": [200], "a_p": [1], "cells": [{"trajectories": 50}]}]}
+    runs = {(r.pe_train, r.axes) for r in
+            {k.group.run for k in wg.study_rollouts("noisy_training", spec)}}
+    paper = (("noise_reading", "paper"),)
+    assert runs == {(p, axes) for p in (math.inf, 100.0, 500.0) for axes in ((), paper)} | {
+        (200.0, ())}
+    bad = {**spec, "dense": [{"pe_train": [200], "cells": [{"noise_reading": "rescaled"}]}]}
+    with pytest.raises(wg.ConfigError, match=re.escape("studies.noisy_training.dense[0].cells[0]")):
+        wg.study_rollouts("noisy_training", bad)

@@ -39,6 +39,8 @@ wildcard_constraints:
 ROLLOUTS = wg.rollout_keys(config)
 ROLLOUTS_OF_STUDY = {s: wg.rollout_keys(config, s) for s in STUDY_NAMES}
 GROUPS = sorted({k.group for k in ROLLOUTS})
+# trajectories per radius of each group: rollout.trajectories, or a study's or cell's own
+GROUP_TRAJECTORIES = wg.group_trajectories(config)
 RUNS = sorted({g.run for g in GROUPS})
 NOISE_FREE_RUNS = [r for r in RUNS if math.isinf(r.pe_train)]  # optimality.csv covers these
 
@@ -93,10 +95,19 @@ def rollout_physics(wc):
     return wg.group_from_dir(wc.group).physics(PHYSICS)
 
 
+def rollout_settings(wc):
+    group = wg.group_from_dir(wc.group)
+    return {"trajectories": GROUP_TRAJECTORIES[group], "root_seed": ROLLOUT["root_seed"]}
+
+
 def rollout_runtime(n_radii):
     # minutes, for a rollout job of n_radii radii: about 1 CPU s per 10,000 trajectories
     # measured, 6x margin, plus process start
-    return int(math.ceil(5 + n_radii * ROLLOUT["trajectories"] * 1e-5))
+    def runtime(wc):
+        trajectories = GROUP_TRAJECTORIES[wg.group_from_dir(wc.group)]
+        return int(math.ceil(5 + n_radii * trajectories * 1e-5))
+
+    return runtime
 
 
 def rollout_group(wc):

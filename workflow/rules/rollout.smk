@@ -31,7 +31,7 @@ for _radii, _groups in wg.groups_by_radii(ROLLOUTS).items():
             group="|".join(re.escape(wg.group_dir(g)) for g in _groups),
         params:
             physics=rollout_physics,
-            rollout={"trajectories": ROLLOUT["trajectories"], "root_seed": ROLLOUT["root_seed"]},
+            rollout=rollout_settings,
             code_version=ROLLOUT_CODE_VERSION,
         log:
             "logs/{group}.log",
