@@ -39,6 +39,9 @@ except ConfigError as err:
     raise WorkflowError(f"Error in config: {err}") from None
 
 
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/train.smk"
 include: "workflow/rules/rollout.smk"
@@ -46,6 +49,7 @@ include: "workflow/rules/astar.smk"
 include: "workflow/rules/noise_optimum.smk"
 include: "workflow/rules/metrics.smk"
 include: "workflow/rules/plots.smk"
+include: "workflow/rules/results.smk"
 
 
 localrules:
@@ -62,3 +66,4 @@ rule all:
         ["results/tables/noise_optimum.csv"] if NOISE_OPTIMA else [],
         ["results/tables/claim6_dp.csv"] if CLAIM6 else [],
         [wg.paths_file(r) for r in RUNS],
+        "results/results.md",

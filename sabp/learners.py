@@ -79,7 +79,7 @@ class Learner:
     ``algorithm_class``: the import path of its algorithm class ("stable_baselines3:PPO",
     "sb3_contrib:TRPO"), for learners that wrap one. ``code_version``: bump it to retrain the
     learner's runs after a change of its module that changes results (with
-    ``TRAIN_CODE_VERSION`` of workflow/rules/train.smk, a param of its jobs; ours: that alone).
+    ``TRAIN`` of sabp/versions.py, a param of its jobs; ours: that alone).
     """
 
     name: str

@@ -72,11 +72,12 @@ def parse_jobs(text: str) -> set[str]:
     return {f"{r}[{w}]" for r, w in jobs if r != "all"}
 
 
-def planned(workdir: Path, configfile: str | None, *extra: str) -> set[str]:
+def planned(workdir: Path, configfile: str | None, *extra: str,
+            env: dict | None = None) -> set[str]:
     args = ["-n", "--cores", "2", *extra]
     if configfile:
         args += ["--configfile", configfile]
-    proc = snakemake(workdir, *args)
+    proc = snakemake(workdir, *args, env=env)
     return parse_jobs(proc.stdout + proc.stderr)
 
 
@@ -110,7 +111,8 @@ def aggregate(*studies):
 
 
 def plots(*names):
-    return {f"plot_{n}[]" for n in names}
+    # a figure redrawn renders the results document again (it lists the figures)
+    return {f"plot_{n}[]" for n in names} | {"results_document[]"}
 
 
 # --------------------------------------------------------------------------------------------
@@ -160,7 +162,7 @@ def test_paper_config_job_counts(tmp_path):
         # + stokes 2 Pe_sim) x 3 seeds + dense 4 Pe_train x 3 seeds + trajectories w=1/2... -
         # one job per (run, Pe_sim) for all its radii: 1962 radius files
         "rollout": 51,
-        "aggregate": 6, "optimality": 1, "claims": 1,
+        "aggregate": 6, "optimality": 1, "claims": 1, "results_document": 1,
         **{p: 1 for p in PLOTS},
     }
     assert not (work / "results").exists()
@@ -288,6 +290,14 @@ def test_tiny_end_to_end(tiny_run):
     for run_dir in (work / "results" / "train").glob("omega=*/pe_train=*/seed=*"):
         assert {"policy.pt", "policy.npz", "train_log.parquet"} <= {p.name for p in
                                                                      run_dir.iterdir()}
+    # the results document: rendered from the run's tables, each claim's verdict in it
+    document = (work / "results" / "results.md").read_text()
+    assert document.startswith("# Results") and "## Provenance" in document
+    for row in claims.itertuples():
+        assert f"### Claim {row.id}: {row.claim}" in document
+    assert (work / "results" / "document" / "claims.csv").read_text() == (
+        work / "results" / "tables" / "claims.csv").read_text()
+    assert "<table>" in (work / "results" / "results.html").read_text()
     # the report builds
     snakemake(work, "--configfile", "config/tiny.yaml", "--report", "report.html")
     assert (work / "report.html").stat().st_size > 10000
@@ -421,14 +431,14 @@ def test_rollout_setting_reruns_rollouts_never_training(tiny_copy):
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
     assert counts == {"rollout": 6, "aggregate": 6, "claims": 1,
                       "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
-                      "plot_noise_scaling": 1}
+                      "plot_noise_scaling": 1, "results_document": 1}
 
 
 def test_path_setting_reruns_paths_only(tiny_copy):
     cfg = tiny_with(lambda c: c["rollout"].update(n_paths=3))
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
     assert counts == {"paths": 4, "optimality": 1, "claims": 1, "plot_fig3": 1, "plot_fig6": 1,
-                      "plot_optimality": 1}
+                      "plot_optimality": 1, "results_document": 1}
 
 
 def test_plot_setting_reruns_plots_only(tiny_copy):
@@ -443,7 +453,7 @@ def test_metric_setting_reruns_the_study_tables_and_what_follows(tiny_copy):
     counts = rules_of(planned(tiny_copy, write_config(tiny_copy, cfg)))
     assert counts == {"aggregate": 6, "claims": 1, "plot_fig4": 1,
                       "plot_fig5": 1, "plot_fig6": 1, "plot_esm_vs_omega": 1,
-                      "plot_noise_scaling": 1}
+                      "plot_noise_scaling": 1, "results_document": 1}
 
 
 def test_readings_cells_run_only_their_jobs_and_decide_the_claims_per_reading(tiny_copy):
@@ -528,7 +538,8 @@ def test_adding_a_barrier_strength_runs_exactly_its_new_jobs(tiny_copy):
                     | {rollout(w, "inf", "inf", (1, 2), seed="0/barrier_strength=0.8")
                        for w in (0, 1)}
                     | {"aggregate[study=phase_diagram]", "optimality[]", "plot_optimality[]",
-                       "claims[]", "plot_training_curves[]", "plot_phase_diagram[]"})
+                       "claims[]", "plot_training_curves[]", "plot_phase_diagram[]",
+                       "results_document[]"})
     # the run's physics: lambda through friction_ratio, recorded in its policy's metadata
     snakemake(tiny_copy, "--cores", "2", "--configfile", write_config(tiny_copy, cfg))
     run = tiny_copy / "results" / "train" / "omega=1" / "pe_train=inf" / "seed=0"
@@ -581,16 +592,21 @@ def test_a_new_figure_is_a_function_and_a_registry_entry(tiny_copy):
 
 
 def test_code_version_bump_reruns_its_stage(tiny_copy):
-    rules = tiny_copy / "workflow" / "rules" / "metrics.smk"
-    text = rules.read_text()
-    version = re.search(r"METRICS_CODE_VERSION = (\d+)\n", text)
+    # the versions live in the package: a copy of it first on the path
+    shutil.copytree(REPO / "sabp", tiny_copy / "sabp",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    versions = tiny_copy / "sabp" / "versions.py"
+    text = versions.read_text()
+    version = re.search(r"\nMETRICS = (\d+)\n", text)
     assert version
-    rules.write_text(text.replace(version.group(0),
-                                  f"METRICS_CODE_VERSION = {int(version.group(1)) + 1}\n"))
-    counts = rules_of(planned(tiny_copy, "config/tiny.yaml"))
+    versions.write_text(text.replace(version.group(0),
+                                     f"\nMETRICS = {int(version.group(1)) + 1}\n"))
+    env = {"PYTHONPATH": os.pathsep.join([str(tiny_copy), os.environ.get("PYTHONPATH", "")])}
+    counts = rules_of(planned(tiny_copy, "config/tiny.yaml", env=env))
     assert counts == {"aggregate": 6, "optimality": 1,
                       "claims": 1, "plot_fig4": 1, "plot_fig5": 1, "plot_fig6": 1,
-                      "plot_optimality": 1, "plot_esm_vs_omega": 1, "plot_noise_scaling": 1}
+                      "plot_optimality": 1, "plot_esm_vs_omega": 1, "plot_noise_scaling": 1,
+                      "results_document": 1}
 
 
 def test_training_setting_retrains(tiny_copy):

@@ -1,7 +1,6 @@
 # A* shortest-time path of the noise-free particle per omega and physics (Fig. 3, optimality
 # table): the `astar` wildcard is the search's key folders, omega=<w>[/<physics axis>=<v>...].
-# Bump ASTAR_CODE_VERSION after a change of sabp/astar.py that changes results.
-ASTAR_CODE_VERSION = 1
+# ASTAR_CODE_VERSION: sabp/versions.py.
 
 
 rule astar:

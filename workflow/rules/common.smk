@@ -5,6 +5,7 @@ import os
 import re
 
 import sabp.workflow_grid as wg
+from sabp import versions
 from sabp.figures import load_registry
 from sabp.learners import LEARNERS, get_learner
 from sabp.params import PhysicsParams, TrainingParams, format_key, split_training
@@ -230,8 +231,46 @@ def figure_params(figure):
     return {name: known[name]() for name in figure.params}
 
 
+def results_tables():
+    # the tables of results/tables that the config makes (read after every rule file)
+    return (
+        (["results/tables/claims.csv"] if CLAIM_STUDIES else [])
+        + (["results/tables/optimality.csv"] if NOISE_FREE_RUNS else [])
+        + [f"results/tables/{file}" for f in DRAWN for file in f.tables.values()]
+        + (["results/tables/noise_optimum.csv"] if NOISE_OPTIMA else [])
+        + (["results/tables/claim6_dp.csv"] if CLAIM6 else [])
+    )
+
+
+def study_benchmarks():
+    # per study, the benchmark files of its jobs (training, rollouts, paths, its tables)
+    out = {}
+    for study in STUDY_NAMES:
+        runs = study_runs(study)
+        groups = sorted({k.group for k in ROLLOUTS_OF_STUDY[study]})
+        out[study] = (
+            [f"logs/benchmarks/train/{r.path}.tsv" for r in runs]
+            + [f"logs/benchmarks/paths/{r.path}.tsv" for r in runs]
+            + [f"logs/benchmarks/{wg.group_dir(g)}.tsv" for g in groups]
+            + [f"logs/benchmarks/studies/{study}/aggregate.tsv"]
+        )
+    if NOISE_OPTIMA:
+        out["noise_optimum"] = [f"logs/benchmarks/noise_optimum/{k.path}.tsv"
+                                for k in NOISE_OPTIMA]
+    return out
+
+
 def hist_radii():
     return [float(a) for a in PLOTS["hist_radii"]]
 
 
 CONDA_ENV = "../envs/sabp.yaml"
+# the stages' code versions (one home: sabp/versions.py)
+TRAIN_CODE_VERSION = versions.TRAIN
+ROLLOUT_CODE_VERSION = versions.ROLLOUT
+PATHS_CODE_VERSION = versions.PATHS
+ASTAR_CODE_VERSION = versions.ASTAR
+NOISE_OPTIMUM_CODE_VERSION = versions.NOISE_OPTIMUM
+METRICS_CODE_VERSION = versions.METRICS
+CLAIMS_CODE_VERSION = versions.CLAIMS
+PLOTS_CODE_VERSION = versions.PLOTS

@@ -1,17 +1,12 @@
 # Metrics per study from its rollout files: per-radius summaries, and the histograms, RSM and
 # ESM of each (run, pe_sim) over the study's radii, every comparison of a seed on common bins
-# (docs/metrics.md), then aggregated over seeds. Bump METRICS_CODE_VERSION after a change of
-# sabp/metrics.py or of these scripts that changes results.
-# 2: common bins per comparison; T_w quantiles in the summary; no per-group metric files.
-METRICS_CODE_VERSION = 2
+# (docs/metrics.md), then aggregated over seeds. METRICS_CODE_VERSION, CLAIMS_CODE_VERSION:
+# sabp/versions.py.
 # The histograms' settings; early_arrivals only where not the default, so that results made
 # before the setting existed stay up to date.
 RSM_SETTINGS = {k: METRICS[k] for k in ("bins", "t_min", "t_max")}
 if METRICS.get("early_arrivals", "clip") != "clip":
     RSM_SETTINGS["early_arrivals"] = METRICS["early_arrivals"]
-# Bump CLAIMS_CODE_VERSION after a change of sabp/claims.py (reruns the claims table only).
-# 3: columns seeds_holding and per_seed. 4: effects with intervals and interval verdicts.
-CLAIMS_CODE_VERSION = 4
 # studies whose tables the claims of the paper are checked against (sabp/claims.py)
 CLAIM_STUDIES = [s for s in wg.CLAIM_STUDIES if s in STUDY_NAMES]
 # several cells of parameter axes in the claim studies (a readings study): the claims are
@@ -82,7 +77,8 @@ rule claims:
         ),
         paths=study_paths_files("static") if "static" in STUDY_NAMES else [],
     output:
-        "results/tables/claims.csv",
+        report("results/tables/claims.csv", category="Tables",
+               caption="../report/claims.rst"),
     params:
         pe_sim_noisy=100.0,  # the paper's noisy simulation (Fig. 4d-f, 5b-d)
         claims=CLAIMS,

@@ -3,9 +3,7 @@
 # searches; its controllers and the noise-free A* path simulated by the simulation stage; the
 # table results/tables/noise_optimum.csv. Only with a `noise_optimum` section in the config
 # (and a noisy_training study): without it these rules make no jobs.
-# Bump NOISE_OPTIMUM_CODE_VERSION after a change of sabp/noise_optimum.py that changes results.
-# 2: psi's fluctuation within a decision (NoiseOptimumSettings.within_step, default true).
-NOISE_OPTIMUM_CODE_VERSION = 2
+# NOISE_OPTIMUM_CODE_VERSION: sabp/versions.py.
 NOISE_OPTIMUM = wg.canonical(config.get("noise_optimum") or {})
 NOISE_OPTIMA = wg.noise_optimum_keys(config)
 # the learners beside each optimum: the noisy_training runs of its A* search and reading, at

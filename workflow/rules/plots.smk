@@ -1,9 +1,7 @@
 # The figures (seaborn), PNG and PDF, all in the report: one rule per entry of the registry
 # workflow/figures.yaml (sabp.figures), for the figures whose studies the config has. Each
-# rule gets the plot settings and the params its entry names. Bump PLOTS_CODE_VERSION after a
-# change of sabp/plots/, sabp/figures.py or workflow/scripts/plot.py to redraw every figure
-# (nothing upstream reruns).
-PLOTS_CODE_VERSION = 2
+# rule gets the plot settings and the params its entry names. PLOTS_CODE_VERSION:
+# sabp/versions.py (a bump redraws every figure; nothing upstream reruns).
 
 
 FIGURE_REGISTRY = load_registry(os.path.join(workflow.basedir, "workflow", "figures.yaml"))

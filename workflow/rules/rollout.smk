@@ -8,14 +8,7 @@
 # adding a radius simulates only the new one. docs/workflow.md, "Job sizes".
 # The noise-free greedy path per trained run (Fig. 3, Fig. 6a, the optimality table) is the
 # `paths` rule.
-# Bump ROLLOUT_CODE_VERSION after a change of sabp/rollout.py, sabp/env.py or sabp/physics.py
-# that changes results (reruns rollouts, paths and everything downstream, never training).
-# 3: actions from the factored von Mises layer (sabp.policy.low_rank_head), draw vectorised.
-# 4: the float32 forward pass (transposed layers, float32 tanh and exp) and counter-based
-#    float32 normals with a float32 heading sin/cos in the integrator (issue 23).
-ROLLOUT_CODE_VERSION = 4
-# Bump PATHS_CODE_VERSION after a change of workflow/scripts/paths.py (reruns paths onward).
-PATHS_CODE_VERSION = 2
+# ROLLOUT_CODE_VERSION, PATHS_CODE_VERSION: sabp/versions.py.
 
 
 for _radii, _groups in wg.groups_by_radii(ROLLOUTS).items():

@@ -1,10 +1,7 @@
 # Training: one run per (omega, pe_train, seed) and learner; one core. Rule train: ours (the
 # registry's default learner, no learner key in its paths); rule train_learner: the others.
-# Bump TRAIN_CODE_VERSION to retrain everything after a change of sabp/training.py (or the
-# script) that changes results, a learner's code_version (sabp/learners.py) to retrain its
-# runs: the workflow does not rerun on code edits (docs/workflow.md).
-# 3: the float32 forward pass and the counter-based noise of the episodes (issue 23).
-TRAIN_CODE_VERSION = 3
+# TRAIN_CODE_VERSION (sabp/versions.py; a learner's own: sabp/learners.py): the workflow
+# does not rerun on code edits (docs/workflow.md).
 
 
 rule train:
