@@ -65,5 +65,6 @@ rule all:
         ["results/tables/claims.csv"] if CLAIM_STUDIES else [],
         ["results/tables/noise_optimum.csv"] if NOISE_OPTIMA else [],
         ["results/tables/claim6_dp.csv"] if CLAIM6 else [],
+        ["results/tables/metric_sensitivity.csv"] if SENSITIVITY else [],
         [wg.paths_file(r) for r in RUNS],
         "results/results.md",

@@ -477,6 +477,12 @@ properties:
       t_max:
         $ref: "#/$defs/positive"
         default: 20.0
+      sensitivity:
+        description: >-
+          true: the claims recomputed under each T_min and early-arrivals variant from the
+          default cell's rollouts (rule metric_sensitivity, sabp.sensitivity;
+          results/tables/metric_sensitivity.csv); absent or false: no such job
+        type: boolean
       optimality_tolerance:
         description: >-
           a noise-free training has converged when T_DRL / T_A* <= 1 + tolerance (rotating

@@ -41,6 +41,7 @@ metrics:
   bins: 201
   t_min: auto
   t_max: 20.0
+  sensitivity: true       # the claims under each T_min and early-arrivals variant
 
 astar:
   resolution: {spacing: 0.25, steps_per_edge: 1}

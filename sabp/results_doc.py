@@ -36,7 +36,7 @@ NOT_COMPUTED = "not computed"
 # the tables a document can name: results/tables' own and the extracts (``extract``)
 TABLES = ("claims.csv", "readings.csv", "readings_training.csv", "optimality.csv",
           "noise_optimum.csv", "claim6_dp.csv", "learners.csv", "phase_diagram.csv",
-          "esm.csv")
+          "esm.csv", "metric_sensitivity.csv")
 # the extract of the studies' ESM: one row per (study, reading keys, pe_train, pe_sim)
 ESM_COLUMNS = ("study", "cell", "omega", "pe_train", "pe_sim", "noise_scaling", "esm_mean",
                "ci_low", "ci_high", "n_seeds")

@@ -47,6 +47,7 @@ TABLE_VERSIONS: dict[str, tuple[str, ...]] = {
     "learners.csv": ("TRAIN", "ROLLOUT", "PATHS", "ASTAR", "PLOTS"),
     "phase_diagram.csv": ("TRAIN", "ROLLOUT", "ASTAR", "METRICS", "PLOTS"),
     "esm.csv": ("TRAIN", "ROLLOUT", "METRICS"),
+    "metric_sensitivity.csv": ("TRAIN", "ROLLOUT", "PATHS", "ASTAR", "METRICS", "CLAIMS"),
 }
 
 

@@ -239,6 +239,7 @@ def results_tables():
         + [f"results/tables/{file}" for f in DRAWN for file in f.tables.values()]
         + (["results/tables/noise_optimum.csv"] if NOISE_OPTIMA else [])
         + (["results/tables/claim6_dp.csv"] if CLAIM6 else [])
+        + (["results/tables/metric_sensitivity.csv"] if SENSITIVITY else [])
     )
 
 

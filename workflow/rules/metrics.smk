@@ -95,3 +95,36 @@ rule claims:
         CONDA_ENV
     script:
         "../scripts/claims.py"
+
+
+# The claims under each T_min and early-arrivals variant (sabp.sensitivity), from the default
+# cell's rollouts of the claim studies: with metrics.sensitivity: true only.
+SENSITIVITY = bool(METRICS.get("sensitivity")) and bool(CLAIM_STUDIES)
+
+
+rule metric_sensitivity:
+    input:
+        # the default cell's rollouts of each claim study, by study
+        **{s: [wg.rollout_file(k) for k in ROLLOUTS_OF_STUDY[s] if not k.group.run.axes]
+           for s in CLAIM_STUDIES},
+        optimality=(["results/tables/optimality.csv"] if NOISE_FREE_RUNS else []),
+        paths=[wg.paths_file(r) for r in study_runs("static") if not r.axes],
+    output:
+        "results/tables/metric_sensitivity.csv",
+    params:
+        studies=CLAIM_STUDIES,
+        metrics={k: METRICS[k] for k in ("bins", "t_max")},
+        claims=CLAIMS,
+        code_version=(METRICS_CODE_VERSION, CLAIMS_CODE_VERSION),
+    log:
+        "logs/tables/metric_sensitivity.log",
+    benchmark:
+        "logs/benchmarks/tables/metric_sensitivity.tsv"
+    threads: 1
+    resources:
+        mem_mb=6000,
+        runtime=30,
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/metric_sensitivity.py"
