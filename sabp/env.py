@@ -1,4 +1,6 @@
-"""A batch of particles stepping through decisions: shared by training and simulation.
+"""A batch of particles stepping through decisions: the simulation stage's (sabp.rollout) and
+the noise optimum's controllers' (training steps its episodes in sabp.training; the Gymnasium
+environments are sabp.envs).
 
 ``Swarm`` keeps only the particles still running in compact arrays, so that the cost of a
 decision step is proportional to the particles left; finished particles are recorded once
