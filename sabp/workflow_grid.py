@@ -1004,11 +1004,29 @@ def groups_by_radii(keys: Iterable[RolloutKey]) -> dict[tuple[float, ...], list[
 
 
 def rollout_rule_name(radii: Iterable[float]) -> str:
-    """The name of the rollout rule of a set of radii: ``rollout_<n>r_<8 hex digits>`` (a
-    digest of the radii), the same whatever else the config holds."""
+    """The name of the rollout rule of a set of radii, from the radii alone (the same
+    whatever else the config holds): ``rollout_radius_1`` for one radius,
+    ``rollout_radii_0p1_to_5_by_0p1`` for an evenly spaced set, else
+    ``rollout_<n>_radii_<min>_to_<max>_<4 hex digits of the set>``."""
     radii = sorted({_canon(a) for a in radii})
-    text = ",".join(format_key(a) for a in radii)
-    return f"rollout_{len(radii)}r_{hashlib.sha256(text.encode()).hexdigest()[:8]}"
+
+    def text(a: float) -> str:
+        return format_key(a).replace(".", "p").replace("-", "m").replace("+", "")
+
+    if len(radii) == 1:
+        return f"rollout_radius_{text(radii[0])}"
+    steps = {_canon(b - a) for a, b in zip(radii, radii[1:], strict=False)}
+    if len(steps) == 1:
+        return f"rollout_radii_{text(radii[0])}_to_{text(radii[-1])}_by_{text(steps.pop())}"
+    digest = hashlib.sha256(",".join(format_key(a) for a in radii).encode()).hexdigest()[:4]
+    return f"rollout_{len(radii)}_radii_{text(radii[0])}_to_{text(radii[-1])}_{digest}"
+
+
+# the text of a group's folder (``group_dir``) as a regular expression of its structure, not
+# of the config's groups: a file's rule is then found without scanning every group (the
+# rollout rules tell their groups apart by their radii; rollout.smk)
+GROUP_DIR_REGEX = (r"rollouts(_[a-z]+)?/omega=[0-9][0-9.e+-]*/pe_train=(inf|[0-9][0-9.e+-]*)"
+                   rf"/seed=[0-9]+({KEY_FOLDER})*/pe_sim=(inf|[0-9][0-9.e+-]*)")
 
 
 # --------------------------------------------------------------------------------------------

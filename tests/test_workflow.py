@@ -371,7 +371,8 @@ def test_adding_a_radius_writes_only_the_new_files(tiny_copy):
                                         for g in groups}
     written = {f for f in before if after[f] != before[f]}
     assert not [f for f in written if f.startswith("results/rollouts")]
-    assert {f.split("/")[1] for f in written} == {"studies", "figures", "tables"}
+    assert {f.split("/")[1] for f in written} == {"studies", "figures", "tables", "document",
+                                                  "results.md", "results.html"}
     assert "results/figures/fig3_trajectories.png" not in written
 
     cfg["studies"]["sorting"]["a_p"].append(4.0)

@@ -286,9 +286,14 @@ def test_groups_by_radii_and_rollout_rule_names():
     # the name depends on the radii only (canonical values, any order)
     assert wg.rollout_rule_name([2, 1.0]) == wg.rollout_rule_name((1.0, 2.0000000000000004))
     assert wg.rollout_rule_name([1.0]) != wg.rollout_rule_name([1.0, 2.0])
-    assert wg.rollout_rule_name([1.0, 2.0]).startswith("rollout_2r_")
+    assert wg.rollout_rule_name([1.0]) == "rollout_radius_1"
+    assert wg.rollout_rule_name([0.1 * i for i in range(1, 51)]) == "rollout_radii_0p1_to_5_by_0p1"
+    odd = [0.2, 0.4, 1.0, 2.5]
+    assert re.fullmatch(r"rollout_4_radii_0p2_to_2p5_[0-9a-f]{4}", wg.rollout_rule_name(odd))
+    assert wg.rollout_rule_name(odd) != wg.rollout_rule_name([0.2, 0.5, 1.0, 2.5])
     for k in keys:
         assert wg.group_from_dir(wg.group_dir(k.group)) == k.group
+        assert re.fullmatch(wg.GROUP_DIR_REGEX, wg.group_dir(k.group))
         assert wg.rollout_file(k).startswith(f"results/{wg.group_dir(k.group)}/a_p=")
     stokes = [k.group for k in keys if k.group.noise_scaling == "stokes"][0]
     assert wg.group_dir(stokes) == "rollouts_stokes/omega=1/pe_train=inf/seed=0/pe_sim=100"

@@ -39,7 +39,8 @@ wildcard_constraints:
 
 ROLLOUTS = wg.rollout_keys(config)
 ROLLOUTS_OF_STUDY = {s: wg.rollout_keys(config, s) for s in STUDY_NAMES}
-GROUPS = sorted({k.group for k in ROLLOUTS})
+GROUP_RADII = wg.radii_by_group(ROLLOUTS)  # the radii each group simulates
+GROUPS = sorted(GROUP_RADII)
 # trajectories per radius of each group: rollout.trajectories, or a study's or cell's own
 GROUP_TRAJECTORIES = wg.group_trajectories(config)
 RUNS = sorted({g.run for g in GROUPS})
@@ -66,8 +67,16 @@ for _learner in LEARNERS.values():
     _learner.parse_settings(LEARNER_SETTINGS)
 
 
-def rollout_policy(wc):
-    return wg.train_file(wg.group_from_dir(wc.group).run, "policy.npz")
+def rollout_policy(radii):
+    # the input of the rollout rule of a set of radii: the group's policy where the group
+    # simulates that set, else a file that no rule makes (the job is dropped: rollout.smk)
+    def policy(wc):
+        group = wg.group_from_dir(wc.group)
+        if GROUP_RADII.get(group) != radii:
+            return f"results/{wc.group}: simulated by the rollout rule of its own radii"
+        return wg.train_file(group.run, "policy.npz")
+
+    return policy
 
 
 def run_physics(wc):
