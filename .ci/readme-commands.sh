@@ -10,18 +10,21 @@
 #   bash .ci/readme-commands.sh          # called by .ci/run after pytest; a few minutes
 #   SABP_README_KEEP=1 bash .ci/readme-commands.sh   # keep the temporary copy to inspect
 #
-# Every command is written here as the README has it, and checked to be in README.md word for
-# word (continuation lines joined), so that editing one without the other fails here. Where
-# the README runs the default config (the paper: 19 minutes), the run is on config/tiny.yaml
-# instead (`--configfile config/tiny.yaml` appended), or a dry run (`-n` appended).
+# Every command is written here as the README has it, and checked to be in README.md or
+# config/README.md (the shipped configs' commands) word for word (continuation lines joined),
+# so that editing one without the other fails here. Where the README runs the default config
+# (the paper: 19 minutes), the run is on config/tiny.yaml instead (`--configfile
+# config/tiny.yaml` appended), or a dry run (`-n` appended).
 # Exits non-zero, with the failing command's output, on the first failure.
 set -euo pipefail
 
 repo=$(cd "$(dirname "$0")/.." && pwd)
 tiny=(--configfile config/tiny.yaml)
 
-# README.md with its backslash-continued lines joined, to look commands up in
-readme=$(sed -e ':a' -e '/\\$/{N; s/\\\n[[:space:]]*//; ta' -e '}' "$repo/README.md")
+# README.md and config/README.md with their backslash-continued lines joined, to look
+# commands up in
+readme=$(sed -e ':a' -e '/\\$/{N; s/\\\n[[:space:]]*//; ta' -e '}' "$repo/README.md" \
+  "$repo/config/README.md")
 
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/sabp-readme.XXXXXX")
 if [[ ${SABP_README_KEEP:-0} == 1 ]]; then
@@ -41,9 +44,10 @@ fail() {
   exit 1
 }
 
-# in_readme TEXT: fail unless README.md has TEXT word for word
+# in_readme TEXT: fail unless README.md or config/README.md has TEXT word for word
 in_readme() {
-  grep -qF -- "$1" <<<"$readme" || fail "not in README.md (update it and this script together): $1"
+  grep -qF -- "$1" <<<"$readme" ||
+    fail "not in README.md or config/README.md (update it and this script together): $1"
 }
 
 # step TEXT [ARG...]: TEXT, a command of the README (checked), run with ARGs appended
@@ -100,7 +104,7 @@ run "$venv"
 expect "python is not the README venv's: $(command -v python)" \
   test "$(command -v python)" = "$work/.venv/bin/python"
 
-in_readme "pip install -e '.[workflow]' && snakemake --cores 2"
+in_readme "snakemake --cores 2"
 step "pip install -e '.[workflow]'"
 expect "snakemake is not the README venv's: $(command -v snakemake)" \
   test "$(command -v snakemake)" = "$work/.venv/bin/snakemake"
@@ -140,8 +144,8 @@ step "python -m sabp --help"
 expect "--help printed no usage" grep -q "^usage: python -m sabp" <(last_log)
 
 # ----------------------------------------------------------------------------- other configs
-# The README's longer runs (20 minutes to an hour each), as dry runs: their configs load,
-# validate and plan in this environment.
+# The longer runs of README.md and config/README.md (20 minutes to hours each), as dry
+# runs: their configs load, validate and plan in this environment.
 for cmd in "snakemake --cores 2" \
   "snakemake --cores 2 --configfile config/learner.yaml" \
   "snakemake --cores 2 --configfile config/learner.yaml config/paper-a2c.yaml" \
@@ -150,7 +154,11 @@ for cmd in "snakemake --cores 2" \
   "snakemake --cores 2 --configfile config/phase-diagram.yaml" \
   "snakemake --cores 2 --configfile config/readings.yaml" \
   "snakemake --cores 2 --configfile config/learners.yaml" \
-  "snakemake --cores 2 --configfile config/noise-optimum.yaml"; do
+  "snakemake --cores 2 --configfile config/noise-optimum.yaml" \
+  "snakemake --cores 2 --configfile config/paper-a2c.yaml" \
+  "snakemake --cores 2 --configfile config/learner-budget.yaml" \
+  "snakemake --cores 2 --configfile config/xy-phase-screen.yaml" \
+  "snakemake --cores 2 --configfile config/studies.yaml"; do
   step "$cmd" -n
 done
 
