@@ -3,7 +3,7 @@
 Prints figures; asserts nothing (the machines are shared and noisy: compare the ratios
 measured side by side in one run). Rates are per CPU second of this process (or of the child
 process, for the rollout), which a busy machine disturbs far less than wall time; the wall
-time is printed beside. Targets (issue 2): integrator >= 1e8 particle-substeps/s
+time is printed beside. Targets (the core's speed targets): integrator >= 1e8 particle-substeps/s
 on one core for 10,000 particles inside the barrier; one training of 20,000 episodes x 10
 trajectories in <= 5 minutes on one core; one radius (10,000 trajectories) in <= 2 s with
 process start.

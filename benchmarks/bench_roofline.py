@@ -304,7 +304,7 @@ def main() -> None:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--baseline", action="append",
                         help="git revision of an implementation to compare with (repeatable; "
-                             "default 8f49a4e, main before issue 23's kernels)")
+                             "default 8f49a4e, main before the float32 kernels)")
     parser.add_argument("--repeat", type=int, default=300,
                         help="short runs per piece (the shortest is kept)")
     parser.add_argument("--rounds", type=int, default=2,

@@ -1,4 +1,4 @@
-"""The default learner's acceptance figures per training budget (issue 23; docs/physics.md,
+"""The default learner's acceptance figures per training budget (docs/physics.md,
 "The learner's budget").
 
 Reads finished runs of ``config/learner-budget.yaml`` (the learner's acceptance run, 5 seeds,

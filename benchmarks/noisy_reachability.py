@@ -1,4 +1,4 @@
-"""Is a success rate of 0.95 reachable under the training noise? (issue 10, noisy training)
+"""Is a success rate of 0.95 reachable under the training noise? (noisy training)
 
 A controller that knows nothing of the barrier, steered in the training MDP itself: at every
 decision it takes the one of the 64 headings closest to the direction of the goal G

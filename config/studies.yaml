@@ -11,7 +11,8 @@
 #   Jobs that two studies share run once; a rollout group that two list is simulated at the
 #   larger count.
 # Run: snakemake --cores 2 --configfile config/studies.yaml
-# (a rerun resumes; the README gives the measured wall time per study)
+# (a rerun resumes; the provenance section of the results document, docs/results.md, gives
+# the jobs' time per study)
 physics: {}
 
 training:                 # the default learner (config/config.yaml's)

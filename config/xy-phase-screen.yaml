@@ -1,9 +1,9 @@
 # The learner without the goal direction (state_input: xy_phase, the paper's MDP) at w = pi:
 # which settings reach A*'s time (docs/physics.md, "Without the goal direction at w = pi").
-# One change to the default learner per cell, 3 seeds (8 for the entropy schedules of sessions
-# 11-13), 62 trainings: about 75 min on the idle 2-core machine (the session-13 cells' 19 took
-# 65 min beside other work). optimality.csv's extra_decisions tells the direct route (0) from
-# the second one (1) at w = pi.
+# One change to the default learner per cell, 3 seeds (8 for the entropy schedules of the
+# screen's later rounds), 62 trainings: about 75 min on the idle 2-core machine (the fourth
+# round's 19 trainings took 65 min beside other work, as recorded at 4e27003).
+# optimality.csv's extra_decisions tells the direct route (0) from the second one (1) at w = pi.
 # Run: snakemake --cores 2 --configfile config/xy-phase-screen.yaml  (results/tables/optimality.csv)
 physics: {}
 training: {state_input: xy_phase}
@@ -28,16 +28,18 @@ studies:
       - {trajectories_per_episode: 20}
       - {entropy_weight: 1.0e-2, concentration_gain_final: 100.0}
       - {gae_lambda: 0.95}
-      # Session 11: the entropy bonus ends earlier, so that the policy sharpens while the
-      # learning rate is still high (8 seeds: a screen needs more seeds than a verdict).
+      # Second round (0efd1b9): the entropy bonus ends earlier, so that the policy sharpens
+      # while the learning rate is still high (8 seeds: a screen needs more seeds than a verdict).
       - {entropy_weight: 1.0e-2, entropy_anneal_episodes: 10000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
       - {entropy_weight: 1.0e-2, entropy_anneal_episodes: 5000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
       - {entropy_weight: 1.0e-2, episodes: 40000, entropy_anneal_episodes: 20000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
-      # Session 12: 60,000 episodes (the learning rate and the gain schedules span them all),
-      # since the readings' one failed 40,000-episode run was still improving at its end.
+      # Third round (00fadb5): 60,000 episodes (the learning rate and the gain schedules span
+      # them all), since the readings' one failed 40,000-episode run was still improving at its
+      # end.
       - {entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
-      # Session 13: at 60,000 episodes 7 of 10 readings runs took a second route (a deeper dip
-      # below the peak, 1.011-1.020), at the bar. Which change finds the direct one every time?
+      # Fourth round (444256b): at 60,000 episodes 7 of 10 readings runs took a second route (a
+      # deeper dip below the peak, 1.011-1.020), at the bar. Which change finds the direct one
+      # every time?
       # (the softmax head stopped after 3 seeds: two of them missed, 1.049 and the target)
       - {policy_head: softmax, concentration_gain_final: 1.0, entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, seeds: [0, 1, 6]}
       - {entropy_weight: 1.0e-2, episodes: 60000, entropy_anneal_episodes: 20000, trajectories_per_episode: 20, seeds: [0, 1, 2, 3, 4, 5, 6, 7]}
