@@ -1,5 +1,5 @@
-"""The default learner's acceptance figures per training budget (issue 23; docs/physics.md,
-"The learner's budget").
+"""The default learner's acceptance figures per training budget (issue 23;
+docs/experiments/learner-budget.md).
 
 Reads finished runs of ``config/learner-budget.yaml`` (the learner's acceptance run, 5 seeds,
 at several ``episodes``; one working directory per rounding) and prints, per rounding and

@@ -1,4 +1,4 @@
-# The default learner's budget (issue 23; docs/physics.md, "The learner's budget"): the
+# The default learner's budget (issue 23; docs/experiments/learner-budget.md): the
 # learner's acceptance run (config/learner.yaml: every training the claims rest on, 5 seeds,
 # a_p = 1) at fewer episodes, every schedule scaled to the run's length (the learning rate,
 # the entropy weight and the gain reach their final values at the last episode). Run it under

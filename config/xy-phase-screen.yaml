@@ -1,5 +1,5 @@
 # The learner without the goal direction (state_input: xy_phase, the paper's MDP) at w = pi:
-# which settings reach A*'s time (docs/physics.md, "Without the goal direction at w = pi").
+# which settings reach A*'s time (docs/experiments/without-goal-direction.md).
 # One change to the default learner per cell, 3 seeds (8 for the entropy schedules of sessions
 # 11-13), 62 trainings: about 75 min on the idle 2-core machine (the session-13 cells' 19 took
 # 65 min beside other work). optimality.csv's extra_decisions tells the direct route (0) from

@@ -478,7 +478,7 @@ class VonMisesHead:
     episode e, ``rescale`` multiplies U and c by gain(e) / gain(e - 1). Adam's steps on U, c
     are then steps in logit units at every gain; a gain that multiplied the logits instead
     (logits = g B U) made each step move the logits g times further, late in the run when
-    the learning rate should be small (docs/physics.md, "What converges").
+    the learning rate should be small (docs/experiments/what-converges.md).
     """
 
     def __init__(self, network: Parameters, angles: np.ndarray):
