@@ -114,15 +114,22 @@ def write_parquet(df: pd.DataFrame, path: str | os.PathLike,
 def is_current(path: str | os.PathLike, metadata: dict[str, Any],
                inputs: Iterable[str | os.PathLike] = ()) -> bool:
     """Whether ``path`` is the file ``write_parquet(..., path, metadata)`` would write now:
-    a readable Parquet file whose provenance is exactly ``metadata``'s record, not older than
-    any of ``inputs`` (Snakemake's own criteria: the same settings, the same input files,
-    no input modified after it). A missing or unreadable file is not current."""
+    a readable Parquet file whose provenance is ``metadata``'s record (the package version
+    aside: the stages' code versions, in ``metadata``, say when results change), not older
+    than any of ``inputs`` (Snakemake's own criteria: the same settings, the same input
+    files, no input modified after it). A missing or unreadable file is not current."""
     try:
         stored = (pq.read_schema(path).metadata or {}).get(PROVENANCE_KEY)
         mtime = os.stat(path).st_mtime_ns
-    except (OSError, pa.ArrowException):
+        record = json.loads(stored) if stored is not None else None
+    except (OSError, pa.ArrowException, ValueError):
         return False
-    if stored != provenance_json(metadata):
+    if not isinstance(record, dict):
+        return False
+    record.pop("sabp_version", None)
+    wanted = json.loads(provenance_json(metadata))
+    wanted.pop("sabp_version", None)
+    if record != wanted:
         return False
     return all(os.stat(p).st_mtime_ns <= mtime for p in inputs)
 

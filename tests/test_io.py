@@ -89,6 +89,16 @@ def test_is_current_compares_provenance_and_input_times(tmp_path):
     assert is_current(out, meta, [src])
     assert is_current(out, {"settings": {"a": 1, "b": 2}, "stage": "test"}, [src])
     assert not is_current(out, {**meta, "stage": "other"}, [src])
+    # another package version alone does not make a file stale (the code versions do)
+    import sabp.io
+
+    version = sabp.io.__version__
+    try:
+        sabp.io.__version__ = "9.9.9"
+        assert is_current(out, meta, [src])
+        assert not is_current(out, {**meta, "code_version": 2}, [src])
+    finally:
+        sabp.io.__version__ = version
     later = out.stat().st_mtime_ns + 10**9
     os.utime(src, ns=(later, later))
     assert not is_current(out, meta, [src])  # an input newer than the result
