@@ -918,11 +918,45 @@ def _product_axes(study: str, spec: Mapping[str, Any]) -> list[tuple[tuple[str, 
     return [tuple(zip(names, combo, strict=True)) for combo in product(*(lists[n] for n in names))]
 
 
+def _run_order(run: RunKey) -> tuple:
+    """RunKey's order (its fields', as the dataclass compares them) as a plain tuple: sorting
+    by it gives the same order, faster (tuples compare in C)."""
+    return (run.omega, run.pe_train, run.seed, run.algorithm, run.axes)
+
+
+def _group_order(group: GroupKey) -> tuple:
+    return (_run_order(group.run), group.pe_sim, group.noise_scaling)
+
+
+def _rollout_order(key: RolloutKey) -> tuple:
+    return (_group_order(key.group), key.a_p)
+
+
+# Expanding a study is pure: the Snakefile asks for the same expansions many times while it is
+# read (every rule file, the noise optima, claim 6), so they are kept by the settings' text.
+_EXPANSIONS: dict[tuple, Any] = {}
+
+
+def _memo(kind: str, *parts: Any) -> tuple:
+    import json
+
+    return (kind, json.dumps(parts, sort_keys=True, default=repr))
+
+
 def study_rollout_counts(study: str, spec: Mapping[str, Any],
                          default_algorithm: str = DEFAULT_ALGORITHM,
                          default_trajectories: int = 1) -> dict[RolloutKey, int]:
     """The study's rollout jobs, each with its trajectories per radius (``cell_trajectories``;
     ``default_trajectories``: rollout.trajectories)."""
+    memo = _memo("counts", study, spec, default_algorithm, default_trajectories)
+    if memo not in _EXPANSIONS:
+        _EXPANSIONS[memo] = _study_rollout_counts(study, spec, default_algorithm,
+                                                  default_trajectories)
+    return dict(_EXPANSIONS[memo])
+
+
+def _study_rollout_counts(study: str, spec: Mapping[str, Any], default_algorithm: str,
+                          default_trajectories: int) -> dict[RolloutKey, int]:
     counts: dict[RolloutKey, int] = {}
     own_seeds = cell_seeds(study, spec)
     trajectories = cell_trajectories(study, spec, default_trajectories)
@@ -938,7 +972,7 @@ def study_rollout_counts(study: str, spec: Mapping[str, Any],
 
 def study_rollouts(study: str, spec: Mapping[str, Any],
                    default_algorithm: str = DEFAULT_ALGORITHM) -> list[RolloutKey]:
-    return sorted(study_rollout_counts(study, spec, default_algorithm))
+    return sorted(study_rollout_counts(study, spec, default_algorithm), key=_rollout_order)
 
 
 def _studies(config: Mapping[str, Any], study: str | None) -> dict[str, Mapping[str, Any]]:
@@ -951,18 +985,22 @@ def _studies(config: Mapping[str, Any], study: str | None) -> dict[str, Mapping[
 def rollout_keys(config: Mapping[str, Any], study: str | None = None) -> list[RolloutKey]:
     """Every rollout job (deduplicated over studies, with the learners beside the noise
     optima: ``noise_optimum_learners``), or those of one study."""
-    keys = set()
-    algorithm = split_training(config.get("training"))[0]
-    for name, spec in _studies(config, study).items():
-        keys.update(study_rollouts(name, spec, algorithm))
-    if study is None:
-        for learners in noise_optimum_learners(config).values():
-            keys.update(learners)
-    return sorted(keys)
+    memo = _memo("rollouts", config.get("studies"), config.get("training"),
+                 config.get("noise_optimum"), config.get("physics"), study)
+    if memo not in _EXPANSIONS:
+        keys = set()
+        algorithm = split_training(config.get("training"))[0]
+        for name, spec in _studies(config, study).items():
+            keys.update(study_rollout_counts(name, spec, algorithm))
+        if study is None:
+            for learners in noise_optimum_learners(config).values():
+                keys.update(learners)
+        _EXPANSIONS[memo] = sorted(keys, key=_rollout_order)
+    return list(_EXPANSIONS[memo])
 
 
 def run_keys(config: Mapping[str, Any], study: str | None = None) -> list[RunKey]:
-    return sorted({k.group.run for k in rollout_keys(config, study)})
+    return sorted({k.group.run for k in rollout_keys(config, study)}, key=_run_order)
 
 
 def group_trajectories(config: Mapping[str, Any]) -> dict[GroupKey, int]:
@@ -978,7 +1016,7 @@ def group_trajectories(config: Mapping[str, Any]) -> dict[GroupKey, int]:
     for learners in noise_optimum_learners(config).values():
         for key in learners:
             out.setdefault(key.group, default)
-    return dict(sorted(out.items()))
+    return dict(sorted(out.items(), key=lambda item: _group_order(item[0])))
 
 
 def radii_of_group(config: Mapping[str, Any], group: GroupKey) -> list[float]:
@@ -991,7 +1029,8 @@ def radii_by_group(keys: Iterable[RolloutKey]) -> dict[GroupKey, tuple[float, ..
     out: dict[GroupKey, set[float]] = {}
     for k in keys:
         out.setdefault(k.group, set()).add(k.a_p)
-    return {g: tuple(sorted(radii)) for g, radii in sorted(out.items())}
+    return {g: tuple(sorted(radii))
+            for g, radii in sorted(out.items(), key=lambda item: _group_order(item[0]))}
 
 
 def groups_by_radii(keys: Iterable[RolloutKey]) -> dict[tuple[float, ...], list[GroupKey]]:

@@ -158,12 +158,23 @@ def study_tables(study, *kinds):
     return [wg.study_file(study, kind) for kind in kinds]
 
 
+# the training rate the runtimes are sized from: 13,000 episodes (8,000 and a second pilot of
+# 5,000) of the default learner at w = pi in 68 s on the shared 2-core AMD EPYC (commit
+# c7557c7), early episodes being the long ones: about 190 episodes a second
+TRAIN_EPISODES_PER_S = 190
+TRAIN_SAFETY = 3
+
+
 def train_runtime(wildcards, attempt):
-    # minutes; a generous guess from the measured rate (docs/workflow.md), over the run's
-    # episodes and those of its restarts' other pilots
-    training = TrainingParams.from_dict(TRAINING)
+    # minutes: the run's own episodes and those of its other pilots (its study's axes
+    # applied) at the measured rate, times the safety factor and the attempt, plus start;
+    # a run with a wall-clock budget at least that budget
+    training = TrainingParams.from_dict(run_training(wildcards))
     episodes = training.episodes + (training.restarts - 1) * training.pilot_until
-    return int(30 + episodes * 0.02 * attempt)
+    seconds = TRAIN_SAFETY * episodes / TRAIN_EPISODES_PER_S
+    if training.wall_budget_s is not None:
+        seconds = max(seconds, 1.5 * training.wall_budget_s)
+    return int(math.ceil(5 + attempt * seconds / 60))
 
 
 def learner_settings(wc):
