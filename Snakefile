@@ -16,7 +16,7 @@ min_version("9.0")
 
 # workflow/envs/sabp.yaml (--software-deployment-method conda) installs this repository from
 # this variable, which pip expands: the Snakefile's folder, wherever the conda folder is.
-os.environ["SABP_REPOSITORY"] = os.path.abspath(workflow.basedir)
+os.environ.update(SABP_REPOSITORY=os.path.abspath(workflow.basedir))
 
 
 # A --configfile that defines `studies` is a whole config (quick.yaml, tiny.yaml); otherwise

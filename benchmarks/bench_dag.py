@@ -55,7 +55,8 @@ def main() -> None:
     ap.add_argument("--configfile", type=Path, default=None,
                     help="a config to scale instead of the paper grid")
     args = ap.parse_args()
-    print("| seeds | jobs | trainings | wall s | peak RSS MB | s per 1,000 jobs | MB per 1,000 jobs |")
+    print("| seeds | jobs | trainings | wall s | peak RSS MB | s per 1,000 jobs "
+          "| MB per 1,000 jobs |")
     print("|---|---|---|---|---|---|---|")
     for seeds in args.seeds:
         wall, rss, counts = dry_run(args.snakefile.resolve(), seeds, args.configfile)

@@ -68,8 +68,8 @@ for _learner in LEARNERS.values():
 
 
 def rollout_policy(radii):
-    # the input of the rollout rule of a set of radii: the group's policy where the group
-    # simulates that set, else a file that no rule makes (the job is dropped: rollout.smk)
+    # the input of the rollout rules, per set of radii; the group's policy where the group
+    # simulates that set, else a file that nothing makes (so the job is dropped, rollout.smk)
     def policy(wc):
         group = wg.group_from_dir(wc.group)
         if GROUP_RADII.get(group) != radii:
