@@ -22,8 +22,9 @@ import sys
 import yaml
 
 import sabp.workflow_grid as wg
+from sabp.learners import split_training
 from sabp.noise_optimum import LEARNER, claim6_ladder, claim6_table
-from sabp.params import TrainingParams, split_training
+from sabp.params import TrainingParams
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

@@ -36,8 +36,9 @@ import pandas as pd
 import yaml
 
 from sabp.astar import AStarResolution, astar_search
+from sabp.learners import split_training
 from sabp.metrics import optimality_table
-from sabp.params import PhysicsParams, TrainingParams, split_training
+from sabp.params import PhysicsParams, TrainingParams
 from sabp.policy import NumpyPolicy
 from sabp.training import greedy_target_time, train
 from sabp.workflow_grid import RunKey, study_axes

@@ -13,7 +13,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from sabp.learners import LearnerImportError, get_learner
+from sabp.learners import LearnerImportError, get_learner, split_training
 from sabp.params import (
     PhysicsParams,
     TrainingParams,
@@ -21,7 +21,6 @@ from sabp.params import (
     omega_key,
     omega_rad,
     parse_pe,
-    split_training,
 )
 
 

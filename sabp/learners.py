@@ -5,7 +5,7 @@ A learner is a module with a train function and a line in ``LEARNERS``: its name
 section of ``training`` holding its settings and the dataclass that parses it, the train
 function (an import path, so that this module imports none of the learners' dependencies),
 its budget, and, for a stable-baselines3-style learner, its algorithm class by import path.
-The command line (``sabp.cli``), ``sabp.params.split_training`` and the workflow's training
+The command line (``sabp.cli``), ``split_training`` and the workflow's training
 rules (workflow/rules/train.smk) dispatch through ``get_learner``.
 
 A train function is called as ``train(learner, physics, training, settings, omega, pe_train,
@@ -110,7 +110,7 @@ class Learner:
 
     def parse_settings(self, sections: Mapping[str, Any] | None) -> Any:
         """The learner's settings from the sections split off ``training``
-        (``sabp.params.split_training``); None for a learner without a section."""
+        (``split_training``); None for a learner without a section."""
         if self.settings is None:
             return None
         return self.settings.from_dict({**((sections or {}).get(self.section) or {}),
@@ -215,3 +215,19 @@ def get_learner(name: str) -> Learner:
 def settings_sections() -> tuple[str, ...]:
     """The keys of ``training`` that hold a learner's settings (not TrainingParams fields)."""
     return tuple(sorted({lr.section for lr in LEARNERS.values() if lr.section is not None}))
+
+
+def split_training(d: dict[str, Any] | None) -> tuple[str, dict[str, Any],
+                                                   dict[str, dict[str, Any]]]:
+    """A config's training section -> (algorithm, TrainingParams keys, the learners' sections).
+
+    ``algorithm`` (checked against ``LEARNERS``) and the learners' settings
+    sections (``sb3``: every key of ``settings_sections``, ``{}`` where absent)
+    are not fields of TrainingParams, so our A2C's settings (its jobs' params and its
+    checkpoints' fingerprint) do not change when they are set.
+    """
+    d = dict(d or {})
+    algorithm = d.pop("algorithm", DEFAULT_ALGORITHM)
+    get_learner(algorithm)
+    sections = {name: dict(d.pop(name, None) or {}) for name in settings_sections()}
+    return algorithm, d, sections

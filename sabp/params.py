@@ -406,24 +406,6 @@ class SB3Params:
         return out
 
 
-def split_training(d: dict[str, Any] | None) -> tuple[str, dict[str, Any],
-                                                   dict[str, dict[str, Any]]]:
-    """A config's training section -> (algorithm, TrainingParams keys, the learners' sections).
-
-    ``algorithm`` (checked against ``sabp.learners.LEARNERS``) and the learners' settings
-    sections (``sb3``: every key of ``sabp.learners.settings_sections``, ``{}`` where absent)
-    are not fields of TrainingParams, so our A2C's settings (its jobs' params and its
-    checkpoints' fingerprint) do not change when they are set.
-    """
-    from sabp.learners import get_learner, settings_sections
-
-    d = dict(d or {})
-    algorithm = d.pop("algorithm", DEFAULT_ALGORITHM)
-    get_learner(algorithm)
-    sections = {name: dict(d.pop(name, None) or {}) for name in settings_sections()}
-    return algorithm, d, sections
-
-
 def check_field_types(params: Any, section: str) -> None:
     """The type of every field of a params dataclass, from its annotation, checked once for
     all of them (bounds and choices are each ``__post_init__``'s): a number (``float``,

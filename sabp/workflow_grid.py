@@ -19,13 +19,13 @@ from dataclasses import dataclass
 from itertools import product
 from typing import Any
 
+from sabp.learners import split_training
 from sabp.params import (
     DEFAULT_ALGORITHM,
     format_key,
     omega_key,
     omega_rad,
     parse_pe,
-    split_training,
 )
 
 STUDIES = ("trajectories", "sorting", "noisy_training", "static", "omega_scan",

@@ -14,8 +14,15 @@ import yaml
 from sabp import learners
 from sabp.cli import main
 from sabp.io import write_parquet
-from sabp.learners import LEARNERS, Learner, LearnerImportError, get_learner, import_object
-from sabp.params import DEFAULT_ALGORITHM, SB3Params, TrainingParams, split_training
+from sabp.learners import (
+    LEARNERS,
+    Learner,
+    LearnerImportError,
+    get_learner,
+    import_object,
+    split_training,
+)
+from sabp.params import DEFAULT_ALGORITHM, SB3Params, TrainingParams
 from sabp.training import TrainResult
 from tests.conftest import constant_policy
 

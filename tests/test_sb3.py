@@ -14,7 +14,8 @@ pytest.importorskip("stable_baselines3")
 import torch  # noqa: E402
 
 from sabp.checkpoint import list_checkpoints  # noqa: E402
-from sabp.params import PhysicsParams, SB3Params, TrainingParams, split_training  # noqa: E402
+from sabp.learners import split_training  # noqa: E402
+from sabp.params import PhysicsParams, SB3Params, TrainingParams  # noqa: E402
 from sabp.policy import NumpyPolicy, n_features  # noqa: E402
 from sabp.sb3 import build_model, export_weights, sb3_settings, train_sb3  # noqa: E402
 from sabp.training import (  # noqa: E402

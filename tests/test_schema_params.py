@@ -23,7 +23,7 @@ from sabp.params import PhysicsParams, TrainingParams
 
 SCHEMA = yaml.safe_load((Path(__file__).parents[1] / "config" / "schema.yaml").read_text())
 # keys of a schema section that are not fields of its dataclass, and why
-NOT_FIELDS = {  # split off by sabp.params.split_training: the learner and its settings
+NOT_FIELDS = {  # split off by sabp.learners.split_training: the learner and its settings
     "training": {"algorithm", *settings_sections()},
 }
 # fields of a dataclass that its schema section does not offer, and why

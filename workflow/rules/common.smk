@@ -7,8 +7,8 @@ import re
 import sabp.workflow_grid as wg
 from sabp import versions
 from sabp.figures import load_registry
-from sabp.learners import LEARNERS, get_learner
-from sabp.params import PhysicsParams, TrainingParams, format_key, split_training
+from sabp.learners import LEARNERS, get_learner, split_training
+from sabp.params import PhysicsParams, TrainingParams, format_key
 
 
 # The key folders that follow the seed in a run's path (sabp.workflow_grid.RunKey.path): the
