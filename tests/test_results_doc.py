@@ -30,7 +30,8 @@ def test_the_committed_document_is_the_render_of_its_tables():
 # labels and references the template may hold: figure and claim labels, paper lines, code
 # spans (commands, file names) and images (figure files)
 _LABELS = [r"`[^`]*`", r"!\[[^\]]*\]\([^)]*\)", r"Fig\. ?\d+[a-f]?(-[a-f])?", r"l\. ?\d+",
-           r"[Cc]laims? \d+[a-c]?", r"Appendix [A-Z]"]
+           r"[Cc]laims? \d+[a-c]?", r"Appendix [A-Z]",
+           r"decisions? \d+(, \d+)*( and \d+)?"]  # docs/physics.md's numbered decisions
 
 
 def template_literals(text: str) -> list[str]:
