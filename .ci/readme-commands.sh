@@ -5,7 +5,7 @@
 # other commands: the tiny workflow run, the report, the recovery commands, the command line
 # (`train`, `rollout`, `--help`), the SLURM profile's dry run, and a dry run of every other
 # `snakemake` command of the README. The tests' environment (`.[workflow,test]`) cannot show
-# a package that only the test extra brings in (issue 27: pygments, for `--report`).
+# a package that only the test extra brings in (pygments, for `--report`, was one).
 #
 #   bash .ci/readme-commands.sh          # called by .ci/run after pytest; a few minutes
 #   SABP_README_KEEP=1 bash .ci/readme-commands.sh   # keep the temporary copy to inspect
