@@ -578,7 +578,8 @@ def draw(inputs, params, settings, out_stem, outputs):
 
 def test_a_new_figure_is_a_function_and_a_registry_entry(tiny_copy):
     """Adding a figure touches one module (its draw function) and the registry: the workflow
-    makes its rule, draws it after the tables it reads, and reruns nothing else."""
+    makes its rule, draws it after the tables it reads, and reruns nothing else but the
+    results document (which lists the run's figures)."""
     (tiny_copy / "extra_figure.py").write_text(EXTRA_FIGURE)
     registry = tiny_copy / "workflow" / "figures.yaml"
     registry.write_text(registry.read_text() + (
@@ -587,7 +588,7 @@ def test_a_new_figure_is_a_function_and_a_registry_entry(tiny_copy):
         "  draw: extra_figure:draw\n"))
     env = {"PYTHONPATH": os.pathsep.join([str(tiny_copy), os.environ.get("PYTHONPATH", "")])}
     jobs = planned(tiny_copy, "config/tiny.yaml")
-    assert jobs == {"plot_esm_histogram[]"}
+    assert jobs == {"plot_esm_histogram[]", "results_document[]"}
     snakemake(tiny_copy, "--cores", "1", "--configfile", "config/tiny.yaml", env=env)
     assert (tiny_copy / "results" / "figures" / "esm_histogram.png").stat().st_size > 0
 
