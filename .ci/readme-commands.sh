@@ -24,7 +24,7 @@ tiny=(--configfile config/tiny.yaml)
 # README.md and config/README.md with their backslash-continued lines joined, to look
 # commands up in
 readme=$(sed -e ':a' -e '/\\$/{N; s/\\\n[[:space:]]*//; ta' -e '}' "$repo/README.md" \
-  "$repo/config/README.md")
+  "$repo/config/README.md" "$repo/docs/workflow.md" "$repo/docs/cluster.md")
 
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/sabp-readme.XXXXXX")
 if [[ ${SABP_README_KEEP:-0} == 1 ]]; then
@@ -47,7 +47,7 @@ fail() {
 # in_readme TEXT: fail unless README.md or config/README.md has TEXT word for word
 in_readme() {
   grep -qF -- "$1" <<<"$readme" ||
-    fail "not in README.md or config/README.md (update it and this script together): $1"
+    fail "not in README.md, config/README.md, docs/workflow.md or docs/cluster.md (update it and this script together): $1"
 }
 
 # step TEXT [ARG...]: TEXT, a command of the README (checked), run with ARGs appended
@@ -161,5 +161,10 @@ for cmd in "snakemake --cores 2" \
   "snakemake --cores 2 --configfile config/studies.yaml"; do
   step "$cmd" -n
 done
+# docs/workflow.md's and docs/cluster.md's other commands (tests/test_docs_blocks.py checks
+# that every command of their shell blocks is one of this script's)
+step "snakemake -n --configfile config/quick.yaml"
+step "snakemake --profile profiles/slurm --configfile config/quick.yaml" -n
+step "snakemake --profile profiles/slurm" -n "${tiny[@]}"
 
 echo "readme: all $n_steps README commands passed in $((SECONDS - started)) s"

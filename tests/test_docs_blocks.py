@@ -52,3 +52,37 @@ def test_a_yaml_study_block_is_a_study_the_workflow_accepts():
                   "studies": wg.coerce_numbers(spec)}
         wg.check_config(config)
         assert wg.rollout_keys(config)
+
+
+def shell_commands(path) -> list[str]:
+    """The commands of a Markdown file's ```sh / ```bash blocks: comments cut, continued
+    lines joined, `export` lines (settings of the reader's cluster) left out."""
+    out = []
+    text = path.read_text()
+    for code in re.findall(r"^```(?:sh|bash)\n(.*?)^```", text, re.S | re.M):
+        code = re.sub(r"\\\n\s*", "", code)
+        for line in code.splitlines():
+            line = re.sub(r"\s+#.*$", "", line).strip()
+            if line and not line.startswith(("#", "export ")):
+                out.append(line)
+    return out
+
+
+SHELL_DOCS = [REPO / "README.md", REPO / "docs" / "workflow.md", REPO / "docs" / "cluster.md"]
+
+
+@pytest.mark.parametrize("path", SHELL_DOCS, ids=[p.name for p in SHELL_DOCS])
+def test_every_shell_command_of_the_docs_is_run_by_the_readme_check(path):
+    """.ci/readme-commands.sh (run by .ci/run) runs each command of these blocks, as written
+    or as a dry run; .ci/run itself makes the tests' install and runs `pytest`; the results
+    document's copy after a run (`cp`, `python -m sabp.results_doc`) is the render that
+    tests/test_results_doc.py checks."""
+    script = "".join(re.sub(r"\\\n\s*", "", (REPO / ".ci" / name).read_text())
+                     for name in ("readme-commands.sh", "run"))
+    commands = shell_commands(path)
+    assert commands
+    venv = "python3 -m venv .venv && . .venv/bin/activate && "
+    missing = [c for c in commands if c != "pytest" and c not in script
+               and c.removeprefix(venv) not in script
+               and not c.startswith(("cp results/document", "python -m sabp.results_doc"))]
+    assert missing == [], f"{path.name}: commands .ci/readme-commands.sh does not run"
