@@ -51,6 +51,9 @@ groups:
   plot_phase_diagram: finish
   plot_noise_optimum: finish
   plot_claim6_dp: finish
+  plot_readings: finish
+  metric_sensitivity: finish
+  results_document: finish
 group-components:
   rollouts: 4
   paths: 1000
