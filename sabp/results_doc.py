@@ -274,7 +274,7 @@ def load(folder: str | Path) -> tuple[Tables, dict[str, Any]]:
     manifest_path = folder / MANIFEST
     if not manifest_path.is_file():
         raise RenderError(f"{manifest_path}: no manifest (make the folder with extract)")
-    manifest = {"figures": [], "tables": {}, "job_seconds": {}, "configfiles": [],
+    manifest = {"figures": [], "tables": {}, "job_seconds": {}, "studies": [],
                 **json.loads(manifest_path.read_text())}
     made = manifest["tables"]
     tables = {}
@@ -397,11 +397,11 @@ def provenance(basedir: str | Path) -> dict[str, str]:
 
 def extract(tables: Iterable[str | Path], esm: Mapping[str, str], out: str | Path,
             benchmarks: Mapping[str, Iterable[str]], basedir: str | Path,
-            figures: Iterable[str] = (), configfiles: Iterable[str] = ()) -> None:
+            figures: Iterable[str] = (), studies: Iterable[str] = ()) -> None:
     """Write ``out``: the ``tables`` (CSV files of results/tables named in ``TABLES``), the
     ESM extract of the studies' ``esm`` Parquet files, and the manifest (provenance, the
     code versions each table is made under today, the jobs' time per study, the names of
-    the run's ``figures``, the names of its ``configfiles``)."""
+    the run's ``figures``, the names of its config's ``studies``)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     for old in out.glob("*.csv"):
@@ -418,7 +418,7 @@ def extract(tables: Iterable[str | Path], esm: Mapping[str, str], out: str | Pat
         made["esm.csv"] = versions.table_versions("esm.csv")
     manifest = {**provenance(basedir), "code_versions": versions.current(), "tables": made,
                 "job_seconds": job_seconds(benchmarks), "figures": sorted(figures),
-                "configfiles": [Path(c).name for c in configfiles]}
+                "studies": list(studies)}
     _write_atomic(out / MANIFEST, json.dumps(manifest, indent=1, sort_keys=True) + "\n")
 
 

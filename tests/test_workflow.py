@@ -641,7 +641,8 @@ def test_reformatted_config_reruns_nothing(tiny_copy):
 def test_after_snakemake_is_killed_unlock_and_the_same_command_recover(tiny_copy):
     """SIGKILL the Snakemake process while a job runs: the job finishes on its own and leaves
     an output that Snakemake marked incomplete, and the folder stays locked. `--unlock`, then
-    the same command, reruns that job (the profile's rerun-incomplete) and nothing else."""
+    the same command, reruns that job (the profile's rerun-incomplete) and nothing else but the
+    results document after it."""
     import signal
     import time
 
@@ -662,7 +663,7 @@ def test_after_snakemake_is_killed_unlock_and_the_same_command_recover(tiny_copy
     locked = snakemake(tiny_copy, *cmd[1:], check=False)  # a dry run does not lock
     assert locked.returncode != 0 and "--unlock" in locked.stdout + locked.stderr
     snakemake(tiny_copy, "--unlock", "--configfile", "config/tiny.yaml")
-    assert planned(tiny_copy, "config/tiny.yaml") == {"plot_fig5[]"}
+    assert planned(tiny_copy, "config/tiny.yaml") == {"plot_fig5[]", "results_document[]"}
     snakemake(tiny_copy, *cmd[1:])
     assert planned(tiny_copy, "config/tiny.yaml") == set()
 

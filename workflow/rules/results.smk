@@ -17,7 +17,6 @@ rule results_document:
     params:
         studies=STUDY_NAMES,
         figures=FIGURES,
-        configfiles=[os.path.basename(str(f)) for f in workflow.overwrite_configfiles],
         benchmarks=study_benchmarks(),
         code_version=versions.RESULTS_DOC,
     log:

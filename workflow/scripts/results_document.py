@@ -10,6 +10,6 @@ script_log(snakemake.log[0])
 esm = dict(zip(snakemake.params.studies, snakemake.input.esm, strict=True))
 extract(snakemake.input.tables, esm, snakemake.output.folder, snakemake.params.benchmarks,
         basedir=snakemake.scriptdir, figures=snakemake.params.figures,
-        configfiles=snakemake.params.configfiles)
+        studies=sorted(snakemake.config.get("studies") or {}))
 write_document(snakemake.output.folder, snakemake.output.markdown, snakemake.output.html,
                figures="figures")
