@@ -34,8 +34,8 @@ def test_the_env_file_names_the_repository_by_a_variable_the_snakefile_sets():
     assert "workflow" in tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
         "optional-dependencies"]
     snakefile = (ROOT / "Snakefile").read_text()
-    assert re.search(r'^os\.environ\["SABP_REPOSITORY"\] = os\.path\.abspath\(workflow\.basedir\)$',
-                     snakefile, re.MULTILINE)
+    setting = "os.environ.update(SABP_REPOSITORY=os.path.abspath(workflow.basedir))"
+    assert setting in snakefile.splitlines()
 
 
 def test_pip_reads_the_line_as_the_repository_with_the_workflow_extra(tmp_path, monkeypatch):
