@@ -10,7 +10,6 @@ pip does, from an unrelated folder (pip's own parser; skipped where pip's intern
 from __future__ import annotations
 
 import os
-import re
 import tomllib
 from pathlib import Path
 
