@@ -713,7 +713,7 @@ def test_a_noise_optimum_runs_the_dp_the_learners_at_its_pe_and_the_table(tiny_c
         {f"{r}[noise_optimum={c}]" for c in cases
          for r in ("noise_optimum", "noise_optimum_rollouts")}
         | {rollout(1, pt, 1000, (1,)) for pt in runs}
-        | {"noise_optimum_table[]", "plot_noise_optimum[]"})
+        | {"noise_optimum_table[]", "plot_noise_optimum[]", "results_document[]"})
     snakemake(tiny_copy, "--cores", "2", "--configfile", config)
     table = pd.read_csv(tiny_copy / "results" / "tables" / "noise_optimum.csv")
     assert list(table.columns[:3]) == ["omega", "noise_reading", "pe"]
