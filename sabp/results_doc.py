@@ -141,9 +141,6 @@ class Table:
             out.append(Row(self.name, _clean(values)))
         return out
 
-    def count(self, **where: Any) -> int:
-        return len(self.rows(**where))
-
     def unique(self, column: str, **where: Any) -> list[Any]:
         """The column's distinct values (in order of appearance) among ``rows(**where)``."""
         self._check([column])
@@ -192,11 +189,6 @@ def num(value: Any, digits: int = 3) -> str:
     if isinstance(value, int):
         return str(value)
     return f"{value:.{digits}g}"
-
-
-def signed(value: Any, digits: int = 3) -> str:
-    text = num(value, digits)
-    return text if text.startswith("-") or text == "n/a" else f"+{text}"
 
 
 def interval(row: Mapping[str, Any]) -> str:
@@ -303,7 +295,7 @@ def render(folder: str | Path, template: str | Path = TEMPLATE,
     env = jinja2.Environment(undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
                              trim_blocks=True, lstrip_blocks=True,
                              loader=jinja2.FileSystemLoader(str(Path(template).parent)))
-    env.filters.update(num=num, signed=signed, interval=interval, fixed=fixed)
+    env.filters.update(num=num, interval=interval, fixed=fixed)
     try:
         text = env.get_template(Path(template).name).render(
             t=tables, manifest=manifest, card=scorecard(tables["readings"], tables["claims"]),

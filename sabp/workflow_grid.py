@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import math
 import re
 from collections.abc import Callable, Iterable, Mapping
@@ -938,8 +939,6 @@ _EXPANSIONS: dict[tuple, Any] = {}
 
 
 def _memo(kind: str, *parts: Any) -> tuple:
-    import json
-
     return (kind, json.dumps(parts, sort_keys=True, default=repr))
 
 

@@ -7,6 +7,8 @@
 RSM_SETTINGS = {k: METRICS[k] for k in ("bins", "t_min", "t_max")}
 if METRICS.get("early_arrivals", "clip") != "clip":
     RSM_SETTINGS["early_arrivals"] = METRICS["early_arrivals"]
+# the paper's noisy simulation (Fig. 4d-f, 5b-d), at which the claims read the noise
+PE_SIM_NOISY = 100.0
 # studies whose tables the claims of the paper are checked against (sabp/claims.py)
 CLAIM_STUDIES = [s for s in wg.CLAIM_STUDIES if s in STUDY_NAMES]
 # several cells of parameter axes in the claim studies (a readings study): the claims are
@@ -80,7 +82,7 @@ rule claims:
         report("results/tables/claims.csv", category="Tables",
                caption="../report/claims.rst"),
     params:
-        pe_sim_noisy=100.0,  # the paper's noisy simulation (Fig. 4d-f, 5b-d)
+        pe_sim_noisy=PE_SIM_NOISY,
         claims=CLAIMS,
         code_version=(METRICS_CODE_VERSION, CLAIMS_CODE_VERSION),
     log:
@@ -113,6 +115,7 @@ rule metric_sensitivity:
         "results/tables/metric_sensitivity.csv",
     params:
         studies=CLAIM_STUDIES,
+        pe_sim_noisy=PE_SIM_NOISY,
         metrics={k: METRICS[k] for k in ("bins", "t_max")},
         claims=CLAIMS,
         code_version=(METRICS_CODE_VERSION, CLAIMS_CODE_VERSION),

@@ -16,6 +16,7 @@ optimality = (pd.read_csv(snakemake.input.optimality[0]) if snakemake.input.opti
               else None)
 paths = read_with_keys(snakemake.input.paths) if snakemake.input.paths else None
 table = metric_sensitivity(rollouts, optimality, paths, snakemake.params.metrics,
-                           ClaimSettings.from_dict(snakemake.params.claims))
+                           ClaimSettings.from_dict(snakemake.params.claims),
+                           pe_sim_noisy=snakemake.params.pe_sim_noisy)
 atomic_write_text(snakemake.output[0], table.to_csv(index=False))
 print(table.to_string(index=False))
