@@ -638,6 +638,62 @@ properties:
         type: string
         enum: [target, wall]
         default: target
+  cluster:
+    description: >-
+      the size of the jobs a cluster is asked for (docs/cluster.md); nothing here changes a
+      result. Every rule's runtime and mem_mb come from the work of its job at measured rates
+      (sabp/cost.py); the keys of runtime_minutes and mem_mb are the kinds of job there
+      (sabp.cost.JOB_KINDS)
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      safety:
+        description: requested runtime = start + attempt x safety x the CPU-time estimate
+        $ref: "#/$defs/positive"
+        default: 3
+      group_limit_minutes:
+        description: >-
+          no bundled SLURM job (a training run's group) asks for more; a run over it goes
+          out job by job, and a single job over it is an error
+        $ref: "#/$defs/positive"
+        default: 120
+      runtime_minutes:
+        description: a kind's runtime in minutes (first attempt; times the attempt after)
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          train: {$ref: "#/$defs/positive"}
+          train_learner: {$ref: "#/$defs/positive"}
+          rollout: {$ref: "#/$defs/positive"}
+          paths: {$ref: "#/$defs/positive"}
+          astar: {$ref: "#/$defs/positive"}
+          noise_optimum: {$ref: "#/$defs/positive"}
+          noise_optimum_rollouts: {$ref: "#/$defs/positive"}
+          noise_optimum_claim6_rollouts: {$ref: "#/$defs/positive"}
+          aggregate: {$ref: "#/$defs/positive"}
+          table: {$ref: "#/$defs/positive"}
+          metric_sensitivity: {$ref: "#/$defs/positive"}
+          figure: {$ref: "#/$defs/positive"}
+      mem_mb:
+        description: a kind's memory in MB
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          train: {$ref: "#/$defs/positive"}
+          train_learner: {$ref: "#/$defs/positive"}
+          rollout: {$ref: "#/$defs/positive"}
+          paths: {$ref: "#/$defs/positive"}
+          astar: {$ref: "#/$defs/positive"}
+          noise_optimum: {$ref: "#/$defs/positive"}
+          noise_optimum_rollouts: {$ref: "#/$defs/positive"}
+          noise_optimum_claim6_rollouts: {$ref: "#/$defs/positive"}
+          aggregate: {$ref: "#/$defs/positive"}
+          table: {$ref: "#/$defs/positive"}
+          metric_sensitivity: {$ref: "#/$defs/positive"}
+          figure: {$ref: "#/$defs/positive"}
   plots:
     type: object
     default: {}

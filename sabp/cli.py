@@ -217,6 +217,21 @@ def cmd_rollout(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_plan(args: argparse.Namespace) -> int:
+    import shlex
+
+    from sabp.plan import dry_run, format_plan, parse_dry_run
+
+    snakemake_args = [*(["--configfile", *args.configfile] if args.configfile else []),
+                      *shlex.split(args.snakemake_args)]
+    try:
+        listing = dry_run(snakemake_args)
+    except RuntimeError as err:
+        raise UsageError(str(err)) from None
+    print(format_plan(parse_dry_run(listing), args.cores))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m sabp", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -252,6 +267,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a physics parameter, e.g. noise_scaling=stokes")
     p.set_defaults(func=cmd_rollout)
+
+    p = sub.add_parser("plan", help="what a config will run: jobs, files, CPU-hours and wall "
+                       "time per rule, from a Snakemake dry run (run in the repository)")
+    p.add_argument("--configfile", nargs="+", default=[], metavar="FILE",
+                   help="config files, as for snakemake (default: the paper grid)")
+    p.add_argument("--cores", type=_integer(1), nargs="+", default=[2],
+                   help="core counts to give the wall time for (default: 2)")
+    p.add_argument("--snakemake-args", default="", metavar="ARGS",
+                   help="further snakemake arguments, one string (e.g. \"--config seeds=[0]\")")
+    p.set_defaults(func=cmd_plan)
     return parser
 
 

@@ -2,13 +2,19 @@
 
 Skipped unless SABP_TEST_SLURM=1 (then tests/slurm/start-local-slurm.sh installs and starts
 SLURM as needed) or the local SLURM written by that script is already up. .ci/run starts
-SLURM and runs this file with the rest of the suite. Two tests:
+SLURM and runs this file with the rest of the suite. The tests:
 
 * the tiny config through sbatch (jobs and group jobs checked with sacct, or squeue when
   accounting is off) gives the same results as a local `snakemake --cores 2` run;
 * a training job cancelled with scancel after its first checkpoints, then resubmitted with
   --rerun-incomplete, resumes from its checkpoint and ends bit-identical to an uninterrupted
-  run; Snakemake leaves results/train/.../checkpoints/ (not an output) alone.
+  run; Snakemake leaves results/train/.../checkpoints/ (not an output) alone;
+* a training that hits its SLURM time limit is retried with more time (the attempt) and ends
+  bit-identical;
+* the controlling Snakemake SIGKILLed while a training runs: its orphaned SLURM jobs are
+  cancelled as docs/cluster.md says, the next run finishes the grid, nothing finished is redone;
+* a training that fails does not hold up the tables and figures that do not read it
+  (--keep-going, one group job per run).
 
 Every Snakemake call runs under `timeout -s INT`, so a hung status query cannot hang CI.
 """
@@ -242,6 +248,12 @@ def _slurm_jobs_of_run() -> list[tuple[str, str, str]]:
     return [tuple(line.split("|", 2)) for line in out.splitlines() if line.count("|") == 2]
 
 
+def _runs_a_training(comment: str) -> bool:
+    # the plugin's comment: rule_<rule>_wildcards_... for one job, rule_<group> for a group
+    # job; a training run's group is run-<its keys> (profiles/slurm, workflow/rules/common.smk)
+    return comment.startswith(("rule_train", "rule_run-"))
+
+
 def _checkpoints(train_dir: Path) -> list[str]:
     d = train_dir / "checkpoints"
     return sorted(p.name for p in d.glob("ckpt-*.pt")) if d.is_dir() else []
@@ -279,7 +291,7 @@ def test_scancel_then_resume_is_bit_identical(slurm, tmp_path):
             assert first.poll() is None, "Snakemake ended before the cancel:\n" + \
                 out_path.read_text()[-5000:]
             running = [j for j, state, comment in _slurm_jobs_of_run()
-                       if state == "RUNNING" and comment.startswith("rule_train")]
+                       if state == "RUNNING" and _runs_a_training(comment)]
             ckpts = _checkpoints(train_dir)
             # the job is running and has written a checkpoint beyond the first one
             if running and len(ckpts) >= 2:
@@ -329,3 +341,145 @@ def test_scancel_then_resume_is_bit_identical(slurm, tmp_path):
     # bit-identical to the uninterrupted run
     assert assert_same_results(cluster, reference, f"{TRAIN_DIR}/*") == 2
     assert_same_torch(cluster / TRAIN_DIR / "policy.pt", reference / TRAIN_DIR / "policy.pt")
+
+
+def test_time_limit_then_retry_with_more_time_is_bit_identical(slurm, tmp_path):
+    # A training of about 2.5 min (30,000 episodes at the ~200 a second measured here beside
+    # the reference run) asks for 1 min (cluster.runtime_minutes.train, times the attempt):
+    # SLURM ends attempt 1 at its limit (TIMEOUT), Snakemake resubmits it with 2 min (3, 4 at
+    # later attempts), and it resumes from its checkpoint.
+    cfg = tiny()
+    episodes = 30000
+    cfg["training"].update(episodes=episodes, checkpoint_every=50)
+    cfg["studies"] = {"trajectories": cfg["studies"]["trajectories"]}
+    cfg["cluster"] = {"runtime_minutes": {"train": 1}}
+    target = f"{TRAIN_DIR}/policy.npz"
+    reference = copy_workflow(tmp_path / "uninterrupted")
+    cluster = copy_workflow(tmp_path / "time_limit")
+    for d in (reference, cluster):
+        name = write_config(d, cfg, "limit.yaml")
+    ref_proc = subprocess.Popen(snakemake_cmd(1200, "--cores", "1", target, "--configfile", name),
+                                cwd=reference, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True, env=env())
+    t0 = time.time()
+    proc = run(cluster, 1500, *slurm_args(None), "--retries", "3", target, "--configfile", name)
+    log = proc.stdout + proc.stderr
+    ids = submitted_ids(log)
+    assert len(ids) >= 2, ("the training was not resubmitted", log[-5000:])
+    if slurm["accounting"]:
+        states = slurm_states(ids[:1], accounting=True)
+        assert states.get(ids[0]) == "TIMEOUT", states
+    train_log = (cluster / "logs" / "train" / "omega=1" / "pe_train=inf" / "seed=0.log")
+    resumed = re.findall(r"resuming .* from episode (\d+)", train_log.read_text())
+    assert resumed and 0 < int(resumed[-1]) < episodes, train_log.read_text()[-3000:]
+    ref_out, _ = ref_proc.communicate(timeout=1200)
+    assert ref_proc.returncode == 0, ref_out[-10000:]
+    print(f"time limit + retry through SLURM: {time.time() - t0:.0f} s, {episodes} episodes, "
+          f"resumed from episode {resumed[-1]}, {len(ids)} submissions")
+    assert assert_same_results(cluster, reference, f"{TRAIN_DIR}/*") == 2
+    assert_same_torch(cluster / TRAIN_DIR / "policy.pt", reference / TRAIN_DIR / "policy.pt")
+
+
+def test_controller_killed_then_orphans_cancelled_and_rerun(slurm, tmp_path):
+    # docs/cluster.md, "After a failure": the controller dies (SIGKILL) while a training job
+    # runs; its orphaned jobs carry the run's ID as their SLURM job name, `scancel --name`
+    # ends them; `--unlock`, then the same command finishes the grid.
+    cfg = tiny()
+    cfg["training"].update(episodes=3000, checkpoint_every=50)
+    cfg["studies"] = {"trajectories": cfg["studies"]["trajectories"]}
+    targets = [f"{TRAIN_DIR}/policy.npz", f"results/paths/{TRAIN_DIR[len('results/train/'):]}"
+               "/paths.parquet"]
+    reference = copy_workflow(tmp_path / "uninterrupted")
+    cluster = copy_workflow(tmp_path / "killed")
+    for d in (reference, cluster):
+        name = write_config(d, cfg, "kill.yaml")
+    ref_proc = subprocess.Popen(snakemake_cmd(900, "--cores", "1", *targets, "--configfile",
+                                              name),
+                                cwd=reference, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True, env=env())
+    args = [*slurm_args(None), *targets, "--configfile", name]
+    out_path = tmp_path / "controller.log"
+    with out_path.open("w") as out:  # snakemake itself, not under `timeout`: it gets the kill
+        controller = subprocess.Popen([SNAKEMAKE, *args], cwd=cluster, stdout=out,
+                                      stderr=subprocess.STDOUT, text=True, env=env())
+    train_dir = cluster / TRAIN_DIR
+    deadline = time.time() + 300
+    try:
+        running = []
+        while time.time() < deadline and not running:
+            assert controller.poll() is None, out_path.read_text()[-5000:]
+            running = [j for j, state, comment in _slurm_jobs_of_run()
+                       if state == "RUNNING" and _runs_a_training(comment)]
+            if running and len(_checkpoints(train_dir)) < 2:
+                running = []
+            time.sleep(0.2)
+        assert running, "no running training job:\n" + out_path.read_text()[-5000:]
+        controller.kill()
+        controller.wait(timeout=30)
+    finally:
+        if controller.poll() is None:
+            controller.kill()
+    first_log = out_path.read_text()
+    run_id = re.search(r"SLURM run ID: (\S+)", first_log).group(1)
+    # the orphan still runs without its controller
+    assert any(j == running[0] for j, _, _ in _slurm_jobs_of_run()), "the job died too"
+    subprocess.run(["scancel", "--name", run_id], check=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and any(
+            j == running[0] and s in ("RUNNING", "PENDING", "COMPLETING")
+            for j, s, _ in _slurm_jobs_of_run()):
+        time.sleep(0.5)
+    run(cluster, 120, *args, "--unlock")
+    second = run(cluster, 900, *args)
+    log = second.stdout + second.stderr
+    assert submitted_ids(log), "nothing was resubmitted"
+    train_log = (cluster / "logs" / "train" / "omega=1" / "pe_train=inf" / "seed=0.log")
+    resumed = re.findall(r"resuming .* from episode (\d+)", train_log.read_text())
+    assert resumed and int(resumed[-1]) >= 50, train_log.read_text()[-3000:]
+    ref_out, _ = ref_proc.communicate(timeout=900)
+    assert ref_proc.returncode == 0, ref_out[-10000:]
+    assert assert_same_results(cluster, reference) == 3  # policy.npz, train_log, paths
+    # nothing is left to do, and nothing corrupt is taken for done
+    again = run(cluster, 300, *args, "-n")
+    assert "Nothing to be done" in again.stdout + again.stderr, again.stdout[-3000:]
+
+
+def test_failed_training_does_not_hold_up_the_rest(slurm, tmp_path):
+    # One training of the tiny config fails (its checkpoint folder is a file: it cannot write
+    # its first checkpoint). With --keep-going (the profile's), every table and figure that
+    # does not read that run is made; those that do are not.
+    from sabp import workflow_grid as wg
+    from sabp.figures import load_registry
+
+    cfg = tiny()
+    cluster = copy_workflow(tmp_path / "failing")
+    failing = wg.RunKey(omega=1.0, pe_train=1000.0, seed=0)  # in noisy_training's dense ladder
+    blocker = cluster / "results" / "train" / failing.path / "checkpoints"
+    blocker.parent.mkdir(parents=True)
+    blocker.write_text("not a folder")
+    proc = run(cluster, 1500, *slurm_args(slurm["status_command"]), "--configfile",
+               "config/tiny.yaml", check=False)
+    log = proc.stdout + proc.stderr
+    assert proc.returncode != 0, log[-5000:]
+    assert not (cluster / "results" / "train" / failing.path / "policy.npz").exists()
+
+    config = wg.apply_seeds(wg.coerce_numbers(dict(cfg)))
+    made, held = [], []
+    for study in config["studies"]:
+        runs = {k.group.run for k in wg.rollout_keys(config, study)}
+        summary = cluster / "results" / "studies" / study / "summary.parquet"
+        (held if failing in runs else made).append(summary)
+    registry = load_registry(REPO / "workflow" / "figures.yaml")
+    for fig in registry.values():
+        if not all(s in config["studies"] for s in fig.studies):
+            continue
+        reads_it = any(spec[0] in ("train_logs",) for spec in fig.inputs.values()) or any(
+            failing in {k.group.run for k in wg.rollout_keys(config, s)} for s in fig.studies)
+        png = cluster / "results" / "figures" / f"{fig.name}.png"
+        (held if reads_it else made).append(png)
+    made.append(cluster / "results" / "tables" / "optimality.csv")  # noise-free runs only
+    assert held and len(made) > 5, (held, made)
+    missing = [str(p.relative_to(cluster)) for p in made if not p.exists()]
+    assert not missing, (missing, log[-5000:])
+    present = [str(p.relative_to(cluster)) for p in held if p.exists()]
+    assert not present, present

@@ -230,6 +230,13 @@ BAD = {
     "heading noise without noise": (
         lambda c: c["studies"]["static"].update(cells=[{}, {"heading_noise": "reset"}]),
         "studies.static: heading_noise is set", "are all inf"),
+    "runtime override not positive": (
+        lambda c: c.update(cluster={"runtime_minutes": {"train": -5}}), "runtime_minutes", "-5"),
+    "memory override not a number": (
+        lambda c: c.update(cluster={"mem_mb": {"rollout": "lots"}}), "mem_mb", "lots"),
+    "override of an unknown kind of job": (
+        lambda c: c.update(cluster={"runtime_minutes": {"trian": 5}}), "runtime_minutes",
+        "trian"),
     "axis value the package rejects": (
         lambda c: c["studies"]["static"].update(physics={"sigma": [10.0, -1.0]}),
         "studies.static at sigma = -1.0", "physics.sigma must be > 0"),
@@ -249,6 +256,46 @@ def test_bad_config_stops_before_any_job(tmp_path, case):
     assert key in text and value in text, text
     assert not (work / "results").exists()
     assert not (work / "logs").exists()
+
+
+def test_group_limit_below_one_jobs_need_stops_before_any_job(tmp_path):
+    # the SLURM profile's bundling (groups: {run: run}), in a dry run without SLURM
+    work = copy_workflow(tmp_path / "wf")
+    cfg = tiny_with(lambda c: c.update(cluster={"group_limit_minutes": 2}))
+    proc = snakemake(work, "-n", "--groups", "run=run", "--configfile",
+                     write_config(work, cfg), check=False)
+    text = proc.stdout + proc.stderr
+    assert proc.returncode != 0, text[-3000:]
+    assert "cluster.group_limit_minutes = 2 is below one job's need" in text, text[-3000:]
+    assert not (work / "results").exists()
+
+
+def test_cluster_bundles_each_run_and_sizes_jobs_from_their_work(tmp_path):
+    # a dry run with the profile's groups: one group job per training run (its training,
+    # paths and rollouts); a rollout job asks for its radii x trajectories at the measured
+    # rate; under a limit that each job fits but no run's sum does, every job goes out alone
+    from sabp import cost
+    from sabp import workflow_grid as wg
+
+    work = copy_workflow(tmp_path / "wf")
+    cfg = tiny_with(lambda c: c["rollout"].update(trajectories=400000))
+    proc = snakemake(work, "-n", "--groups", "run=run", "--configfile", write_config(work, cfg))
+    text = proc.stdout + proc.stderr
+    config = wg.apply_seeds(wg.coerce_numbers(copy.deepcopy(cfg)))
+    runs = {k.group.run for s in config["studies"] for k in wg.rollout_keys(config, s)}
+    groups = re.findall(r"Group job (run-\S+) \(jobs", text)
+    assert sorted(groups) == sorted(f"run-{r.path.replace('/', '-')}" for r in runs), groups
+    expected = cost.rollout(2, 400000).runtime_minutes()
+    assert expected > cost.rollout(2, 20).runtime_minutes()  # the work shows in the request
+    blocks = text.split("rule rollout_radii_1_to_2_by_1:")[1:]
+    assert blocks
+    for block in blocks:
+        assert f"runtime={expected}," in block.split("resources:")[1].split("\n")[0], block
+    largest = max(int(m) for m in re.findall(r"runtime=(\d+)", text))
+    cfg["cluster"] = {"group_limit_minutes": largest}
+    proc = snakemake(work, "-n", "--groups", "run=run", "--configfile",
+                     write_config(work, cfg, "limit.yaml"))
+    assert "Group job" not in proc.stdout + proc.stderr
 
 
 # --------------------------------------------------------------------------------------------

@@ -26,39 +26,17 @@ default-resources:
 # caps every rule's threads (all rules use 1 now); raise it if a rule ever asks for more.
 cores: 1
 
-# Bundling: the rollout job of each (training run, pe_sim), all its radii, is one piece of
-# the DAG; group-components packs several such pieces into one SLURM job. The noise-free paths of all runs go into one job,
-# and the aggregation tables, the optimality table and the figures into another.
+# Bundling (docs/cluster.md, "Bundling"): `run` is not a rule's name; workflow/rules/common.smk
+# reads it and puts each training run's jobs (its training, its noise-free paths, its rollouts)
+# into one group job, `run-<its keys>`: one submission per run, which a failure elsewhere does
+# not hold up. A run whose jobs ask for more than the config's cluster.group_limit_minutes
+# (120 min by default) goes out job by job. Each DP solve goes with the simulation of its
+# controllers. The tables, the figures and the A* searches go out one by one (a few dozen
+# jobs, however large the grid).
 groups:
-  rollout: rollouts
-  paths: paths
+  run: run
   noise_optimum: noise_optimum
   noise_optimum_rollouts: noise_optimum
-  noise_optimum_table: finish
-  noise_optimum_claim6_table: finish
-  aggregate: finish
-  optimality: finish
-  claims: finish
-  plot_fig3: finish
-  plot_fig4: finish
-  plot_fig5: finish
-  plot_fig6: finish
-  plot_training_curves: finish
-  plot_optimality: finish
-  plot_esm_vs_omega: finish
-  plot_noise_scaling: finish
-  plot_learners: finish
-  plot_phase_diagram: finish
-  plot_noise_optimum: finish
-  plot_claim6_dp: finish
-  plot_readings: finish
-  metric_sensitivity: finish
-  results_document: finish
-group-components:
-  rollouts: 4
-  paths: 1000
-  noise_optimum: 1
-  finish: 1000
 
 # A job killed by the scheduler (preemption, node failure) is requeued by SLURM; a failed job
 # is resubmitted once by Snakemake (attempt 2: train's runtime grows with `attempt`). Training

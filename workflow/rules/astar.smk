@@ -16,8 +16,7 @@ rule astar:
         "logs/benchmarks/astar/{astar}.tsv"
     threads: 1
     resources:
-        mem_mb=4000,
-        runtime=120,
+        **job_resources("astar", fixed_cost(cost.astar())),
     conda:
         CONDA_ENV
     script:

@@ -3,9 +3,12 @@ import dataclasses
 import math
 import os
 import re
+from pathlib import PurePosixPath
+
+from snakemake.exceptions import WorkflowError
 
 import sabp.workflow_grid as wg
-from sabp import versions
+from sabp import cost, versions
 from sabp.figures import load_registry
 from sabp.learners import LEARNERS, get_learner, split_training
 from sabp.params import PhysicsParams, TrainingParams, format_key
@@ -110,23 +113,6 @@ def rollout_settings(wc):
     return {"trajectories": GROUP_TRAJECTORIES[group], "root_seed": ROLLOUT["root_seed"]}
 
 
-def rollout_runtime(n_radii):
-    # minutes, for a rollout job of n_radii radii: about 1 CPU s per 10,000 trajectories
-    # measured, 6x margin, plus process start
-    def runtime(wc):
-        trajectories = GROUP_TRAJECTORIES[wg.group_from_dir(wc.group)]
-        return int(math.ceil(5 + n_radii * trajectories * 1e-5))
-
-    return runtime
-
-
-def rollout_group(wc):
-    # `--groups rollout=<name>` (the SLURM profile's `groups:`) groups every rollout rule: a
-    # group given for a rule name applies to that rule only, and these rules are named per
-    # radius set. Read when a job is made (the group settings are not set while parsing).
-    return workflow.group_settings.overwrite_groups.get("rollout")
-
-
 def run_of(wc):
     return wg.run_from_wildcards(wc)
 
@@ -158,23 +144,130 @@ def study_tables(study, *kinds):
     return [wg.study_file(study, kind) for kind in kinds]
 
 
-# the training rate the runtimes are sized from: 13,000 episodes (8,000 and a second pilot of
-# 5,000) of the default learner at w = pi in 68 s on the shared 2-core AMD EPYC (commit
-# c7557c7), early episodes being the long ones: about 190 episodes a second
-TRAIN_EPISODES_PER_S = 190
-TRAIN_SAFETY = 3
+# --- resources from the work each job does (sabp.cost: the measured rates) -------------------
+# runtime: the estimate x cluster.safety x attempt plus the start (a retried job asks for
+# more); mem_mb: twice the measured peak; cpu_s: the estimate itself (read by `sabp plan` from
+# a dry run; no scheduler uses it). cluster.runtime_minutes / cluster.mem_mb override a kind.
+CLUSTER = config.get("cluster") or {}
 
 
-def train_runtime(wildcards, attempt):
-    # minutes: the run's own episodes and those of its other pilots (its study's axes
-    # applied) at the measured rate, times the safety factor and the attempt, plus start;
-    # a run with a wall-clock budget at least that budget
-    training = TrainingParams.from_dict(run_training(wildcards))
-    episodes = training.episodes + (training.restarts - 1) * training.pilot_until
-    seconds = TRAIN_SAFETY * episodes / TRAIN_EPISODES_PER_S
-    if training.wall_budget_s is not None:
-        seconds = max(seconds, 1.5 * training.wall_budget_s)
-    return int(math.ceil(5 + attempt * seconds / 60))
+def job_resources(kind, estimate):
+    """The resources of a rule whose job costs estimate(wildcards, input) (a sabp.cost.JobCost)."""
+    safety = CLUSTER.get("safety", cost.SAFETY)
+    runtime_override = (CLUSTER.get("runtime_minutes") or {}).get(kind)
+    mem_override = (CLUSTER.get("mem_mb") or {}).get(kind)
+
+    def runtime(wildcards, input, attempt):
+        if runtime_override is not None:
+            return int(math.ceil(attempt * runtime_override))
+        return estimate(wildcards, input).runtime_minutes(attempt, safety)
+
+    def mem_mb(wildcards, input):
+        if mem_override is not None:
+            return int(math.ceil(mem_override))
+        return estimate(wildcards, input).mem_mb
+
+    def cpu_s(wildcards, input):
+        return int(math.ceil(estimate(wildcards, input).cpu_s))
+
+    return {"runtime": runtime, "mem_mb": mem_mb, "cpu_s": cpu_s}
+
+
+def training_cost(training, algorithm=None):
+    # a run's training: its own episodes and its other pilots' (its study's axes applied)
+    of = cost.train if algorithm in (None, wg.DEFAULT_ALGORITHM) else cost.train_learner
+    return of(training.episodes, training.restarts, training.pilot_until,
+              training.wall_budget_s)
+
+
+def train_cost(wildcards, input):
+    run = wg.run_from_wildcards(wildcards)
+    return training_cost(TrainingParams.from_dict(run_training(wildcards)), run.algorithm)
+
+
+def rollout_cost(n_radii):
+    def estimate(wildcards, input):
+        return cost.rollout(n_radii, GROUP_TRAJECTORIES[wg.group_from_dir(wildcards.group)])
+
+    return estimate
+
+
+def noise_optimum_cost(wildcards, input):
+    # one DP solve, at the resolution of the config's noise_optimum section
+    key = wg.noise_optimum_from_wildcards(wildcards)
+    settings = {k: NOISE_OPTIMUM_SETTINGS[k] for k in ("psi_nodes", "lateral_points", "spacing")
+                if k in NOISE_OPTIMUM_SETTINGS}
+    return cost.noise_optimum(not math.isinf(key.pe), **settings)
+
+
+def fixed_cost(job_cost):
+    return lambda wildcards, input: job_cost
+
+
+def files_cost(of, name):
+    # a job whose cost grows with the number of files of its input `name`
+    return lambda wildcards, input: of(len(input[name]))
+
+
+# --- bundling on a cluster: one SLURM job per training run ---------------------------------
+# The SLURM profile's `groups: {run: run}` (not a rule name, so Snakemake leaves it to this
+# file) puts a run's training, paths and rollouts into one group job: one submission per run,
+# and a failed training holds up only its own run's jobs. A run whose jobs together would ask
+# for more than cluster.group_limit_minutes goes out job by job. docs/cluster.md, "Bundling".
+GROUP_LIMIT_MINUTES = CLUSTER.get("group_limit_minutes", 120)
+
+
+def _run_minutes():
+    # per run: the minutes its group job would ask for (first attempt), and its largest job's
+    by_run = {}
+    safety = CLUSTER.get("safety", cost.SAFETY)
+
+    def add(run, job_cost, kind):
+        override = (CLUSTER.get("runtime_minutes") or {}).get(kind)
+        minutes = (int(math.ceil(override)) if override is not None
+                   else job_cost.runtime_minutes(1, safety))
+        total, largest = by_run.get(run, (0, 0))
+        by_run[run] = (total + minutes, max(largest, minutes))
+
+    for run in RUNS:
+        training = TrainingParams.from_dict(run.training(TRAINING))
+        kind = "train" if run.algorithm == wg.DEFAULT_ALGORITHM else "train_learner"
+        add(run, training_cost(training, run.algorithm), kind)
+        add(run, cost.paths(), "paths")
+    for group, radii in GROUP_RADII.items():
+        add(group.run, cost.rollout(len(radii), GROUP_TRAJECTORIES[group]), "rollout")
+    largest = max(by_run.items(), key=lambda item: item[1][1], default=None)
+    if largest is not None and largest[1][1] > GROUP_LIMIT_MINUTES:
+        raise WorkflowError(
+            f"Error in config: cluster.group_limit_minutes = {GROUP_LIMIT_MINUTES} is below "
+            f"one job's need: run {largest[0].path} has a job asking {largest[1][1]} min; "
+            f"raise the limit or set that kind's cluster.runtime_minutes"
+        )
+    return by_run
+
+
+_RUN_MINUTES = {}  # filled at the first grouped job
+
+
+def run_group(run):
+    # the group of a run's jobs on a cluster (None: submitted one by one). Read when a job is
+    # made: the group settings are not set yet while the Snakefile is parsed.
+    name = workflow.group_settings.overwrite_groups.get("run")
+    if name is None:
+        return None
+    if not _RUN_MINUTES:
+        _RUN_MINUTES.update(_run_minutes())
+    if _RUN_MINUTES.get(run, (0, 0))[0] > GROUP_LIMIT_MINUTES:
+        return None
+    return "-".join((name, *PurePosixPath(run.path).parts))
+
+
+def run_group_of(wc):
+    return run_group(wg.run_from_wildcards(wc))
+
+
+def rollout_group(wc):
+    return run_group(wg.group_from_dir(wc.group).run)
 
 
 def learner_settings(wc):

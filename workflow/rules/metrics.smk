@@ -35,8 +35,7 @@ rule aggregate:
         "logs/benchmarks/studies/{study}/aggregate.tsv"
     threads: 1
     resources:
-        mem_mb=4000,
-        runtime=10,
+        **job_resources("aggregate", files_cost(cost.aggregate, "rollouts")),
     conda:
         CONDA_ENV
     script:
@@ -63,8 +62,7 @@ rule optimality:
         "logs/benchmarks/tables/optimality.tsv"
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=5,
+        **job_resources("table", fixed_cost(cost.table())),
     conda:
         CONDA_ENV
     script:
@@ -91,8 +89,7 @@ rule claims:
         "logs/benchmarks/tables/claims.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=5,
+        **job_resources("table", fixed_cost(cost.table())),
     conda:
         CONDA_ENV
     script:
@@ -125,8 +122,8 @@ rule metric_sensitivity:
         "logs/benchmarks/tables/metric_sensitivity.tsv"
     threads: 1
     resources:
-        mem_mb=6000,
-        runtime=30,
+        **job_resources("metric_sensitivity",
+                        lambda wildcards, input: cost.metric_sensitivity(len(input))),
     conda:
         CONDA_ENV
     script:

@@ -37,8 +37,7 @@ rule noise_optimum:
         "logs/benchmarks/noise_optimum/{noise_optimum}.tsv"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=30,
+        **job_resources("noise_optimum", noise_optimum_cost),
     conda:
         CONDA_ENV
     script:
@@ -65,8 +64,8 @@ rule noise_optimum_rollouts:
         "logs/benchmarks/noise_optimum/{noise_optimum}.rollouts.tsv"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=60,
+        **job_resources("noise_optimum_rollouts", fixed_cost(cost.dp_controllers(
+            1, NOISE_OPTIMUM.get("trajectories", 10000), cost.NOISE_OPTIMUM_CONTROLLERS))),
     conda:
         CONDA_ENV
     script:
@@ -85,8 +84,7 @@ rule noise_optimum_table:
         "logs/tables/noise_optimum.log",
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=5,
+        **job_resources("table", fixed_cost(cost.table())),
     conda:
         CONDA_ENV
     script:
@@ -124,11 +122,8 @@ if CLAIM6:
             f"logs/benchmarks/noise_optimum/{{noise_optimum}}/{wg.CLAIM6_PATTERN}.tsv"
         threads: 1
         resources:
-            mem_mb=3000,
-            # minutes: QMDP about 26 CPU s per 1,000 trajectories and radius (1,314 CPU s
-            # for 50 radii measured), 3x margin
-            runtime=int(10 + 3 * 26 * len(CLAIM6_RADII)
-                        * CLAIM6_SETTINGS.get("trajectories", 1000) / 1000 / 60),
+            **job_resources("noise_optimum_claim6_rollouts", fixed_cost(cost.dp_controllers(
+                len(CLAIM6_RADII), CLAIM6_SETTINGS.get("trajectories", 1000)))),
         conda:
             CONDA_ENV
         script:
@@ -148,8 +143,7 @@ if CLAIM6:
             "logs/tables/claim6_dp.log",
         threads: 1
         resources:
-            mem_mb=4000,
-            runtime=10,
+            **job_resources("table", fixed_cost(cost.table())),
         conda:
             CONDA_ENV
         script:

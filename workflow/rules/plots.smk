@@ -38,8 +38,7 @@ for _figure in DRAWN:
             f"logs/benchmarks/figures/{_figure.name}.tsv"
         threads: 1
         resources:
-            mem_mb=_figure.mem_mb,
-            runtime=10,
+            **job_resources("figure", fixed_cost(cost.figure(_figure.mem_mb))),
         conda:
             CONDA_ENV
         script:

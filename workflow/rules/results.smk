@@ -23,8 +23,7 @@ rule results_document:
         "logs/tables/results_document.log",
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=5,
+        **job_resources("table", fixed_cost(cost.table())),
     conda:
         CONDA_ENV
     script:

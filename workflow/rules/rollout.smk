@@ -36,8 +36,7 @@ for _radii, _groups in wg.groups_by_radii(ROLLOUTS).items():
             rollout_group
         threads: 1
         resources:
-            mem_mb=1500,
-            runtime=rollout_runtime(len(_radii)),
+            **job_resources("rollout", rollout_cost(len(_radii))),
         conda:
             CONDA_ENV
         script:
@@ -57,10 +56,11 @@ rule paths:
         f"logs/paths/{wg.RUN_PATTERN}.log",
     benchmark:
         f"logs/benchmarks/paths/{wg.RUN_PATTERN}.tsv"
+    group:
+        run_group_of
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=2,
+        **job_resources("paths", fixed_cost(cost.paths())),
     conda:
         CONDA_ENV
     script:

@@ -19,10 +19,11 @@ rule train:
         f"logs/train/{wg.RUN_PATTERN}.log",
     benchmark:
         f"logs/benchmarks/train/{wg.RUN_PATTERN}.tsv"
+    group:
+        run_group_of
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=train_runtime,
+        **job_resources("train", train_cost),
     conda:
         CONDA_ENV
     script:
@@ -54,10 +55,11 @@ rule train_learner:
         f"logs/train/{wg.RUN_PATTERN}/{wg.LEARNER_PATTERN}.log",
     benchmark:
         f"logs/benchmarks/train/{wg.RUN_PATTERN}/{wg.LEARNER_PATTERN}.tsv"
+    group:
+        run_group_of
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=train_runtime,
+        **job_resources("train_learner", train_cost),
     conda:
         CONDA_ENV
     script:
