@@ -166,5 +166,8 @@ done
 step "snakemake -n --configfile config/quick.yaml"
 step "snakemake --profile profiles/slurm --configfile config/quick.yaml" -n
 step "snakemake --profile profiles/slurm" -n "${tiny[@]}"
+# the plan of every study (a dry run read by sabp.plan)
+step "python -m sabp plan --configfile config/studies.yaml --cores 2 64"
+expect "the plan printed no wall time" grep -q "wall time on 64 cores" <(last_log)
 
 echo "readme: all $n_steps README commands passed in $((SECONDS - started)) s"
