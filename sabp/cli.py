@@ -222,8 +222,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     from sabp.plan import dry_run, format_plan, parse_dry_run
 
-    snakemake_args = [*(["--configfile", *args.configfile] if args.configfile else []),
-                      *shlex.split(args.snakemake_args)]
+    # the further arguments first: a target after --configfile would be read as a config file
+    snakemake_args = [*shlex.split(args.snakemake_args),
+                      *(["--configfile", *args.configfile] if args.configfile else [])]
     try:
         listing = dry_run(snakemake_args)
     except RuntimeError as err:
