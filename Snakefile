@@ -4,13 +4,8 @@ import os
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
-from sabp.workflow_grid import (
-    ConfigError,
-    apply_seeds,
-    check_config,
-    check_yaml,
-    coerce_numbers,
-)
+from sabp.config import apply_seeds, check_config, check_yaml, coerce_numbers
+from sabp.workflow_grid.values import ConfigError
 
 min_version("9.0")
 
@@ -34,7 +29,7 @@ if "studies" not in config:
 # YAML 1.1 reads 1e2 as a string; numbers in scientific notation become floats here. A
 # top-level `seeds` list (--config 'seeds=[0,1,2,3,4]') replaces every study's seeds.
 SCHEMA = os.path.join(workflow.basedir, "config", "schema.yaml")
-try:  # NaN, the schema, and the rules across keys (sabp.workflow_grid.check_config)
+try:  # NaN, the schema, and the rules across keys (sabp.config.check_config)
     _checked = apply_seeds(coerce_numbers(dict(config)))
     config.clear()
     config.update(_checked)

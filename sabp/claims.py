@@ -43,6 +43,9 @@ from sabp.metrics import (
     spearman,
 )
 from sabp.stats import mean_interval
+from sabp.workflow_grid.axes import AXES, apply_axes
+from sabp.workflow_grid.expand import STOKES_CLAIM_STUDIES
+from sabp.workflow_grid.tables import read_with_keys
 
 CLAIM_COLUMNS = ("id", "claim", "statistic", "test", "effect", "ci_low", "ci_high", "level",
                  "practical", "verdict", "reason", "n_seeds", "seeds_holding", "per_seed",
@@ -531,8 +534,6 @@ def read_claim_inputs(tables: list[str], optimality: list[str], paths: list[str]
     from pathlib import Path
 
     from sabp.io import read_parquet
-    from sabp.workflow_grid import STOKES_CLAIM_STUDIES, read_with_keys
-
     studies: dict[str, StudyTables] = {}
     for path in map(Path, tables):
         name, table = path.parent.name, read_parquet(path)
@@ -582,8 +583,6 @@ FRICTION_LAW, STOKES = "friction_law", "stokes"
 
 
 def _axis_columns(frames: list[pd.DataFrame | None]) -> list[str]:
-    from sabp.workflow_grid import AXES
-
     return sorted({c for df in frames if _has(df) for c in df.columns
                    if c in AXES or c == FRICTION_LAW})
 
@@ -636,8 +635,6 @@ def reading_of(cell: tuple, physics: dict, training: dict) -> dict:
     lambda, resolved from the config's settings (``physics``, ``training``) and the cell's
     axes; ``reading`` is its label (other axes of the cell appended)."""
     from sabp.params import PhysicsParams, TrainingParams
-    from sabp.workflow_grid import AXES, apply_axes
-
     friction = dict(cell).get(FRICTION_LAW, "fixed")
     cell = tuple((n, v) for n, v in cell if n != FRICTION_LAW)
     p = PhysicsParams.from_dict(apply_axes(physics, cell, "physics"))
@@ -683,8 +680,6 @@ def reading_trainings(success: pd.DataFrame, optimality: pd.DataFrame | None, ph
     reading (``reading_of``), its ``success_last`` and, for noise-free runs, the optimality
     table's ``ratio``, ``bar`` and ``converged``."""
     from sabp.params import DEFAULT_ALGORITHM
-    from sabp.workflow_grid import AXES
-
     if success.empty:
         return success
     axes = [c for c in success.columns if c in AXES]

@@ -18,6 +18,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from sabp.workflow_grid.axes import AXES
+from sabp.workflow_grid.paths import astar_from_path, key_columns
+from sabp.workflow_grid.tables import read_with_keys
+
 INPUT_KINDS = {  # kind -> number of arguments (None: one or more)
     "paths": 1, "astar": 1, "tables": None, "rollouts": 2, "train_logs": 0,
     "study_train_logs": 1, "optimality": 0, "noise_optimum": 0, "noise_optimum_paths": 0,
@@ -153,8 +157,6 @@ def fig3_trajectories(inp, params, settings, out_stem, outputs):
 
     from sabp import plots
     from sabp.io import read_provenance
-    from sabp.workflow_grid import key_columns, read_with_keys
-
     astar_paths = read_with_keys(inp.astar)
     astar_times = pd.DataFrame([{"omega": key_columns(p)["omega"],
                                  "T_astar": float(read_provenance(p)["T_astar"])}
@@ -171,8 +173,6 @@ def fig3_trajectories(inp, params, settings, out_stem, outputs):
 def fig4_sorting(inp, params, settings, out_stem, outputs):
     from sabp import plots
     from sabp.claims import default_cell  # a readings config: the paper's figure, its own cell
-    from sabp.workflow_grid import read_with_keys
-
     m = params.metrics  # the histograms of Fig. 4b/e use the metrics' bins and range
     settings.update(bins=int(m["bins"]), t_max=float(m["t_max"]),
                     # a rule of the metrics (auto, earliest): the figure's own reference
@@ -192,8 +192,6 @@ def fig5_esm(inp, params, settings, out_stem, outputs):
 def fig6_static(inp, params, settings, out_stem, outputs):
     from sabp import plots
     from sabp.claims import default_cell  # a readings config: the paper's figure, its own cell
-    from sabp.workflow_grid import read_with_keys
-
     plots.plot_fig6(default_cell(read_with_keys(inp.paths)),
                     default_cell(read_tables(inp.summary)), default_cell(read_tables(inp.esm)),
                     _physics(params), out_stem, settings)
@@ -201,8 +199,6 @@ def fig6_static(inp, params, settings, out_stem, outputs):
 
 def training_curves(inp, params, settings, out_stem, outputs):
     from sabp import plots
-    from sabp.workflow_grid import read_with_keys
-
     plots.plot_training_curves(read_with_keys(inp.logs), out_stem, settings)
 
 
@@ -238,8 +234,6 @@ def learners(inp, params, settings, out_stem, outputs):
     from sabp.io import atomic_write_text
     from sabp.metrics import learner_progress, learners_table
     from sabp.params import parse_pe
-    from sabp.workflow_grid import read_with_keys
-
     table = pd.read_csv(inp.table)
     table["pe_train"] = table["pe_train"].map(parse_pe)
     progress = learner_progress(read_with_keys(inp.logs), table)
@@ -254,8 +248,6 @@ def phase_diagram(inp, params, settings, out_stem, outputs):
     from sabp.io import atomic_write_text, read_parquet, read_provenance
     from sabp.metrics import closest_approach, phase_diagram_table
     from sabp.params import PhysicsParams
-    from sabp.workflow_grid import AXES, astar_from_path, key_columns
-
     summary, esm = read_tables(inp.summary), read_tables(inp.esm)
     axes = [c for c in summary.columns if c in AXES]
     if len(axes) != 1:
@@ -281,8 +273,6 @@ def readings(inp, params, settings, out_stem, outputs):
     from sabp.claims import ClaimSettings, read_claim_inputs, reading_rows, reading_trainings
     from sabp.io import atomic_write_text
     from sabp.metrics import final_success
-    from sabp.workflow_grid import read_with_keys
-
     studies, optimality, paths = read_claim_inputs(
         [*inp.summary, *inp.esm, *inp.rsm], [inp.optimality] if inp.optimality else [],
         list(inp.paths))

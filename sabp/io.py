@@ -163,3 +163,17 @@ def _json_default(obj: Any) -> Any:
     if isinstance(obj, (set, tuple)):
         return list(obj)
     return str(obj)
+
+
+def script_log(path: str, mode: str = "w") -> None:
+    """Send a workflow script's stdout and stderr to its rule's log file; a ``CorruptFile``
+    (an unreadable input) ends the script with its one-line message instead of a traceback."""
+    sys.stdout = sys.stderr = open(path, mode, buffering=1)  # noqa: SIM115
+
+    def hook(exc_type, exc, tb) -> None:
+        if issubclass(exc_type, CorruptFile):
+            print(f"sabp: error: {exc}", file=sys.stderr)
+        else:
+            sys.__excepthook__(exc_type, exc, tb)
+
+    sys.excepthook = hook

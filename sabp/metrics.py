@@ -19,6 +19,8 @@ import numpy as np
 import pandas as pd
 
 from sabp.params import DEFAULT_ALGORITHM, PhysicsParams
+from sabp.workflow_grid.axes import AXES
+from sabp.workflow_grid.tables import SHADOWED_PREFIX
 
 # Key columns of the tidy tables, in the order in which outputs are sorted.
 KEY_COLUMNS: tuple[str, ...] = (
@@ -506,8 +508,6 @@ def optimality_table(greedy: Sequence[dict], goal: str, tolerance_rotating: floa
     < 0.05), a path one decision late passes or misses the bar by where in that decision it
     reaches the goal (docs/physics.md, "Without the goal direction at w = pi").
     """
-    from sabp.workflow_grid import AXES
-
     axes = sorted({k for g in greedy for k in g if k in AXES})
     rows = []
     for g in greedy:
@@ -715,8 +715,6 @@ def final_success(logs: pd.DataFrame, last: int = 1000) -> pd.DataFrame:
     ``read_with_keys``' SHADOWED_PREFIX): a key only some runs have (a parameter axis) comes
     after the log's columns in a concatenation."""
     from sabp.training import LOG_COLUMNS
-    from sabp.workflow_grid import SHADOWED_PREFIX
-
     if logs.empty:
         return pd.DataFrame(columns=["success_last", "n_episodes"])
     # a log column renamed by read_with_keys left its name to a key

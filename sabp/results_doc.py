@@ -29,6 +29,7 @@ from typing import Any
 import pandas as pd
 
 from sabp import versions
+from sabp.workflow_grid.axes import AXES
 
 TEMPLATE = Path(__file__).parent / "templates" / "results.md.j2"
 MANIFEST = "manifest.json"
@@ -323,8 +324,6 @@ def esm_extract(esm: Mapping[str, pd.DataFrame], level: float = 0.95) -> pd.Data
     interval at ``level``; ``cell`` names the comparison's parameter axes (empty: the
     config's own settings)."""
     from sabp.stats import mean_interval
-    from sabp.workflow_grid import AXES
-
     rows = []
     for study, table in esm.items():
         if table is None or table.empty:

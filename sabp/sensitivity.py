@@ -19,6 +19,7 @@ import pandas as pd
 
 from sabp.claims import ClaimSettings, StudyTables, claim_rows
 from sabp.metrics import comparison_metrics
+from sabp.workflow_grid.tables import study_group_keys
 
 VARIANTS = {  # name: (t_min, early_arrivals)
     "auto, clip (default)": ("auto", "clip"),
@@ -36,8 +37,6 @@ def variant_tables(rollouts: pd.DataFrame, metrics: Mapping[str, Any], t_min: An
     """One study's tables under one variant (``rollouts``: its rollout rows with their path
     keys, ``sabp.workflow_grid.read_study_rollouts``), and the largest share of a
     comparison's arrivals before its T_min."""
-    from sabp.workflow_grid import study_group_keys
-
     group, comparison = study_group_keys(rollouts)
     m = comparison_metrics(rollouts, comparison, group, t_min=t_min,
                            t_max=float(metrics.get("t_max", 20.0)),

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import sabp.config as sabp_config
 import sabp.workflow_grid as wg
 from sabp.metrics import auto_t_min, metrics_by_group, summary_table
 from sabp.noise_optimum import (
@@ -195,7 +196,7 @@ def _tiny_claim6(**claim6):
 
 def test_a_good_section_passes_and_gets_its_defaults():
     cfg = _tiny_claim6()
-    wg.check_config(cfg, _schema_validate)
+    sabp_config.check_config(cfg, _schema_validate)
     assert cfg["noise_optimum"]["claim6"] == {
         "pe_design": ["inf", 1000, 100], "noise_readings": ["paper_rates"], "observe_psi": [100],
         "pe_sim": 100, "trajectories": 1000}
@@ -212,7 +213,7 @@ def test_a_good_section_passes_and_gets_its_defaults():
 ])
 def test_check_config_rejects_a_bad_section_naming_the_key(changes, message):
     with pytest.raises(wg.ConfigError, match=message):
-        wg.check_config(_tiny_claim6(**changes), _schema_validate)
+        sabp_config.check_config(_tiny_claim6(**changes), _schema_validate)
 
 
 def test_check_config_rejects_the_section_without_the_study():
@@ -220,7 +221,7 @@ def test_check_config_rejects_the_section_without_the_study():
     del cfg["studies"]["noisy_training"]
     with pytest.raises(wg.ConfigError, match="noise_optimum.claim6: needs the study "
                                              "noisy_training"):
-        wg.check_config(cfg, _schema_validate)
+        sabp_config.check_config(cfg, _schema_validate)
 
 
 @pytest.mark.parametrize("changes", [
@@ -232,7 +233,7 @@ def test_the_schema_rejects_bad_values(changes):
     from snakemake.exceptions import WorkflowError
 
     with pytest.raises((WorkflowError, wg.ConfigError)):
-        wg.check_config(_tiny_claim6(**changes), _schema_validate)
+        sabp_config.check_config(_tiny_claim6(**changes), _schema_validate)
 
 
 def test_the_workflow_plans_the_claim6_jobs_and_rejects_a_bad_key(tmp_path):
@@ -269,7 +270,7 @@ def test_the_shipped_config_has_the_documented_comparisons():
     from tests.test_workflow_grid import load
 
     cfg = load("noise-optimum.yaml")
-    wg.check_config(cfg, _schema_validate)
+    sabp_config.check_config(cfg, _schema_validate)
     comps = wg.claim6_comparisons(cfg)
     assert [c.noise_reading for c in comps] == ["paper_rates", "paper"]
     for comp in comps:

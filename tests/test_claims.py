@@ -5,6 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import sabp.config as sabp_config
 import sabp.workflow_grid as wg
 from sabp.claims import (
     CLAIMS,
@@ -293,7 +294,7 @@ def test_a_claim_setting_out_of_range_is_rejected_naming_it(key, value):
 def test_the_config_check_rejects_a_bad_claim_setting_before_any_job():
     config = {"physics": {}, "studies": {}, "claims": {"level": 1.2}}
     with pytest.raises(wg.ConfigError, match="claims.level"):
-        wg.check_config(config)
+        sabp_config.check_config(config)
 
 
 def test_the_schema_and_the_claim_settings_agree():

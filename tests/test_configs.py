@@ -1,5 +1,5 @@
 """Every shipped config passes the checks the Snakefile runs before any job (the schema with
-its defaults, then sabp.workflow_grid.check_config), and expands to its grid."""
+its defaults, then sabp.config.check_config), and expands to its grid."""
 
 import copy
 from pathlib import Path
@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+import sabp.config as sabp_config
 import sabp.workflow_grid as wg
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
@@ -29,7 +30,7 @@ def effective_config(name: str) -> dict:
     cfg = yaml.safe_load((CONFIG / name).read_text())
     if "studies" not in cfg:
         cfg = _overlay(yaml.safe_load((CONFIG / "config.yaml").read_text()), cfg)
-    return wg.apply_seeds(wg.coerce_numbers(cfg))
+    return sabp_config.apply_seeds(sabp_config.coerce_numbers(cfg))
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -37,7 +38,8 @@ def test_every_shipped_config_is_valid_and_expands(name):
     from snakemake.utils import validate
 
     cfg = effective_config(name)
-    wg.check_config(cfg, lambda c: validate(c, str(CONFIG / "schema.yaml"), set_default=True))
+    schema = str(CONFIG / "schema.yaml")
+    sabp_config.check_config(cfg, lambda c: validate(c, schema, set_default=True))
     assert wg.run_keys(cfg) and wg.rollout_keys(cfg)
 
 

@@ -11,6 +11,7 @@ import re
 import pytest
 import yaml
 
+import sabp.config as sabp_config
 import sabp.workflow_grid as wg
 from tests.conftest import REPO
 
@@ -49,8 +50,8 @@ def test_a_yaml_study_block_is_a_study_the_workflow_accepts():
     assert studies
     for spec in studies:
         config = {"physics": {}, "training": {}, "rollout": {"trajectories": 10},
-                  "studies": wg.coerce_numbers(spec)}
-        wg.check_config(config)
+                  "studies": sabp_config.coerce_numbers(spec)}
+        sabp_config.check_config(config)
         assert wg.rollout_keys(config)
 
 

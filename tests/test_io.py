@@ -60,7 +60,8 @@ def test_workflow_script_reports_a_corrupt_input_in_one_line(tmp_path):
     bad.write_bytes(b"PAR1 garbage")
     log = tmp_path / "job.log"
     code = textwrap.dedent(f"""
-        from sabp.workflow_grid import read_with_keys, script_log
+        from sabp.io import script_log
+        from sabp.workflow_grid import read_with_keys
         script_log({str(log)!r})
         read_with_keys([{str(bad)!r}])
     """)

@@ -98,6 +98,7 @@ def test_a_dry_run_listing_becomes_a_plan():
     assert "| train | 2 | 6 |" in text and "wall time on 2 cores" in text
 
 
+@pytest.mark.workflow
 def test_plan_counts_the_jobs_snakemake_would_run(tmp_path):
     # `python -m sabp plan` in a copy of the workflow: the same jobs per rule as Snakemake's
     # own job statistics of the same dry run

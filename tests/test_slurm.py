@@ -44,7 +44,7 @@ BIN = Path(sys.executable).parent
 SNAKEMAKE = str(BIN / "snakemake")
 TRAIN_DIR = "results/train/omega=1/pe_train=inf/seed=0"
 
-pytestmark = [pytest.mark.slurm, pytest.mark.slow]
+pytestmark = [pytest.mark.slurm, pytest.mark.workflow, pytest.mark.slow]
 
 
 def _local_slurm_up() -> bool:
@@ -448,6 +448,7 @@ def test_failed_training_does_not_hold_up_the_rest(slurm, tmp_path):
     # One training of the tiny config fails (its checkpoint folder is a file: it cannot write
     # its first checkpoint). With --keep-going (the profile's), every table and figure that
     # does not read that run is made; those that do are not.
+    import sabp.config as sabp_config
     from sabp import workflow_grid as wg
     from sabp.figures import load_registry
 
@@ -463,7 +464,7 @@ def test_failed_training_does_not_hold_up_the_rest(slurm, tmp_path):
     assert proc.returncode != 0, log[-5000:]
     assert not (cluster / "results" / "train" / failing.path / "policy.npz").exists()
 
-    config = wg.apply_seeds(wg.coerce_numbers(dict(cfg)))
+    config = sabp_config.apply_seeds(sabp_config.coerce_numbers(dict(cfg)))
     made, held = [], []
     for study in config["studies"]:
         runs = {k.group.run for k in wg.rollout_keys(config, study)}

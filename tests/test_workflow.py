@@ -23,6 +23,7 @@ import pandas as pd
 import pytest
 import yaml
 
+import sabp.config as sabp_config
 import sabp.workflow_grid as wg
 from sabp.policy import NumpyPolicy
 from tests.conftest import copy_workflow
@@ -35,7 +36,8 @@ FIGURES = ["fig3_trajectories", "fig4_sorting", "fig5_esm", "fig6_static", "trai
 PLOTS = {"plot_fig3", "plot_fig4", "plot_fig5", "plot_fig6", "plot_training_curves",
          "plot_optimality", "plot_esm_vs_omega", "plot_noise_scaling"}
 
-pytestmark = pytest.mark.skipif(not Path(SNAKEMAKE).exists(), reason="snakemake not installed")
+pytestmark = [pytest.mark.workflow,
+              pytest.mark.skipif(not Path(SNAKEMAKE).exists(), reason="snakemake not installed")]
 
 
 # --------------------------------------------------------------------------------------------
@@ -281,7 +283,7 @@ def test_cluster_bundles_each_run_and_sizes_jobs_from_their_work(tmp_path):
     cfg = tiny_with(lambda c: c["rollout"].update(trajectories=400000))
     proc = snakemake(work, "-n", "--groups", "run=run", "--configfile", write_config(work, cfg))
     text = proc.stdout + proc.stderr
-    config = wg.apply_seeds(wg.coerce_numbers(copy.deepcopy(cfg)))
+    config = sabp_config.apply_seeds(sabp_config.coerce_numbers(copy.deepcopy(cfg)))
     runs = {k.group.run for s in config["studies"] for k in wg.rollout_keys(config, s)}
     groups = re.findall(r"Group job (run-\S+) \(jobs", text)
     assert sorted(groups) == sorted(f"run-{r.path.replace('/', '-')}" for r in runs), groups

@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 import yaml
 
+import sabp.config as sabp_config
 import sabp.workflow_grid as wg
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.training import training_seed_sequence
@@ -16,12 +17,12 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def load(name):
-    return wg.coerce_numbers(yaml.safe_load((REPO / "config" / name).read_text()))
+    return sabp_config.coerce_numbers(yaml.safe_load((REPO / "config" / name).read_text()))
 
 
 def test_coerce_numbers_reads_scientific_notation():
     cfg = {"a": "1e2", "b": ["1e-4", "inf", "pi", 5], "c": {"d": "2.5E+3"}, "e": "auto"}
-    assert wg.coerce_numbers(cfg) == {"a": 100.0, "b": [1e-4, "inf", "pi", 5],
+    assert sabp_config.coerce_numbers(cfg) == {"a": 100.0, "b": [1e-4, "inf", "pi", 5],
                                       "c": {"d": 2500.0}, "e": "auto"}
 
 
@@ -185,7 +186,7 @@ def _tiny_with(**changes):
 
 def test_shipped_configs_pass_check_config():
     for name in ("config.yaml", "quick.yaml", "tiny.yaml"):
-        wg.check_config(load(name), _schema_validate)
+        sabp_config.check_config(load(name), _schema_validate)
 
 
 @pytest.mark.parametrize("changes,message", [
@@ -198,7 +199,7 @@ def test_shipped_configs_pass_check_config():
 ])
 def test_check_config_names_the_key(changes, message):
     with pytest.raises(wg.ConfigError, match=message):
-        wg.check_config(_tiny_with(**changes), _schema_validate)
+        sabp_config.check_config(_tiny_with(**changes), _schema_validate)
 
 
 @pytest.mark.parametrize(("changes", "message"), [
@@ -211,14 +212,14 @@ def test_bad_restart_settings_stop_the_config_before_any_job(changes, message):
     from snakemake.exceptions import WorkflowError
 
     with pytest.raises((wg.ConfigError, WorkflowError), match=message):
-        wg.check_config(_tiny_with(**changes), _schema_validate)
+        sabp_config.check_config(_tiny_with(**changes), _schema_validate)
 
 
 def test_hist_radii_default_is_checked_too():
     cfg = _tiny_with()
     del cfg["plots"]["settings"]["hist_radii"]  # the schema's default [2, 3]; tiny has 1, 2
     with pytest.raises(wg.ConfigError, match=r"hist_radii \[3.0\]"):
-        wg.check_config(cfg, _schema_validate)
+        sabp_config.check_config(cfg, _schema_validate)
 
 
 @pytest.mark.parametrize("changes", [
@@ -253,7 +254,7 @@ def test_yaml_syntax_error_names_the_line(tmp_path):
     path = tmp_path / "config.yaml"
     path.write_text("metrics: {bins: 21}\nstudies:\n  sorting: {omega: [1, a_p: [1]}\n")
     with pytest.raises(wg.ConfigError, match=r"config.yaml, line 3, column \d+: YAML syntax"):
-        wg.check_yaml(str(path))
+        sabp_config.check_yaml(str(path))
 
 
 def test_a_learner_other_than_ours_is_a_path_key_after_the_seed():
@@ -425,15 +426,16 @@ def test_optimality_extra_decisions_tell_apart_paths_the_bar_cannot():
 
 def test_apply_seeds_sets_every_studys_seeds_and_names_a_bad_value():
     cfg = load("tiny.yaml")
-    out = wg.apply_seeds({**cfg, "seeds": [0, 3]})
+    out = sabp_config.apply_seeds({**cfg, "seeds": [0, 3]})
     assert "seeds" not in out
     assert {name: spec["seeds"] for name, spec in out["studies"].items()} == {
         name: [0, 3] for name in cfg["studies"]}
-    assert wg.apply_seeds(cfg) == cfg
-    assert wg.apply_seeds({**cfg, "seeds": ["0", " 2"]})["studies"]["static"]["seeds"] == [0, 2]
+    assert sabp_config.apply_seeds(cfg) == cfg
+    seeded = sabp_config.apply_seeds({**cfg, "seeds": ["0", " 2"]})
+    assert seeded["studies"]["static"]["seeds"] == [0, 2]
     for bad in ([], [1.5], "0", [True], [-2], ["-1"], ["x"]):
         with pytest.raises(wg.ConfigError, match="seeds must be"):
-            wg.apply_seeds({**cfg, "seeds": bad})
+            sabp_config.apply_seeds({**cfg, "seeds": bad})
 
 
 READINGS_STUDY = {"omega": [1], "pe_train": ["inf"], "pe_sim": ["inf", 100], "a_p": [1.0],
@@ -477,17 +479,17 @@ def test_a_bad_cell_is_named(cells, message):
     spec = {**READINGS_STUDY, "cells": cells, "physics": {"sigma": [8.0]}}
     config = {"physics": {}, "training": {}, "studies": {"sorting": spec}}
     with pytest.raises(wg.ConfigError, match=re.escape(message)):
-        wg.check_config(config)
+        sabp_config.check_config(config)
 
 
 def test_a_noise_reading_in_a_study_without_noise_is_rejected():
     spec = {**READINGS_STUDY, "pe_sim": ["inf"]}
     with pytest.raises(wg.ConfigError, match=r"studies.static: noise_reading is set but "
                                              r"pe_train and pe_sim are all inf"):
-        wg.check_config({"physics": {}, "training": {}, "studies": {"static": spec}})
+        sabp_config.check_config({"physics": {}, "training": {}, "studies": {"static": spec}})
     # with noise in the dense grid only, the reading acts: accepted
     dense = {**spec, "dense": {"pe_train": [100], "a_p": [1.0]}}
-    wg.check_config({"physics": {}, "training": {}, "studies": {"static": dense}})
+    sabp_config.check_config({"physics": {}, "training": {}, "studies": {"static": dense}})
 
 
 def test_a_cell_may_have_its_own_seeds_and_a_top_level_list_replaces_them():
@@ -495,7 +497,7 @@ def test_a_cell_may_have_its_own_seeds_and_a_top_level_list_replaces_them():
     runs = {(r.seed, r.axes) for r in {k.group.run for k in wg.study_rollouts("sorting", spec)}}
     paper = (("noise_reading", "paper"),)
     assert runs == {(0, ()), (0, paper), (3, paper), (4, paper)}
-    same = wg.apply_seeds({"studies": {"sorting": spec}, "seeds": [1]})
+    same = sabp_config.apply_seeds({"studies": {"sorting": spec}, "seeds": [1]})
     runs = {(r.seed, r.axes) for r in {k.group.run for k in
                                        wg.study_rollouts("sorting", same["studies"]["sorting"])}}
     assert runs == {(1, ()), (1, paper)}

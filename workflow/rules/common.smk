@@ -1,4 +1,4 @@
-# Grid expansion and path helpers shared by all rules (pure logic in sabp/workflow_grid.py).
+# Grid expansion and path helpers shared by all rules (pure logic in sabp/workflow_grid/).
 import dataclasses
 import math
 import os
@@ -11,7 +11,7 @@ import sabp.workflow_grid as wg
 from sabp import cost, versions
 from sabp.figures import load_registry
 from sabp.learners import LEARNERS, get_learner, split_training
-from sabp.params import PhysicsParams, TrainingParams, format_key
+from sabp.params import DEFAULT_ALGORITHM, PhysicsParams, TrainingParams, format_key
 
 
 # The key folders that follow the seed in a run's path (sabp.workflow_grid.RunKey.path): the
@@ -175,7 +175,7 @@ def job_resources(kind, estimate):
 
 def training_cost(training, algorithm=None):
     # a run's training: its own episodes and its other pilots' (its study's axes applied)
-    of = cost.train if algorithm in (None, wg.DEFAULT_ALGORITHM) else cost.train_learner
+    of = cost.train if algorithm in (None, DEFAULT_ALGORITHM) else cost.train_learner
     return of(training.episodes, training.restarts, training.pilot_until,
               training.wall_budget_s)
 
@@ -231,7 +231,7 @@ def _run_minutes():
 
     for run in RUNS:
         training = TrainingParams.from_dict(run.training(TRAINING))
-        kind = "train" if run.algorithm == wg.DEFAULT_ALGORITHM else "train_learner"
+        kind = "train" if run.algorithm == DEFAULT_ALGORITHM else "train_learner"
         add(run, training_cost(training, run.algorithm), kind)
         add(run, cost.paths(), "paths")
     for group, radii in GROUP_RADII.items():
@@ -285,7 +285,7 @@ def learner_budget_input(wc):
     learner = get_learner(wc.algorithm)
     if not learner.needs_ours_run(learner.parse_settings(LEARNER_SETTINGS)):
         return []
-    ours = dataclasses.replace(wg.run_from_wildcards(wc), algorithm=wg.DEFAULT_ALGORITHM)
+    ours = dataclasses.replace(wg.run_from_wildcards(wc), algorithm=DEFAULT_ALGORITHM)
     return [wg.train_file(ours, "train_log.parquet")]
 
 

@@ -2,9 +2,9 @@
 per-radius summary, histograms, RSM and ESM; every comparison on common bins:
 sabp.metrics.comparison_metrics) and their aggregation over seeds."""
 
-from sabp.io import write_parquet
+from sabp.io import script_log, write_parquet
 from sabp.metrics import aggregate_over_seeds, comparison_metrics
-from sabp.workflow_grid import read_study_rollouts, script_log, study_group_keys
+from sabp.workflow_grid import read_study_rollouts, study_group_keys
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

@@ -1,8 +1,9 @@
 """Snakemake script of rule astar: the shortest-time path at one omega (sabp.astar)."""
 
 from sabp.astar import AStarResolution, run_astar
+from sabp.io import script_log
 from sabp.params import PhysicsParams
-from sabp.workflow_grid import astar_from_wildcards, script_log
+from sabp.workflow_grid import astar_from_wildcards
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

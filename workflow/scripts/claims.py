@@ -1,7 +1,6 @@
 """Snakemake script of rule claims: the paper's claims against the study tables."""
 from sabp.claims import ClaimSettings, claim_rows, read_claim_inputs
-from sabp.io import atomic_write_text
-from sabp.workflow_grid import script_log
+from sabp.io import atomic_write_text, script_log
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

@@ -4,9 +4,9 @@ claims under each T_min and early-arrivals variant (sabp.sensitivity)."""
 import pandas as pd
 
 from sabp.claims import ClaimSettings
-from sabp.io import atomic_write_text
+from sabp.io import atomic_write_text, script_log
 from sabp.sensitivity import metric_sensitivity
-from sabp.workflow_grid import read_study_rollouts, read_with_keys, script_log
+from sabp.workflow_grid import read_study_rollouts, read_with_keys
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

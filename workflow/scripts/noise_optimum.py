@@ -1,8 +1,9 @@
 """Snakemake script of rule noise_optimum: the DP of the noisy training MDP (sabp.noise_optimum)."""
 
+from sabp.io import script_log
 from sabp.noise_optimum import NoiseOptimumSettings, solve
 from sabp.params import PhysicsParams
-from sabp.workflow_grid import noise_optimum_from_wildcards, script_log
+from sabp.workflow_grid import noise_optimum_from_wildcards
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

@@ -2,9 +2,9 @@
 rungs' and the learners' mean ESM over the radii on common bins per noise reading
 (sabp.noise_optimum.claim6_table)."""
 
-from sabp.io import atomic_write_text
+from sabp.io import atomic_write_text, script_log
 from sabp.noise_optimum import claim6_table
-from sabp.workflow_grid import claim6_comparisons, claim6_rollouts, script_log
+from sabp.workflow_grid import claim6_comparisons, claim6_rollouts
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

@@ -4,11 +4,11 @@ every radius of the claim-6 comparison, one Parquet file per radius."""
 
 import time
 
-from sabp.io import write_parquet
+from sabp.io import script_log, write_parquet
 from sabp.noise_optimum import DPPolicy, NoiseOptimum
 from sabp.rollout import simulate
 from sabp.seeding import rng_for
-from sabp.workflow_grid import claim6_from_wildcards, keys_from_path, script_log
+from sabp.workflow_grid import claim6_from_wildcards, keys_from_path
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

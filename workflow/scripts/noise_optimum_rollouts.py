@@ -6,11 +6,11 @@ import time
 
 import pandas as pd
 
-from sabp.io import read_parquet, write_parquet
+from sabp.io import read_parquet, script_log, write_parquet
 from sabp.noise_optimum import CONTROLLERS, DPPolicy, HeadingSequencePolicy, NoiseOptimum
 from sabp.rollout import PATH_COLUMNS, simulate
 from sabp.seeding import rng_for
-from sabp.workflow_grid import noise_optimum_from_wildcards, script_log
+from sabp.workflow_grid import noise_optimum_from_wildcards
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

@@ -1,9 +1,9 @@
 """Snakemake script of rule noise_optimum_table: results/tables/noise_optimum.csv, the DP
 controllers' rows and, beside them, the learners' (sabp.noise_optimum.rollout_summary)."""
 
-from sabp.io import atomic_write_text, read_parquet, read_provenance
+from sabp.io import atomic_write_text, read_parquet, read_provenance, script_log
 from sabp.noise_optimum import rollout_summary
-from sabp.workflow_grid import noise_optimum_learners, rollout_file, script_log
+from sabp.workflow_grid import noise_optimum_learners, rollout_file
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

@@ -4,13 +4,13 @@ import math
 
 import pandas as pd
 
-from sabp.io import write_parquet
+from sabp.io import script_log, write_parquet
 from sabp.params import PhysicsParams
 from sabp.policy import NumpyPolicy
 from sabp.rollout import simulate
 from sabp.seeding import rng_for
 from sabp.training import greedy_target_time
-from sabp.workflow_grid import run_from_wildcards, script_log
+from sabp.workflow_grid import run_from_wildcards
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

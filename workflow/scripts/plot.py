@@ -3,7 +3,7 @@ draws the figure from the rule's inputs (sabp.figures)."""
 from pathlib import Path
 
 from sabp.figures import figure_of_rule, load_registry, plot_settings
-from sabp.workflow_grid import script_log
+from sabp.io import script_log
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

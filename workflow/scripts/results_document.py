@@ -1,8 +1,8 @@
 """Snakemake script of rule results_document: the document's tables into results/document/
 (sabp.results_doc.extract), then results/results.md and its HTML rendered from them."""
 
+from sabp.io import script_log
 from sabp.results_doc import extract, write_document
-from sabp.workflow_grid import script_log
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

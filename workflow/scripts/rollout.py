@@ -1,9 +1,10 @@
 """Snakemake script of the rollout rules: every radius of one (run, pe_sim), one file each
 (sabp.rollout.write_rollouts; the keys of a file come from its path)."""
 
+from sabp.io import script_log
 from sabp.params import PhysicsParams
 from sabp.rollout import reuse_enabled, write_rollouts
-from sabp.workflow_grid import rollout_from_path, script_log
+from sabp.workflow_grid import rollout_from_path
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])

@@ -2,9 +2,10 @@
 (training.algorithm, its path's algorithm key), dispatched through sabp.learners."""
 from pathlib import Path
 
+from sabp.io import script_log
 from sabp.learners import get_learner
 from sabp.params import PhysicsParams, TrainingParams
-from sabp.workflow_grid import run_from_wildcards, script_log
+from sabp.workflow_grid import run_from_wildcards
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0], "a")
