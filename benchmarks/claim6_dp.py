@@ -21,6 +21,7 @@ import sys
 
 import yaml
 
+import sabp.config as sabp_config
 import sabp.workflow_grid as wg
 from sabp.learners import split_training
 from sabp.noise_optimum import LEARNER, claim6_ladder, claim6_table
@@ -35,8 +36,8 @@ def load_config(path: str) -> dict:
     from snakemake.utils import validate
 
     with open(path) as fh:
-        cfg = wg.apply_seeds(wg.coerce_numbers(yaml.safe_load(fh)))
-    wg.check_config(cfg, lambda c: validate(c, os.path.join(REPO, "config", "schema.yaml"),
+        cfg = sabp_config.apply_seeds(sabp_config.coerce_numbers(yaml.safe_load(fh)))
+    sabp_config.check_config(cfg, lambda c: validate(c, os.path.join(REPO, "config", "schema.yaml"),
                                             set_default=True))
     return cfg
 

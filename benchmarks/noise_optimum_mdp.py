@@ -23,6 +23,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
+import sabp.config as sabp_config
 import sabp.workflow_grid as wg
 from sabp.noise_optimum import DPPolicy, NoiseOptimum, simulate_training_mdp
 from sabp.physics import TARGET
@@ -39,7 +40,7 @@ def main() -> None:
     ap.add_argument("--dp-trajectories", type=int, default=1000, help="per DP controller")
     ap.add_argument("--out", default=None, help="also write the table here (CSV)")
     args = ap.parse_args()
-    cfg = wg.coerce_numbers(yaml.safe_load(Path(args.config).read_text()))
+    cfg = sabp_config.coerce_numbers(yaml.safe_load(Path(args.config).read_text()))
     root = Path(args.results)
     rows = []
     for case, learners in wg.noise_optimum_learners(cfg).items():
