@@ -223,7 +223,7 @@ for k, f in originals.items():
     setattr(T, k, f)
 
 import numba as nb
-from sabp.physics import _advance
+from sabp.physics import advance_particles
 IN_KERNEL_STEPS = 20
 
 @nb.njit
@@ -231,7 +231,7 @@ def advance_loop(x, y, x0, y0, psi, th, act, cx, cy, before, keys, after, ev, et
     for k in range(keys.shape[0]):
         x[:] = x0
         y[:] = y0
-        _advance(x, y, psi, th, act, 0.0, cx, cy, *before, keys[k], *after, ev, et, ey, tt)
+        advance_particles(x, y, psi, th, act, 0.0, cx, cy, *before, keys[k], *after, ev, et, ey, tt)
 
 p = PhysicsParams(v0=0.5)  # slow: the particles stay inside the barrier
 cases = []
@@ -250,7 +250,7 @@ for m, label, pe in cases:
     out[label + "_ns"] = best(lambda: ig.advance(x, y, psi, th, act, 0.0, ig.draw_normals(r, m),
                                                  *scratch), reset) / (m * p.substeps) * 1e9
     if m < 100:
-        # the same steps from a compiled loop, as the training episode calls _advance: a
+        # the same steps from a compiled loop, as the training episode calls advance_particles: a
         # Python call costs about 4 us (28 arguments), 8 ns per particle-substep of 10
         # particles; the noise of each step is drawn beforehand (not timed)
         keys = np.stack([ig.draw_normals(r, m) for _ in range(IN_KERNEL_STEPS)])

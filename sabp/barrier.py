@@ -11,7 +11,7 @@ z = r^2 / (2 sigma^2), a shape is a profile u(z) (u(0) = 1, decreasing):
     lorentzian  u = 1 / (1 + z)   h = 1 / (1 + z)^2   peak force at r = sigma sqrt(2/3) (ours)
 
 Both have the same curvature at the peak (u = 1 - z + ...). The compiled integrator
-(``sabp.physics._advance``) inlines ``drift_factor`` with the shape's integer code, params
+(``sabp.physics.advance_particles``) inlines ``drift_factor`` with the shape's integer code, params
 (``PhysicsParams.barrier``, ``barrier_strength``), A* (``max_drift``) and the metrics
 (``sigma``) take everything else from ``Barrier``. This module is a leaf: it imports only
 numba, numpy and ``sabp.fastmath``.

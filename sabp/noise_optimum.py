@@ -2,9 +2,9 @@
 
 A* (``sabp.astar``) is the optimum of the noise-free problem. With heading noise the state of
 the particle is (x, y, t, psi): psi, the Ornstein-Uhlenbeck fluctuation of the heading, is part
-of the physics' state (``sabp.physics._advance``) but not of the learner's input. This module
-solves the training MDP (64 headings, Delta t, rewards -Delta t per decision, +100 in the target
-disc, -100 R_g on leaving the box or at T_max, gamma) by backward induction over the
+of the physics' state (``sabp.physics.advance_particles``) but not of the learner's input. This
+module solves the training MDP (64 headings, Delta t, rewards -Delta t per decision, +100 in the
+target disc, -100 R_g on leaving the box or at T_max, gamma) by backward induction over the
 ``max_decisions`` decisions of an episode (T_max is exact: a finite horizon) on a grid:
 
 - (x, y): nodes of spacing h over the box, values interpolated bilinearly between them

@@ -57,7 +57,7 @@ _CHUNK = 256  # particles advanced together (their state stays in L1 cache)
 
 
 @nb.njit(cache=True, nogil=True, **INTEGRATOR_FLAGS)
-def _advance(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, kappa_over_a,
+def advance_particles(x, y, psi, theta_pref, active, t0, centers_x, centers_y, dt, v0, kappa_over_a,
              inv_two_sigma2, inv_sigma2, cutoff2, shape, alpha, noise_std_exact, noise,
              wall_x, goal_x, goal_y, target_r2, box_l, stop_at_wall, stop_at_target,
              event, event_time, event_y, touched_target):
@@ -227,7 +227,7 @@ class Integrator:
         self.noise_std_exact = (math.sqrt((1.0 - math.exp(-2.0 * a * self.dt)) / (a * self.pe))
                                 if self.noisy else 0.0)
         self._no_normals = np.zeros(0, np.int64)
-        # _advance's arguments that do not change from step to step, in its order: those
+        # advance_particles's arguments that do not change from step to step, in its order: those
         # before ``normals`` and those after it (the compiled training episode uses them too)
         p = params
         inv_two_sigma2, cutoff2, _, shape = p.barrier.kernel_constants()
@@ -245,7 +245,7 @@ class Integrator:
 
     def draw_normals(self, rng: np.random.Generator | None, n: int) -> np.ndarray:
         """The noise of one decision step for n particles: one random key each (int64 in
-        [0, 2^62)), from which ``_advance`` derives the particle's normals of the step
+        [0, 2^62)), from which ``advance_particles`` derives the particle's normals of the step
         (counter-based, ``sabp.fastmath.normal_pair``); none when noise-free."""
         if not self.noisy:
             return self._no_normals
@@ -264,6 +264,6 @@ class Integrator:
             cy = p.r_orbit * np.sin(self.omega * times)
         if p.heading_noise == "reset":
             psi[active] = 0.0  # e <- e_pref at every decision (the paper's literal reading)
-        _advance(x, y, psi, theta_pref, active, float(t0), cx, cy,
+        advance_particles(x, y, psi, theta_pref, active, float(t0), cx, cy,
                  *self.constants_before_normals, normals, *self.constants_after_normals,
                  event, event_time, event_y, touched_target)

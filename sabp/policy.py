@@ -77,7 +77,7 @@ def features_row(x, y, t, mode, inv_box, t_max, omega, goal_x, goal_y, out):
 
 
 @nb.njit(cache=True, nogil=True)
-def _features(x, y, t, mode, inv_box, t_max, omega, goal_x, goal_y, out):
+def features_rows(x, y, t, mode, inv_box, t_max, omega, goal_x, goal_y, out):
     for i in range(x.shape[0]):
         features_row(x[i], y[i], t, mode, inv_box, t_max, omega, goal_x, goal_y, out[i])
 
@@ -90,7 +90,7 @@ def state_features(x: np.ndarray, y: np.ndarray, t: float, physics: PhysicsParam
     decision 6).
     """
     out = np.empty((x.shape[0], n_features(state_input)), dtype=dtype)
-    _features(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(y, dtype=float),
+    features_rows(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(y, dtype=float),
               float(t), STATE_INPUTS.index(state_input), 1.0 / physics.box_half_width,
               physics.t_max, float(omega), physics.goal[0], physics.goal[1], out)
     return out
@@ -240,7 +240,7 @@ def _pack(w1, b1, w2, b2, wp, bp, wv, bv):
 
 
 @nb.njit(inline="always")
-def _accumulate_pair(xa, xb, wt, outa, outb):
+def accumulate_pair(xa, xb, wt, outa, outb):
     """outa += xa wt and outb += xb wt for two rows xa, xb; wt is (in, out), so that the
     outputs are contiguous.
 
@@ -288,12 +288,12 @@ def _accumulate_pair(xa, xb, wt, outa, outb):
 @nb.njit(inline="always")
 def _layer(xa, xb, wt, b, outa, outb):
     """outa = tanh(xa wt + b) and outb = tanh(xb wt + b) for two rows xa, xb; wt is
-    (in, out), the torch weight transposed (``_accumulate_pair``), tanh in the weights'
+    (in, out), the torch weight transposed (``accumulate_pair``), tanh in the weights'
     dtype (float32)."""
     for j in range(wt.shape[1]):
         outa[j] = b[j]
         outb[j] = b[j]
-    _accumulate_pair(xa, xb, wt, outa, outb)
+    accumulate_pair(xa, xb, wt, outa, outb)
     for j in range(wt.shape[1]):
         outa[j] = tanh(outa[j])
         outb[j] = tanh(outb[j])

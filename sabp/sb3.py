@@ -58,12 +58,12 @@ from sabp.training import (
     Parameters,
     Progress,
     TrainResult,
-    _write_outputs,
     initial_parameters,
     policy_head,
     report_stop,
     run_fingerprint,
     training_seed_sequence,
+    write_run_outputs,
 )
 
 _NAN_LOSSES = (math.nan,) * 4
@@ -480,7 +480,7 @@ def train_sb3(learner: Learner | str, physics: PhysicsParams, training: Training
     buf = io.BytesIO()
     model.save(buf)
     atomic_write_bytes(outdir / "sb3_model.zip", buf.getvalue())
-    pt, npz, log = _write_outputs(outdir, params, policy, recorder.rows, physics, meta)
+    pt, npz, log = write_run_outputs(outdir, params, policy, recorder.rows, physics, meta)
     # episodes: log rows; resumed_from: the checkpoint's step count
     return TrainResult(pt, npz, log, episodes_run=len(recorder.rows) - rows_before,
                        resumed_from=resumed_from)

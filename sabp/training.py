@@ -2,12 +2,12 @@
 
 One episode = N trajectories from S with the current policy, run to termination (target disc,
 leaving the box, or T_max), in one compiled call (``_episode``: features, forward pass, action
-draw, the shared integrator ``sabp.physics._advance``, rewards). The update (``a2c_update``)
-then backpropagates the loss of the paper's Appendix A by hand through the episode's own
-activations (the weights do not change during an episode) and takes one Adam step. No torch
-runs: the first weights are torch's initialisation computed in numpy (``torch_linear_init``)
-and ``policy.pt`` is written in torch's format (``sabp.torch_file``). The tests check the
-initialisation, the forward pass, the gradient and Adam against torch
+draw, the shared integrator ``sabp.physics.advance_particles``, rewards). The update
+(``a2c_update``) then backpropagates the loss of the paper's Appendix A by hand through the
+episode's own activations (the weights do not change during an episode) and takes one Adam step.
+No torch runs: the first weights are torch's initialisation computed in numpy
+(``torch_linear_init``) and ``policy.pt`` is written in torch's format (``sabp.torch_file``).
+The tests check the initialisation, the forward pass, the gradient and Adam against torch
 (``tests/test_learner.py``).
 
 Exact resume: a checkpoint (every ``checkpoint_every`` episodes, atomic, checksummed) holds
@@ -49,15 +49,15 @@ from sabp.physics import (
     TARGET,
     TIME_LIMIT,
     Integrator,
-    _advance,
+    advance_particles,
 )
 from sabp.policy import (
     WEIGHT_NAMES,
     NumpyPolicy,
-    _accumulate_pair,
-    _features,
+    accumulate_pair,
     aligned_empty,
     argmax_row,
+    features_rows,
     forward_rows,
     n_features,
     pack_network,
@@ -243,7 +243,7 @@ def _episode(n, w1t, b1, w2t, b2, wo, bo, basis_t, angles, feature_mode, inv_box
     basis (wp h + bp) with basis = basis_t^T; an empty ``basis_t``: they are the softmax
     layer.
     """
-    # the Integrator's constants_after_normals, by name (their order is _advance's)
+    # the Integrator's constants_after_normals, by name (their order is advance_particles's)
     _wall_x, goal_x, goal_y, _target_r2, _box_half, _stop_wall, _stop_target = after_normals
     dt = decision_dt
     # running particles, compact
@@ -265,7 +265,7 @@ def _episode(n, w1t, b1, w2t, b2, wo, bo, basis_t, angles, feature_mode, inv_box
     while n_run > 0:
         t = step * dt
         r0 = row
-        _features(x[:n_run], y[:n_run], t, feature_mode, inv_box, t_max, omega, goal_x, goal_y,
+        features_rows(x[:n_run], y[:n_run], t, feature_mode, inv_box, t_max, omega, goal_x, goal_y,
                   states[r0:r0 + n_run])
         forward_rows(states[r0:r0 + n_run], w1t, b1, w2t, b2, wo, bo, basis_t,
                      hidden1[r0:r0 + n_run], hidden2[r0:r0 + n_run], logits[r0:r0 + n_run],
@@ -286,7 +286,7 @@ def _episode(n, w1t, b1, w2t, b2, wo, bo, basis_t, angles, feature_mode, inv_box
             psi[:n_run] = 0.0
         event[:n_run] = 0
         touched[:n_run] = False
-        _advance(x[:n_run], y[:n_run], psi[:n_run], theta[:n_run], active[:n_run], t,
+        advance_particles(x[:n_run], y[:n_run], psi[:n_run], theta[:n_run], active[:n_run], t,
                  grid_cx[step], grid_cy[step], *before_normals, normals, *after_normals,
                  event[:n_run], event_time[:n_run], event_y[:n_run], touched[:n_run])
         step += 1
@@ -646,12 +646,12 @@ def _through_tanh(h, d, g_bias):
 
 @nb.njit(inline="always")
 def _through_layer(d_out, wt, d_in):
-    """d_in = d_out wt for a block of rows (``_accumulate_pair``, two rows per pass over
+    """d_in = d_out wt for a block of rows (``accumulate_pair``, two rows per pass over
     wt's contiguous rows; wt is a torch weight (out, in): for the backward pass it is the
     forward pass's transposed layout)."""
     d_in[...] = 0.0
     for r in range(0, d_out.shape[0], 2):
-        _accumulate_pair(d_out[r], d_out[r + 1], wt, d_in[r], d_in[r + 1])
+        accumulate_pair(d_out[r], d_out[r + 1], wt, d_in[r], d_in[r + 1])
 
 
 @nb.njit(inline="always")
@@ -1171,7 +1171,7 @@ def train(physics: PhysicsParams, training: TrainingParams, omega: float, pe_tra
     meta = {**(provenance or {}), "omega": float(omega), "pe_train": format_key(pe_train),
             "seed": int(seed), "episodes": training.episodes, "fingerprint": fingerprint,
             "training": training.to_dict(), **(extra or {})}
-    return TrainResult(*_write_outputs(outdir, run.params, policy, run.log, physics, meta),
+    return TrainResult(*write_run_outputs(outdir, run.params, policy, run.log, physics, meta),
                        episodes_run=episodes_run, resumed_from=resumed_from, pilots=pilots)
 
 
@@ -1225,7 +1225,7 @@ def torch_linear_init(shapes: Mapping[str, tuple[int, ...]], seed: int) -> list[
     return out
 
 
-def _write_outputs(outdir: Path, params: Parameters, policy: NumpyPolicy, log: list[LogRow],
+def write_run_outputs(outdir: Path, params: Parameters, policy: NumpyPolicy, log: list[LogRow],
                    physics: PhysicsParams, meta: dict[str, Any]) -> tuple[Path, Path, Path]:
     meta = make_provenance(**meta, physics=physics.to_dict())
     payload = state_file_bytes(params.as_dict(), meta)  # torch.save's format, without torch

@@ -2,10 +2,10 @@
 
 The state of the Gymnasium environments (``sabp.envs.rotating_barrier``): the training MDP of
 ``sabp.training._episode`` with the actions given from outside. A decision step advances the
-chosen particles with the shared integrator ``sabp.physics._advance`` (particles on the same
-clock in one call, as the episode does), then scores them with ``sabp.training.step_outcome``
-and writes their next observation with the policy's own feature kernel.
-"""
+chosen particles with the shared integrator ``sabp.physics.advance_particles`` (particles on the
+same clock in one call, as the episode does), then scores them with
+``sabp.training.step_outcome`` and writes their next observation with the policy's own feature
+kernel."""
 
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ import numpy as np
 
 from sabp.fastmath import NETWORK_FLAGS
 from sabp.params import STATE_INPUTS, PhysicsParams
-from sabp.physics import RUNNING, _advance
-from sabp.policy import _features, n_features, state_features
+from sabp.physics import RUNNING, advance_particles
+from sabp.policy import features_rows, n_features, state_features
 from sabp.training import PENALTY_PER_DISTANCE, REWARD_TARGET, step_outcome, training_integrator
 
 
@@ -48,7 +48,7 @@ class ParticleBatch:
         self.rewards = np.zeros(n)
         self.events = np.zeros(n, np.int8)
         self.end_times = np.zeros(n)
-        # particle i's noise key of one step (sabp.physics._advance)
+        # particle i's noise key of one step (sabp.physics.advance_particles)
         self._noise = np.zeros(n if self.integrator.noisy else 0, np.int64)
 
     def reset(self, mask: np.ndarray | None = None) -> None:
@@ -95,9 +95,9 @@ def _step_batch(x, y, psi, steps, actions, stepping, noise, angles, grid_cx, gri
                 before_normals, after_normals, noisy, reset_psi, substeps, decision_dt,
                 max_decisions, reward_target, penalty, feature_mode, inv_box, t_max, omega,
                 obs, rewards, events, end_times):
-    """Advance the stepping particles by one decision, grouped by clock (one ``_advance``
+    """Advance the stepping particles by one decision, grouped by clock (one ``advance_particles``
     call per distinct step index, in compact arrays as in the training episode)."""
-    # the Integrator's constants_after_normals, by name (their order is _advance's)
+    # the Integrator's constants_after_normals, by name (their order is advance_particles's)
     _wall_x, goal_x, goal_y, _target_r2, _box_half, _stop_wall, _stop_target = after_normals
     sel = np.flatnonzero(stepping)
     order = sel[np.argsort(steps[sel], kind="mergesort")]  # stable: index order per clock
@@ -131,7 +131,7 @@ def _step_batch(x, y, psi, steps, actions, stepping, noise, angles, grid_cx, gri
             if noisy:
                 keys[j] = noise[i]
         t0 = k * decision_dt
-        _advance(xs[:m], ys[:m], ps[:m], th[:m], active[:m], t0, grid_cx[k], grid_cy[k],
+        advance_particles(xs[:m], ys[:m], ps[:m], th[:m], active[:m], t0, grid_cx[k], grid_cy[k],
                  *before_normals, keys[:m], *after_normals,
                  ev[:m], evt[:m], evy[:m], touched[:m])
         for j in range(m):
@@ -146,7 +146,7 @@ def _step_batch(x, y, psi, steps, actions, stepping, noise, angles, grid_cx, gri
             events[i] = e
             if e == RUNNING:
                 end_times[i] = (k + 1) * decision_dt
-        _features(xs[:m], ys[:m], (k + 1) * decision_dt, feature_mode, inv_box, t_max, omega,
+        features_rows(xs[:m], ys[:m], (k + 1) * decision_dt, feature_mode, inv_box, t_max, omega,
                   goal_x, goal_y, feats[:m])
         for j in range(m):
             obs[order[g + j]] = feats[j]
