@@ -48,9 +48,9 @@ import numpy as np
 from sabp.astar import max_speed
 from sabp.fastmath import INTEGRATOR_FLAGS
 from sabp.io import atomic_write
+from sabp.mdp import PENALTY_PER_DISTANCE, REWARD_TARGET, training_integrator
 from sabp.params import PhysicsParams, TrainingParams, omega_key
 from sabp.physics import OUTSIDE_BOX, TARGET, Integrator
-from sabp.training import PENALTY_PER_DISTANCE, REWARD_TARGET
 
 CONTROLLERS = ("observe_psi", "qmdp")
 # Among the hitting actions of one decision the earliest hit wins: a preference of this much
@@ -939,8 +939,7 @@ class DPPolicy:
         p = solution.physics
         self.physics = p
         self.angles = p.action_angles()
-        self._integ = Integrator(p, solution.omega, solution.a_p, math.inf,
-                                 stop_at_wall=False, stop_at_target=True)
+        self._integ = training_integrator(p, solution.omega, math.inf, solution.a_p)
         chain = solution.chain
         self._lat, self._lat_w = chain.lateral_offsets(p.v0, solution.settings.lateral_points)
         self._correlated = chain.bridge_slope != 0.0
@@ -1071,8 +1070,7 @@ def simulate_training_mdp(policy: Any, physics: PhysicsParams, omega: float, a_p
     from sabp.rollout import decide
 
     greedy = hasattr(policy, "features")  # the exact-state policies ignore uniforms
-    swarm = Swarm(Integrator(physics, omega, a_p, pe, stop_at_wall=False, stop_at_target=True),
-                  n)
+    swarm = Swarm(training_integrator(physics, omega, pe, a_p), n)
     while not swarm.done:
         swarm.step(policy.angles[decide(policy, swarm, physics, omega, rng, greedy)], rng)
     return swarm.outcome.copy(), swarm.end_time.copy()

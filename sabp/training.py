@@ -41,13 +41,12 @@ from sabp.checkpoint import load_newest_valid, save_checkpoint
 from sabp.fastmath import NETWORK_FLAGS
 from sabp.io import atomic_write, write_parquet
 from sabp.io import provenance as make_provenance
+from sabp.mdp import PENALTY_PER_DISTANCE, REWARD_TARGET, step_outcome, training_integrator
 from sabp.params import STATE_INPUTS, PhysicsParams, TrainingParams, format_key, omega_key
 from sabp.physics import (
     NOISE_KEY_END,
-    OUTSIDE_BOX,
     RUNNING,
     TARGET,
-    TIME_LIMIT,
     Integrator,
     advance_particles,
 )
@@ -68,8 +67,6 @@ from sabp.policy import (
 from sabp.seeding import seed_sequence
 from sabp.torch_file import state_file_bytes
 
-REWARD_TARGET = 100.0  # +100 for reaching the target domain
-PENALTY_PER_DISTANCE = 100.0  # -100 R_g for leaving the box or running out of time
 BACKWARD_ROWS = 8  # rows per block of the update's backward pass (even: _through_layer's pairs)
 
 
@@ -117,12 +114,6 @@ class Episode:
     total_reward: np.ndarray  # (N,) undiscounted return per trajectory
     outcome: np.ndarray  # (N,) event codes
     end_time: np.ndarray  # (N,)
-
-
-def training_integrator(physics: PhysicsParams, omega: float, pe: float,
-                        a_p: float) -> Integrator:
-    """The environment of training: episodes end in the target disc, not at the wall."""
-    return Integrator(physics, omega, a_p, pe, stop_at_wall=False, stop_at_target=True)
 
 
 class EpisodeBuffers:
@@ -204,30 +195,6 @@ def run_episode(policy: NumpyPolicy, integrator: Integrator, n: int,
                    traj=b.traj[:m], hidden1=b.hidden1[:m], hidden2=b.hidden2[:m],
                    logits=b.logits[:m], weights=b.weights[:m], values=b.values[:m],
                    total_reward=b.total_reward, outcome=b.outcome, end_time=b.end_time)
-
-
-@nb.njit(inline="always")
-def step_outcome(event, event_time, steps_done, x, y, decision_dt, max_decisions, goal_x, goal_y,
-                 reward_target, penalty):
-    """(event, end time, reward) of one particle's decision step, (x, y) its position after it.
-
-    The clock turns a running particle into TIME_LIMIT after ``max_decisions`` steps; the
-    reward is -Delta t, plus ``reward_target`` in the target disc, minus ``penalty`` R_g on
-    leaving the box or at the time limit (docs/physics.md, decision 7). Shared by the training
-    episode and the Gymnasium environment (``sabp.envs``), which must compile it with the same
-    fastmath flags to give the same bits.
-    """
-    ev = event
-    t_end = event_time
-    if ev == RUNNING and steps_done >= max_decisions:
-        ev = TIME_LIMIT
-        t_end = steps_done * decision_dt
-    r = -decision_dt
-    if ev == TARGET:
-        r += reward_target
-    elif ev == OUTSIDE_BOX or ev == TIME_LIMIT:
-        r -= penalty * math.hypot(x - goal_x, y - goal_y)
-    return ev, t_end, r
 
 
 @nb.njit(cache=True, nogil=True, **NETWORK_FLAGS)

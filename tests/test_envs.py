@@ -14,15 +14,11 @@ from gymnasium.vector import AutoresetMode  # noqa: E402
 
 from sabp.env import Swarm  # noqa: E402
 from sabp.envs import ENV_ID, RotatingBarrierEnv, RotatingBarrierVectorEnv  # noqa: E402
+from sabp.mdp import PENALTY_PER_DISTANCE, REWARD_TARGET, training_integrator  # noqa: E402
 from sabp.params import PhysicsParams, TrainingParams  # noqa: E402
 from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, TIME_LIMIT  # noqa: E402
 from sabp.policy import WEIGHT_NAMES, NumpyPolicy, n_features, weight_shapes  # noqa: E402
-from sabp.training import (  # noqa: E402
-    PENALTY_PER_DISTANCE,
-    REWARD_TARGET,
-    run_episode,
-    training_integrator,
-)
+from sabp.training import run_episode  # noqa: E402
 
 # 20 decisions from the centre: time limits and resets come quickly
 SHORT = PhysicsParams(t_max=1.0, start=(0.0, 0.0))

@@ -9,6 +9,7 @@ import torch
 
 from sabp.barrier import BARRIER_SHAPES
 from sabp.env import Swarm
+from sabp.mdp import training_integrator
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.physics import TARGET
 from sabp.policy import (
@@ -29,7 +30,6 @@ from sabp.training import (
     initial_parameters,
     run_episode,
     schedule,
-    training_integrator,
 )
 from tests.torch_reference import build_network, numpy_views
 

@@ -114,7 +114,8 @@ def test_free_flight_times_to_target_and_wall(a_p):
     np.testing.assert_allclose(table["Y_w"], 0.0, atol=1e-12)
     assert table["reached_target"].all() and (table["outcome"] == "wall").all()
     # the target disc (radius a_p/2) is entered on the first substep at or past its edge
-    from sabp.training import run_episode, training_integrator
+    from sabp.mdp import training_integrator
+    from sabp.training import run_episode
 
     ep = run_episode(policy, training_integrator(p, math.pi, math.inf, a_p), 2,
                      np.random.default_rng(0), greedy=True)

@@ -13,15 +13,10 @@ import pandas as pd
 import pytest
 
 from sabp.checkpoint import checkpoint_episode, list_checkpoints, load_checkpoint, save_checkpoint
+from sabp.mdp import training_integrator
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.policy import NumpyPolicy, n_features, state_features
-from sabp.training import (
-    LogRow,
-    choose_pilot,
-    greedy_return,
-    train,
-    training_integrator,
-)
+from sabp.training import LogRow, choose_pilot, greedy_return, train
 
 FAST = TrainingParams(episodes=40, checkpoint_every=10, hidden=(16, 16), learning_rate=1e-3)
 

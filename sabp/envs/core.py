@@ -4,7 +4,7 @@ The state of the Gymnasium environments (``sabp.envs.rotating_barrier``): the tr
 ``sabp.training._episode`` with the actions given from outside. A decision step advances the
 chosen particles with the shared integrator ``sabp.physics.advance_particles`` (particles on the
 same clock in one call, as the episode does), then scores them with
-``sabp.training.step_outcome`` and writes their next observation with the policy's own feature
+``sabp.mdp.step_outcome`` and writes their next observation with the policy's own feature
 kernel."""
 
 from __future__ import annotations
@@ -13,10 +13,10 @@ import numba as nb
 import numpy as np
 
 from sabp.fastmath import NETWORK_FLAGS
+from sabp.mdp import PENALTY_PER_DISTANCE, REWARD_TARGET, step_outcome, training_integrator
 from sabp.params import STATE_INPUTS, PhysicsParams
 from sabp.physics import RUNNING, advance_particles
 from sabp.policy import features_rows, n_features, state_features
-from sabp.training import PENALTY_PER_DISTANCE, REWARD_TARGET, step_outcome, training_integrator
 
 
 class ParticleBatch:
