@@ -18,6 +18,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -109,6 +110,21 @@ def write_parquet(df: pd.DataFrame, path: str | os.PathLike,
     meta[PROVENANCE_KEY] = provenance_json(metadata)
     table = table.replace_schema_metadata(meta)
     return atomic_write(path, lambda tmp: pq.write_table(table, tmp))
+
+
+def write_npz(path: str | os.PathLike, arrays: dict[str, np.ndarray],
+              metadata: dict[str, Any]) -> Path:
+    """Write ``arrays`` and ``metadata`` (canonical JSON, as the uint8 entry ``metadata_json``;
+    numpy scalars as floats) to an ``.npz`` file atomically: the policies' and the noise
+    optima's files."""
+    entries = {**arrays, "metadata_json": np.frombuffer(
+        json.dumps(metadata, sort_keys=True, default=float).encode(), dtype=np.uint8)}
+
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **entries)
+
+    return atomic_write(path, write)
 
 
 def is_current(path: str | os.PathLike, metadata: dict[str, Any],

@@ -47,7 +47,7 @@ import numpy as np
 
 from sabp.astar import max_speed
 from sabp.fastmath import INTEGRATOR_FLAGS
-from sabp.io import atomic_write
+from sabp.io import write_npz
 from sabp.mdp import PENALTY_PER_DISTANCE, REWARD_TARGET, training_integrator
 from sabp.params import PhysicsParams, TrainingParams, omega_key
 from sabp.physics import OUTSIDE_BOX, TARGET, Integrator
@@ -702,15 +702,8 @@ class NoiseOptimum:
         arrays = {"values": self.values, "psi_nodes": self.chain.nodes,
                   "psi_transition": self.chain.transition, "psi_laws": self.chain.laws,
                   "phase_of_decision": self.phase_of_decision,
-                  "grid": np.array([self.grid.lo, self.grid.h, self.grid.n], float),
-                  "metadata_json": np.frombuffer(json.dumps(meta, sort_keys=True,
-                                                            default=float).encode(), np.uint8)}
-
-        def _write(tmp: str) -> None:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **arrays)
-
-        return atomic_write(path, _write)
+                  "grid": np.array([self.grid.lo, self.grid.h, self.grid.n], float)}
+        return write_npz(path, arrays, meta)
 
     @classmethod
     def load(cls, path: str | Path) -> NoiseOptimum:

@@ -26,7 +26,7 @@ import numba as nb
 import numpy as np
 
 from sabp.fastmath import NETWORK_FLAGS, exp_neg_f32, tanh
-from sabp.io import atomic_write
+from sabp.io import write_npz
 from sabp.params import STATE_INPUTS, PhysicsParams
 
 WEIGHT_NAMES = ("body.0.weight", "body.0.bias", "body.2.weight", "body.2.bias",
@@ -179,14 +179,7 @@ class NumpyPolicy:
         meta = {**self.metadata, "state_input": self.state_input,
                 "physics": self.physics.to_dict()}
         arrays["angles"] = self.angles
-        arrays["metadata_json"] = np.frombuffer(json.dumps(meta, sort_keys=True).encode(),
-                                                dtype=np.uint8)
-
-        def _write(tmp: str) -> None:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **arrays)
-
-        return atomic_write(path, _write)
+        return write_npz(path, arrays, meta)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> NumpyPolicy:
