@@ -11,8 +11,8 @@ rules (workflow/rules/train.smk) dispatch through ``get_learner``.
 A train function is called as ``train(learner, physics, training, settings, omega, pe_train,
 seed, outdir, budget, *, provenance=None, axes=None, progress_every=0)`` and writes
 ``policy.npz`` (read by ``sabp.policy.NumpyPolicy.load``) and ``train_log.parquet``
-(``sabp.training.LOG_COLUMNS``) into ``outdir`` (and ``policy.pt``, as ours does, for the
-workflow's outputs), returning a ``sabp.training.TrainResult``.
+(``sabp.run.LOG_COLUMNS``) into ``outdir`` (and ``policy.pt``, as ours does, for the
+workflow's outputs), returning a ``sabp.run.TrainResult``.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 from sabp.params import DEFAULT_ALGORITHM, PhysicsParams, SB3Params, TrainingParams
 
 if TYPE_CHECKING:
-    from sabp.training import TrainResult
+    from sabp.run import TrainResult
 
 
 class TrainFunction(Protocol):

@@ -711,10 +711,10 @@ def final_success(logs: pd.DataFrame, last: int = 1000) -> pd.DataFrame:
     """Per training run of ``logs`` (train_log.parquet rows with their path keys, e.g.
     ``read_with_keys``): the mean success rate of its last ``last`` episodes
     (``success_last``) and its number of episodes (``n_episodes``). The run keys are the
-    columns that are not the log's own (``sabp.training.LOG_COLUMNS``, also under
+    columns that are not the log's own (``sabp.run.LOG_COLUMNS``, also under
     ``read_with_keys``' SHADOWED_PREFIX): a key only some runs have (a parameter axis) comes
     after the log's columns in a concatenation."""
-    from sabp.training import LOG_COLUMNS
+    from sabp.run import LOG_COLUMNS
     if logs.empty:
         return pd.DataFrame(columns=["success_last", "n_episodes"])
     # a log column renamed by read_with_keys left its name to a key

@@ -53,18 +53,16 @@ from sabp.learners import Learner, get_learner
 from sabp.params import PhysicsParams, SB3Params, TrainingParams, format_key
 from sabp.physics import TARGET
 from sabp.policy import WEIGHT_NAMES, NumpyPolicy, n_features
-from sabp.training import (
+from sabp.run import (
     LogRow,
-    Parameters,
     Progress,
     TrainResult,
-    initial_parameters,
-    policy_head,
     report_stop,
     run_fingerprint,
     training_seed_sequence,
     write_run_outputs,
 )
+from sabp.training import Parameters, greedy_target_time, initial_parameters, policy_head
 
 _NAN_LOSSES = (math.nan,) * 4
 _BATCH_STATE = ("x", "y", "psi", "steps", "obs", "rewards", "events", "end_times")
@@ -173,7 +171,7 @@ class Recorder(BaseCallback):
                  progress: Progress | None = None, physics: PhysicsParams | None = None,
                  state_input: str = "xy_phase_goal"):
         super().__init__()
-        # progress rows and the wall-clock budget (sabp.training.Progress), as ours
+        # progress rows and the wall-clock budget (sabp.run.Progress), as ours
         self.progress, self.physics, self.state_input = progress, physics, state_input
         self.stopped = False
         self.budget, self.per_row = int(budget), int(per_row)
@@ -444,7 +442,9 @@ def train_sb3(learner: Learner | str, physics: PhysicsParams, training: Training
     coefs = tuple(float(getattr(model, k, math.nan)) for k in ("vf_coef", "ent_coef"))
     recorder = Recorder(total_timesteps, training.trajectories_per_episode, coefs,
                         training.checkpoint_every, save,
-                        Progress(training, physics, omega), physics, training.state_input)
+                        Progress(training, lambda policy: greedy_target_time(
+                            policy, physics, omega, training.a_p)),
+                        physics, training.state_input)
     state = load_newest_valid(ckdir, fingerprint)
     resumed_from = None
     if state is not None:
@@ -480,7 +480,8 @@ def train_sb3(learner: Learner | str, physics: PhysicsParams, training: Training
     buf = io.BytesIO()
     model.save(buf)
     atomic_write_bytes(outdir / "sb3_model.zip", buf.getvalue())
-    pt, npz, log = write_run_outputs(outdir, params, policy, recorder.rows, physics, meta)
+    pt, npz, log = write_run_outputs(outdir, params.as_dict(), policy, recorder.rows, physics,
+                                     meta)
     # episodes: log rows; resumed_from: the checkpoint's step count
     return TrainResult(pt, npz, log, episodes_run=len(recorder.rows) - rows_before,
                        resumed_from=resumed_from)

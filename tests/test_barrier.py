@@ -17,7 +17,7 @@ from sabp.astar import max_drift
 from sabp.barrier import BARRIER_SHAPES, DEFAULT_BARRIER_SHAPE, Barrier
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.physics import Integrator
-from sabp.training import run_fingerprint
+from sabp.run import run_fingerprint
 
 SIGMA = 10.0
 REPO = Path(__file__).resolve().parents[1]

@@ -156,7 +156,8 @@ def test_seeded_with_a_training_runs_stream_it_replays_its_first_episode(tmp_pat
     pytest.importorskip("torch")
     import pandas as pd
 
-    from sabp.training import initial_parameters, policy_head, train, training_seed_sequence
+    from sabp.run import training_seed_sequence
+    from sabp.training import initial_parameters, policy_head, train
 
     training = TrainingParams(episodes=1, trajectories_per_episode=1, hidden=(16, 16))
     log = pd.read_parquet(train(physics, training, math.pi, 30.0, 2, tmp_path).train_log)

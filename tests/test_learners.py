@@ -23,7 +23,7 @@ from sabp.learners import (
     split_training,
 )
 from sabp.params import DEFAULT_ALGORITHM, SB3Params, TrainingParams
-from sabp.training import TrainResult
+from sabp.run import TrainResult
 from tests.conftest import constant_policy
 
 

@@ -41,8 +41,8 @@ def test_omega_is_converted_at_the_key_precision():
     """omega's key (units of pi) and its value (rad per time unit): one conversion, whose
     round trip gives the key itself, so seeds and paths keyed by omega_key(omega_rad(k)) are
     those of k."""
+    from sabp.run import training_seed_sequence
     from sabp.seeding import seed_sequence
-    from sabp.training import training_seed_sequence
 
     for key in (0.0, 0.1, 0.25, 1.0, 1.5, 3.0, -0.5):
         assert omega_rad(key) == key * math.pi

@@ -17,13 +17,9 @@ from sabp.checkpoint import list_checkpoints  # noqa: E402
 from sabp.learners import split_training  # noqa: E402
 from sabp.params import PhysicsParams, SB3Params, TrainingParams  # noqa: E402
 from sabp.policy import NumpyPolicy, n_features  # noqa: E402
+from sabp.run import LOG_COLUMNS, training_seed_sequence  # noqa: E402
 from sabp.sb3 import build_model, export_weights, sb3_settings, train_sb3  # noqa: E402
-from sabp.training import (  # noqa: E402
-    LOG_COLUMNS,
-    initial_parameters,
-    policy_head,
-    training_seed_sequence,
-)
+from sabp.training import initial_parameters, policy_head  # noqa: E402
 
 PHYSICS = PhysicsParams(substeps=2, decision_dt=0.1, t_max=4.0)  # 40 decisions at most
 TRAINING = TrainingParams(episodes=20, trajectories_per_episode=4, checkpoint_every=5,
@@ -96,7 +92,7 @@ def test_outputs_budget_and_bit_identical_resume(tmp_path, algorithm):
 
 
 def test_a_new_code_version_retrains_an_sb3_run(tmp_path):
-    # as ours (sabp.training.run_fingerprint): a bumped code version does not resume
+    # as ours (sabp.run.run_fingerprint): a bumped code version does not resume
     run, budget = tmp_path / "run", 500
     first = train_sb3(ALGORITHMS[0], PHYSICS, TRAINING, SB3, math.pi, math.inf, 1, run, budget,
                       provenance={"code_version": 1})
@@ -180,7 +176,7 @@ def test_a_learner_by_import_path_trains_that_class(tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("algorithm", ALGORITHMS)
 def test_progress_rows_and_the_wall_budget_as_ours(tmp_path, algorithm, capfd):
-    """SB3's runs log progress rows as ours (sabp.training.Progress): the greedy time of the
+    """SB3's runs log progress rows as ours (sabp.run.Progress): the greedy time of the
     exported policy at every eval_every_steps, and a stop at the wall budget."""
     from sabp.training import greedy_target_time
 

@@ -16,7 +16,8 @@ from sabp.checkpoint import checkpoint_episode, list_checkpoints, load_checkpoin
 from sabp.mdp import training_integrator
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.policy import NumpyPolicy, n_features, state_features
-from sabp.training import LogRow, choose_pilot, greedy_return, train
+from sabp.run import LogRow
+from sabp.training import choose_pilot, greedy_return, train
 
 FAST = TrainingParams(episodes=40, checkpoint_every=10, hidden=(16, 16), learning_rate=1e-3)
 

@@ -11,7 +11,7 @@ import yaml
 import sabp.config as sabp_config
 import sabp.workflow_grid as wg
 from sabp.params import PhysicsParams, TrainingParams
-from sabp.training import training_seed_sequence
+from sabp.run import training_seed_sequence
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -143,7 +143,7 @@ def test_a_file_column_named_like_a_path_key_keeps_the_key(tmp_path):
     import pandas as pd
 
     from sabp.metrics import final_success
-    from sabp.training import LOG_COLUMNS
+    from sabp.run import LOG_COLUMNS
 
     files = []
     for cell in ((), (("entropy_weight", 0.01),)):
