@@ -17,11 +17,11 @@ import math
 
 import numpy as np
 
-from sabp.env import Swarm
 from sabp.mdp import training_integrator
 from sabp.params import PhysicsParams
 from sabp.physics import TARGET
 from sabp.policy import NumpyPolicy, state_features
+from sabp.swarm import Swarm
 
 
 def pursuit_headings(swarm: Swarm, physics: PhysicsParams, angles: np.ndarray) -> np.ndarray:

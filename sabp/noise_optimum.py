@@ -1059,8 +1059,8 @@ def simulate_training_mdp(policy: Any, physics: PhysicsParams, omega: float, a_p
     what the DP optimises, as the simulation stage's Swarm runs it. ``policy``: a DP
     controller, a heading sequence (deterministic) or a learned ``NumpyPolicy`` (its actions
     sampled, as in training and in the simulation stage: ``sabp.rollout.decide``)."""
-    from sabp.env import Swarm
     from sabp.rollout import decide
+    from sabp.swarm import Swarm
 
     greedy = hasattr(policy, "features")  # the exact-state policies ignore uniforms
     swarm = Swarm(training_integrator(physics, omega, pe, a_p), n)

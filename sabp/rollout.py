@@ -17,12 +17,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from sabp.env import Swarm
 from sabp.io import is_current, write_parquet
 from sabp.params import PhysicsParams, omega_rad
 from sabp.physics import OUTCOME_NAMES, WALL, Integrator
 from sabp.policy import NumpyPolicy, state_features
 from sabp.seeding import rng_for
+from sabp.swarm import Swarm
 
 ROLLOUT_COLUMNS = ("traj", "T_w", "Y_w", "reached_wall", "reached_target", "outcome", "T_end")
 PATH_COLUMNS = ("traj", "t", "x", "y", "theta")

@@ -7,7 +7,7 @@ Bump a version after a change that changes that stage's results:
 - TRAIN: sabp/training.py or workflow/scripts/train.py (retrains everything; a learner other
   than ours has its own ``code_version`` in sabp/learners.py).
   3: the float32 forward pass and the counter-based noise of the episodes.
-- ROLLOUT: sabp/rollout.py, sabp/env.py or sabp/physics.py (reruns rollouts, paths and
+- ROLLOUT: sabp/rollout.py, sabp/swarm.py or sabp/physics.py (reruns rollouts, paths and
   everything downstream, never training).
   3: actions from the factored von Mises layer (sabp.policy.low_rank_head), draw vectorised.
   4: the float32 forward pass (transposed layers, float32 tanh and exp) and counter-based

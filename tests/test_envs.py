@@ -12,12 +12,12 @@ gym = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from gymnasium.vector import AutoresetMode  # noqa: E402
 
-from sabp.env import Swarm  # noqa: E402
 from sabp.envs import ENV_ID, RotatingBarrierEnv, RotatingBarrierVectorEnv  # noqa: E402
 from sabp.mdp import PENALTY_PER_DISTANCE, REWARD_TARGET, training_integrator  # noqa: E402
 from sabp.params import PhysicsParams, TrainingParams  # noqa: E402
 from sabp.physics import OUTSIDE_BOX, RUNNING, TARGET, TIME_LIMIT  # noqa: E402
 from sabp.policy import WEIGHT_NAMES, NumpyPolicy, n_features, weight_shapes  # noqa: E402
+from sabp.swarm import Swarm  # noqa: E402
 from sabp.training import run_episode  # noqa: E402
 
 # 20 decisions from the centre: time limits and resets come quickly

@@ -8,7 +8,6 @@ import pytest
 import torch
 
 from sabp.barrier import BARRIER_SHAPES
-from sabp.env import Swarm
 from sabp.mdp import training_integrator
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.physics import TARGET
@@ -19,6 +18,7 @@ from sabp.policy import (
     n_features,
     state_features,
 )
+from sabp.swarm import Swarm
 from sabp.training import (
     Adam,
     VonMisesHead,
