@@ -23,7 +23,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from sabp.metrics import final_success
+from sabp.study_tables import final_success
 from sabp.workflow_grid import read_with_keys
 
 ROTATING_BAR = 1.02

@@ -12,7 +12,7 @@ as the workflow would run it, its parameter axes keys of the seeds as in the wor
 
 Per run: the greedy T_DRL (``greedy_target_time``, the workflow's ``T_target``) against A*'s
 time on the workflow's graph (``astar_search``), the ratio, its bar and the decisions beyond
-A*'s (``sabp.metrics.optimality_table``), every pilot's greedy return, the chosen pilot, and
+A*'s (``sabp.study_tables.optimality_table``), every pilot's greedy return, the chosen pilot, and
 the training's CPU seconds (this process's, ``time.process_time``); ``--restarts 1`` is the
 plain training. Pilot k of a run is the same at every K > k (``sabp.training.restart_seeds``)
 and pilot 0 is the plain run. One training at a time, in this process; each run trains in
@@ -37,9 +37,9 @@ import yaml
 
 from sabp.astar import AStarResolution, astar_search
 from sabp.learners import split_training
-from sabp.metrics import optimality_table
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.policy import NumpyPolicy
+from sabp.study_tables import optimality_table
 from sabp.training import greedy_target_time, train
 from sabp.workflow_grid import RunKey, study_axes
 

@@ -676,7 +676,7 @@ def reading_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | Non
 
 def reading_trainings(success: pd.DataFrame, optimality: pd.DataFrame | None, physics: dict,
                       training: dict) -> pd.DataFrame:
-    """A row per training run (``success``: ``sabp.metrics.final_success``'s rows) with its
+    """A row per training run (``success``: ``sabp.study_tables.final_success``'s rows) with its
     reading (``reading_of``), its ``success_last`` and, for noise-free runs, the optimality
     table's ``ratio``, ``bar`` and ``converged``."""
     from sabp.params import DEFAULT_ALGORITHM

@@ -227,13 +227,13 @@ def noise_scaling(inp, params, settings, out_stem, outputs):
 
 def learners(inp, params, settings, out_stem, outputs):
     """The learners at a wall-clock budget: the figure from the runs' progress rows and
-    results/tables/learners.csv (sabp.metrics.learners_table)."""
+    results/tables/learners.csv (sabp.study_tables.learners_table)."""
     import pandas as pd
 
     from sabp import plots
     from sabp.io import atomic_write_text
-    from sabp.metrics import learner_progress, learners_table
     from sabp.params import parse_pe
+    from sabp.study_tables import learner_progress, learners_table
     table = pd.read_csv(inp.table)
     table["pe_train"] = table["pe_train"].map(parse_pe)
     progress = learner_progress(read_with_keys(inp.logs), table)
@@ -246,8 +246,8 @@ def phase_diagram(inp, params, settings, out_stem, outputs):
 
     from sabp import plots
     from sabp.io import atomic_write_text, read_parquet, read_provenance
-    from sabp.metrics import closest_approach, phase_diagram_table
     from sabp.params import PhysicsParams
+    from sabp.study_tables import closest_approach, phase_diagram_table
     summary, esm = read_tables(inp.summary), read_tables(inp.esm)
     axes = [c for c in summary.columns if c in AXES]
     if len(axes) != 1:
@@ -272,7 +272,7 @@ def readings(inp, params, settings, out_stem, outputs):
     from sabp import plots
     from sabp.claims import ClaimSettings, read_claim_inputs, reading_rows, reading_trainings
     from sabp.io import atomic_write_text
-    from sabp.metrics import final_success
+    from sabp.study_tables import final_success
     studies, optimality, paths = read_claim_inputs(
         [*inp.summary, *inp.esm, *inp.rsm], [inp.optimality] if inp.optimality else [],
         list(inp.paths))

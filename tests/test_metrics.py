@@ -301,7 +301,7 @@ def test_empty_tables():
 
 # --- the phase diagram --------------------------------------------------------------------
 def test_closest_approach_follows_the_rotating_peak():
-    from sabp.metrics import closest_approach
+    from sabp.study_tables import closest_approach
 
     t = np.linspace(0.0, 1.0, 11)
     # a path that sits on the peak of a barrier rotating at omega = pi/2, then one 5 off it
@@ -327,7 +327,7 @@ def test_radius_minimum_and_its_depth():
 
 
 def test_phase_diagram_table_joins_the_searches_and_the_policies():
-    from sabp.metrics import phase_diagram_table
+    from sabp.study_tables import phase_diagram_table
 
     rows = [{"barrier_strength": lam, "omega": 0.0, "seed": 0, "pe_sim": math.inf, "a_p": a,
              "T_w_mean": t, "frac_wall": 1.0}
@@ -384,7 +384,7 @@ def test_t_min_rules_and_early_arrivals():
 
 
 def test_final_success_is_the_mean_over_each_runs_last_episodes():
-    from sabp.metrics import final_success
+    from sabp.study_tables import final_success
 
     # an axis only some runs have follows the log's columns, as in a concatenation
     logs = pd.DataFrame({"omega": 1.0, "seed": [0] * 5 + [1] * 10,

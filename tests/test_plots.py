@@ -492,7 +492,7 @@ def learner_logs() -> tuple[pd.DataFrame, pd.DataFrame]:
 
 
 def test_learner_progress_and_table():
-    from sabp.metrics import learner_progress, learners_table
+    from sabp.study_tables import learner_progress, learners_table
 
     progress = learner_progress(*learner_logs())
     ours = progress[progress["algorithm"] == "a2c"]
@@ -512,7 +512,7 @@ def test_learner_progress_and_table():
 
 
 def test_learners_draw_ratio_and_success_against_wall_time_and_steps():
-    from sabp.metrics import learner_progress
+    from sabp.study_tables import learner_progress
 
     progress = learner_progress(*learner_logs())
     fig = plots.draw_learners(progress, FAST)

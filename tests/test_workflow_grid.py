@@ -142,8 +142,8 @@ def test_a_file_column_named_like_a_path_key_keeps_the_key(tmp_path):
     renamed, and final_success still finds one run per path."""
     import pandas as pd
 
-    from sabp.metrics import final_success
     from sabp.run import LOG_COLUMNS
+    from sabp.study_tables import final_success
 
     files = []
     for cell in ((), (("entropy_weight", 0.01),)):
@@ -390,7 +390,7 @@ def test_a_study_axis_that_is_no_field_is_named(change, message):
 
 
 def test_optimality_table_has_a_column_per_axis():
-    from sabp.metrics import optimality_table
+    from sabp.study_tables import optimality_table
 
     greedy = [{"omega": 1.0, "pe_train": math.inf, "seed": 0, "barrier_strength": lam,
                "T_target": t, "T_w": t, "Y_w": 0.0, "reached_wall": True,
@@ -408,8 +408,8 @@ def test_optimality_extra_decisions_tell_apart_paths_the_bar_cannot():
     """At w = pi (T_A* = 1.741, 35 decisions) the bar 1.02 T_A* = 1.776 lies inside the 36th
     decision: a path one decision late passes or misses it by where in that decision it
     arrives, which the per-decision reward does not see; ``extra_decisions`` counts it."""
-    from sabp import metrics
-    from sabp.metrics import optimality_table
+    from sabp import study_tables
+    from sabp.study_tables import optimality_table
 
     greedy = [{"omega": 1.0, "pe_train": math.inf, "seed": s, "T_target": t, "T_w": t,
                "Y_w": 0.0, "reached_wall": True, "reached_target": True, "T_astar": 1.741,
@@ -418,7 +418,7 @@ def test_optimality_extra_decisions_tell_apart_paths_the_bar_cannot():
     assert table["converged"].tolist() == [True, True, False, False]
     assert table["extra_decisions"].tolist() == [0, 1, 1, 1]
     # the run's Delta t is no axis column: the claims select a reading's rows by those
-    assert list(table.columns) == list(metrics.OPTIMALITY_COLUMNS)
+    assert list(table.columns) == list(study_tables.OPTIMALITY_COLUMNS)
     missed = optimality_table([{**greedy[0], "T_target": math.inf, "reached_target": False}],
                               "target")
     assert not missed["converged"][0] and pd.isna(missed["extra_decisions"][0])

@@ -133,7 +133,7 @@ def draw_phase_diagram(table: pd.DataFrame, axis: str,
                        settings: dict[str, Any] | None = None,
                        reference: float | None = None) -> plt.Figure:
     """The phase diagram over a parameter ``axis`` (a row per axis value, omega, seed of
-    ``metrics.phase_diagram_table``), a line per omega against the axis: (a) T_A*, filled
+    ``study_tables.phase_diagram_table``), a line per omega against the axis: (a) T_A*, filled
     markers where A*'s path goes through the barrier, open where it goes round; (b) the
     trained policy's a*_p (the paper's 0.6 dotted): the median over seeds and each seed's
     value as a dot, since a mean +- std of an argmin over radii leaves the radii (seeds at 5,

@@ -106,7 +106,7 @@ def draw_training_curves(
 def draw_optimality(
     table: pd.DataFrame, settings: dict[str, Any] | None = None
 ) -> plt.Figure:
-    """T_DRL / T_A* of every noise-free training (``metrics.optimality_table``), one point
+    """T_DRL / T_A* of every noise-free training (``study_tables.optimality_table``), one point
     per seed at each omega; the convergence bar as a line, runs that miss it in red."""
     s = with_defaults(settings)
     width = s["fig_width"]
@@ -149,7 +149,7 @@ def draw_optimality(
 
 def draw_learners(progress: pd.DataFrame,
                   settings: dict[str, Any] | None = None) -> plt.Figure:
-    """The learners at a wall-clock budget (``sabp.metrics.learner_progress``): the greedy
+    """The learners at a wall-clock budget (``sabp.study_tables.learner_progress``): the greedy
     T_DRL / T_A* (top) and the training batches' success rate (bottom) against the training
     wall time (left, logarithmic) and the environment steps (right), one line per run,
     colour = learner; the optimality bar dotted. A greedy path that misses the target is

@@ -1,8 +1,8 @@
 """Snakemake script of rule optimality: greedy noise-free DRL time against A* per run."""
 
 from sabp.io import atomic_write_text, read_provenance, script_log
-from sabp.metrics import optimality_table
 from sabp.params import PhysicsParams
+from sabp.study_tables import optimality_table
 from sabp.workflow_grid import astar_from_path, key_columns, run_from_path
 
 snakemake = globals()["snakemake"]
