@@ -43,7 +43,7 @@ from sabp.metrics import (
     spearman,
 )
 from sabp.stats import mean_interval
-from sabp.workflow_grid.axes import AXES, apply_axes
+from sabp.workflow_grid.axes import AXES
 from sabp.workflow_grid.expand import STOKES_CLAIM_STUDIES
 from sabp.workflow_grid.tables import read_with_keys
 
@@ -223,13 +223,13 @@ def _per_seed(df: pd.DataFrame, stat: Callable[[pd.DataFrame], float]) -> list[f
     return values
 
 
-def _has(df: pd.DataFrame | None) -> bool:
+def has_rows(df: pd.DataFrame | None) -> bool:
     return df is not None and not df.empty
 
 
 def _each_seed(df: pd.DataFrame | None, stat) -> list[float] | None:
     """``stat`` per seed of ``df``, or None (no row) when there are no data."""
-    return _per_seed(df, stat) if _has(df) else None
+    return _per_seed(df, stat) if has_rows(df) else None
 
 
 def _arriving(summary: pd.DataFrame, settings: ClaimSettings) -> pd.DataFrame:
@@ -262,7 +262,7 @@ def _mean_by(part: pd.DataFrame, column: str, key: str, values) -> list[float]:
        studies=("optimality",))
 def fig3_optimal_paths(inputs: ClaimInputs) -> list[float]:
     opt = inputs.optimality
-    if not _has(opt):
+    if not has_rows(opt):
         return []  # reported as undecided: no optimality table
     o = opt[np.isinf(opt["pe_train"].astype(float))]
     o = o[o["omega"].astype(float) > 0]
@@ -359,7 +359,7 @@ def fig4de_noise_broadens(inputs: ClaimInputs) -> list[float] | None:
     s_inf = _arriving(_sorting_noise_free(inputs), settings)
     s_noisy = _select(inputs.study("sorting").summary, omega=1, pe_train=INF,
                       pe_sim=inputs.pe_sim_noisy)
-    if not (_has(s_inf) and _has(s_noisy) and "T_w_q90" in s_noisy):
+    if not (has_rows(s_inf) and has_rows(s_noisy) and "T_w_q90" in s_noisy):
         return None
     both = s_inf.merge(_arriving(s_noisy, settings), on=["seed", "a_p"],
                        suffixes=("_inf", "_noisy"))
@@ -383,7 +383,7 @@ def fig4de_noise_broadens(inputs: ClaimInputs) -> list[float] | None:
        practical="esm", studies=("sorting",))
 def fig5a_esm_falls_with_noise(inputs: ClaimInputs) -> list[float] | None:
     sub = _select(inputs.study("sorting").esm, omega=1, pe_train=INF)
-    if not _has(sub):
+    if not has_rows(sub):
         return None
     pes = [p for p in (INF, 100.0, 10.0) if (np.isclose(sub["pe_sim"], p)
                                               | (np.isinf(p) & np.isinf(sub["pe_sim"]))).any()]
@@ -401,7 +401,7 @@ def fig5a_esm_falls_with_noise(inputs: ClaimInputs) -> list[float] | None:
        practical="esm", studies=("noisy_training",))
 def fig5b_esm_rises_with_training_noise(inputs: ClaimInputs) -> list[float] | None:
     sub = _select(inputs.study("noisy_training").esm, omega=1, pe_sim=inputs.pe_sim_noisy)
-    if not _has(sub):
+    if not has_rows(sub):
         return None
 
     def esm_rises(part):
@@ -422,7 +422,7 @@ def _noisy_summary(inputs: ClaimInputs) -> pd.DataFrame:
        studies=("noisy_training",))
 def fig5c_lateral_spread_falls(inputs: ClaimInputs) -> list[float] | None:
     sub = _noisy_summary(inputs)
-    if not _has(sub):
+    if not has_rows(sub):
         return None
 
     def sigma_falls(part):
@@ -439,7 +439,7 @@ def fig5c_lateral_spread_falls(inputs: ClaimInputs) -> list[float] | None:
        "from 500 to the lowest", practical="lateral", studies=("noisy_training",))
 def fig5d_lateral_spread_plateau(inputs: ClaimInputs) -> list[float] | None:
     sub = _noisy_summary(inputs)
-    if not _has(sub):
+    if not has_rows(sub):
         return None
 
     def plateau(part):
@@ -461,7 +461,7 @@ def fig5d_lateral_spread_plateau(inputs: ClaimInputs) -> list[float] | None:
        studies=("noisy_training",))
 def fig5d_slower_with_training_noise(inputs: ClaimInputs) -> list[float] | None:
     sub = _noisy_summary(inputs)
-    if not _has(sub):
+    if not has_rows(sub):
         return None
 
     def slower(part):
@@ -525,6 +525,53 @@ def fig6c_static_esm(inputs: ClaimInputs) -> list[float] | None:
                                                     / part[part["w"] == 1]["esm"].mean()))
 
 
+# --- cells: the combinations of parameter-axis values in the tables (the readings) -------
+# The friction law of a study's rollouts, a reading beside the axes: absent (the config's
+# own, the fixed Pe of every radius) or "stokes" (read_claim_inputs tags those tables)
+FRICTION_LAW, STOKES = "friction_law", "stokes"
+
+
+def axis_columns(frames: list[pd.DataFrame | None]) -> list[str]:
+    return sorted({c for df in frames if has_rows(df) for c in df.columns
+                   if c in AXES or c == FRICTION_LAW})
+
+
+def table_cells(frames: list[pd.DataFrame | None], axes: list[str]) -> list[tuple]:
+    """The distinct combinations of axis values in ``frames`` (None: the axis is absent,
+    i.e. the config's own setting), each ((name, value), ...) without the absent ones."""
+    cells = set()
+    for df in frames:
+        if not has_rows(df):
+            continue
+        present = [a for a in axes if a in df.columns]
+        if not present:
+            cells.add(())
+            continue
+        for row in df[present].drop_duplicates().itertuples(index=False):
+            cells.add(tuple((a, v) for a, v in zip(present, row, strict=True)
+                            if not pd.isna(v)))
+    return sorted(cells, key=lambda c: [(n, str(v)) for n, v in c])
+
+
+def in_cell(df: pd.DataFrame | None, cell: tuple, axes: list[str]) -> pd.DataFrame | None:
+    """The rows of ``df`` that belong to ``cell``: each axis equal to the cell's value, or
+    absent (NaN, or no column) where the cell has none."""
+    if not has_rows(df):
+        return df
+    values = dict(cell)
+    mask = pd.Series(True, index=df.index)
+    for a in axes:
+        column = df[a] if a in df.columns else pd.Series(math.nan, index=df.index)
+        if a not in values:
+            mask &= column.isna()
+        elif isinstance(values[a], str):
+            mask &= column.astype(object) == values[a]
+        else:
+            mask &= np.isclose(pd.to_numeric(column, errors="coerce").astype(float),
+                               float(values[a]))
+    return df[mask].drop(columns=[a for a in axes if a in df.columns])
+
+
 def read_claim_inputs(tables: list[str], optimality: list[str], paths: list[str]
                       ) -> tuple[dict[str, StudyTables], pd.DataFrame | None,
                                  pd.DataFrame | None]:
@@ -556,12 +603,12 @@ def claim_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | None,
     Only the runs of the config's own settings count (no parameter axes: the claims of a
     cell are ``reading_rows``'), so that the seeds of two settings are never mixed."""
     frames = [t for s in studies.values() for t in (s.summary, s.esm, s.rsm)]
-    axes = _axis_columns([*frames, optimality, paths])
+    axes = axis_columns([*frames, optimality, paths])
     if axes:
-        studies = {name: StudyTables(*(_in_cell(t, (), axes) for t in
+        studies = {name: StudyTables(*(in_cell(t, (), axes) for t in
                                        (tables.summary, tables.esm, tables.rsm)))
                    for name, tables in studies.items()}
-        optimality, paths = _in_cell(optimality, (), axes), _in_cell(paths, (), axes)
+        optimality, paths = in_cell(optimality, (), axes), in_cell(paths, (), axes)
     settings = settings or ClaimSettings()
     inputs = ClaimInputs(studies, optimality, paths, pe_sim_noisy, settings)
     rows = []
@@ -570,131 +617,3 @@ def claim_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | None,
         if result is not None:
             rows.append(_row(c, result, settings))
     return pd.DataFrame(rows, columns=list(CLAIM_COLUMNS))
-
-
-# --- the claims under each reading of the paper (docs/results.md, "Readings") --------------
-READINGS_COLUMNS = ("reading", "noise_reading", "state_input", "barrier_strength",
-                    "friction_law", *CLAIM_COLUMNS)
-
-
-# The friction law of a study's rollouts, a reading beside the axes: absent (the config's
-# own, the fixed Pe of every radius) or "stokes" (read_claim_inputs tags those tables)
-FRICTION_LAW, STOKES = "friction_law", "stokes"
-
-
-def _axis_columns(frames: list[pd.DataFrame | None]) -> list[str]:
-    return sorted({c for df in frames if _has(df) for c in df.columns
-                   if c in AXES or c == FRICTION_LAW})
-
-
-def _cells(frames: list[pd.DataFrame | None], axes: list[str]) -> list[tuple]:
-    """The distinct combinations of axis values in ``frames`` (None: the axis is absent,
-    i.e. the config's own setting), each ((name, value), ...) without the absent ones."""
-    cells = set()
-    for df in frames:
-        if not _has(df):
-            continue
-        present = [a for a in axes if a in df.columns]
-        if not present:
-            cells.add(())
-            continue
-        for row in df[present].drop_duplicates().itertuples(index=False):
-            cells.add(tuple((a, v) for a, v in zip(present, row, strict=True)
-                            if not pd.isna(v)))
-    return sorted(cells, key=lambda c: [(n, str(v)) for n, v in c])
-
-
-def _in_cell(df: pd.DataFrame | None, cell: tuple, axes: list[str]) -> pd.DataFrame | None:
-    """The rows of ``df`` that belong to ``cell``: each axis equal to the cell's value, or
-    absent (NaN, or no column) where the cell has none."""
-    if not _has(df):
-        return df
-    values = dict(cell)
-    mask = pd.Series(True, index=df.index)
-    for a in axes:
-        column = df[a] if a in df.columns else pd.Series(math.nan, index=df.index)
-        if a not in values:
-            mask &= column.isna()
-        elif isinstance(values[a], str):
-            mask &= column.astype(object) == values[a]
-        else:
-            mask &= np.isclose(pd.to_numeric(column, errors="coerce").astype(float),
-                               float(values[a]))
-    return df[mask].drop(columns=[a for a in axes if a in df.columns])
-
-
-def default_cell(df: pd.DataFrame | None) -> pd.DataFrame | None:
-    """The rows of a table whose runs set no parameter axis (the config's own settings),
-    without the axis columns: the paper's figures of a config with cells draw these."""
-    axes = _axis_columns([df])
-    return _in_cell(df, (), axes) if axes else df
-
-
-def reading_of(cell: tuple, physics: dict, training: dict) -> dict:
-    """The reading a cell stands for: its noise reading, state input and barrier strength
-    lambda, resolved from the config's settings (``physics``, ``training``) and the cell's
-    axes; ``reading`` is its label (other axes of the cell appended)."""
-    from sabp.params import PhysicsParams, TrainingParams
-    friction = dict(cell).get(FRICTION_LAW, "fixed")
-    cell = tuple((n, v) for n, v in cell if n != FRICTION_LAW)
-    p = PhysicsParams.from_dict(apply_axes(physics, cell, "physics"))
-    t = TrainingParams.from_dict(apply_axes(training, cell, "training"))
-    label = f"{p.noise_reading}, {t.state_input}, lambda={p.barrier_strength:.3g}"
-    if friction != "fixed":
-        label += f", {friction} friction"
-    others = [f"{n}={AXES[n].text(v)}" for n, v in cell
-              if n not in ("noise_reading", "state_input", "barrier_strength",
-                           "friction_ratio")]
-    return {"reading": ", ".join([label, *others]), "noise_reading": p.noise_reading,
-            FRICTION_LAW: friction,
-            "state_input": t.state_input, "barrier_strength": float(p.barrier_strength)}
-
-
-def reading_rows(studies: dict[str, StudyTables], optimality: pd.DataFrame | None,
-                 paths: pd.DataFrame | None, physics: dict, training: dict,
-                 pe_sim_noisy: float = 100.0, settings: ClaimSettings | None = None
-                 ) -> pd.DataFrame:
-    """Every claim under every reading the tables hold: the tables split by the
-    combinations of parameter axes of their runs (the study's ``cells``), each decided by
-    ``claim_rows`` as a run of its own (its effect, interval and verdict); a row per
-    (reading, claim) with data."""
-    frames = [t for s in studies.values() for t in (s.summary, s.esm, s.rsm)]
-    frames += [optimality, paths]
-    axes = _axis_columns(frames)
-    rows = []
-    for cell in _cells(frames, axes):
-        cut = {name: StudyTables(*(_in_cell(t, cell, axes) for t in
-                                   (tables.summary, tables.esm, tables.rsm)))
-               for name, tables in studies.items()}
-        claims = claim_rows(cut, _in_cell(optimality, cell, axes), _in_cell(paths, cell, axes),
-                            pe_sim_noisy, settings)
-        reading = reading_of(cell, physics, training)
-        for row in claims[claims["n_seeds"] > 0].to_dict("records"):
-            rows.append({**reading, **row})
-    return pd.DataFrame(rows, columns=list(READINGS_COLUMNS))
-
-
-def reading_trainings(success: pd.DataFrame, optimality: pd.DataFrame | None, physics: dict,
-                      training: dict) -> pd.DataFrame:
-    """A row per training run (``success``: ``sabp.study_tables.final_success``'s rows) with its
-    reading (``reading_of``), its ``success_last`` and, for noise-free runs, the optimality
-    table's ``ratio``, ``bar`` and ``converged``."""
-    from sabp.params import DEFAULT_ALGORITHM
-    if success.empty:
-        return success
-    axes = [c for c in success.columns if c in AXES]
-    out = success.copy()
-    if _has(optimality):
-        keys = ["omega", "pe_train", "seed", *(a for a in axes if a in optimality.columns)]
-        opt = optimality[[*keys, "ratio", "bar", "converged"]]
-        if "algorithm" in out.columns and "algorithm" not in opt.columns:
-            out = out[out["algorithm"].fillna(DEFAULT_ALGORITHM) == DEFAULT_ALGORITHM]
-        out = out.merge(opt, on=keys, how="left")
-    labels = []
-    for row in out[axes].itertuples(index=False):
-        cell = tuple((a, v) for a, v in zip(axes, row, strict=True) if not pd.isna(v))
-        labels.append(reading_of(cell, physics, training))
-    labels = pd.DataFrame(labels, index=out.index)
-    # the reading's resolved values replace the axes of the same name (set only in cells)
-    out = out.drop(columns=[c for c in labels.columns if c in out.columns])
-    return pd.concat([labels, out], axis=1)

@@ -270,8 +270,9 @@ def readings(inp, params, settings, out_stem, outputs):
     """The claims under each reading (a cell of the claim studies' axes): the heatmap and
     results/tables/readings.csv."""
     from sabp import plots
-    from sabp.claims import ClaimSettings, read_claim_inputs, reading_rows, reading_trainings
+    from sabp.claims import ClaimSettings, read_claim_inputs
     from sabp.io import atomic_write_text
+    from sabp.readings import reading_rows, reading_trainings
     from sabp.study_tables import final_success
     studies, optimality, paths = read_claim_inputs(
         [*inp.summary, *inp.esm, *inp.rsm], [inp.optimality] if inp.optimality else [],

@@ -14,8 +14,8 @@ from sabp.claims import (
     StudyTables,
     claim_rows,
     interval_verdict,
-    reading_rows,
 )
+from sabp.readings import reading_rows
 
 RADII = [0.2, 0.4, 0.5, 0.6, 0.8, 1.0, 2.0, 3.0]
 SEEDS = (0, 1, 2)
@@ -312,7 +312,7 @@ def test_the_schema_and_the_claim_settings_agree():
         assert section[f.name]["default"] == f.default, f.name
 
 
-# --- the claims under each reading (sabp.claims.reading_rows) --------------------------------
+# --- the claims under each reading (sabp.readings.reading_rows) --------------------------------
 def test_readings_split_the_tables_by_cell_and_never_mix_their_seeds():
     """Two cells of one study (the default, and noise_reading = paper): the claim holds in
     one and not in the other; claims.csv (claim_rows) sees the default cell only."""
@@ -335,7 +335,7 @@ def test_readings_split_the_tables_by_cell_and_never_mix_their_seeds():
 
 
 def test_a_reading_is_resolved_from_the_config_and_the_cell():
-    from sabp.claims import reading_of
+    from sabp.readings import reading_of
 
     cell = (("barrier_strength", 0.0607), ("state_input", "xy_phase"))
     got = reading_of(cell, {"friction_ratio": 0.1}, {"episodes": 5})
@@ -349,7 +349,7 @@ def test_a_reading_is_resolved_from_the_config_and_the_cell():
 def test_reading_trainings_has_one_column_per_quantity():
     """An axis that is also a reading's quantity (noise_reading in a cell) appears once, with
     the resolved value (the default's where the cell does not set it)."""
-    from sabp.claims import reading_trainings
+    from sabp.readings import reading_trainings
 
     success = pd.DataFrame({"omega": 1.0, "pe_train": [math.inf, 100.0], "seed": 0,
                             "noise_reading": [None, "paper"], "entropy_weight": [None, 0.01],

@@ -623,7 +623,7 @@ def test_a_registry_entry_the_workflow_cannot_build_is_named(tmp_path, entry, me
 
 
 def test_readings_draw_a_cell_per_claim_and_reading():
-    from sabp.claims import READINGS_COLUMNS
+    from sabp.readings import READINGS_COLUMNS
 
     rows = [("rescaled, xy_phase_goal, lambda=0.607", "2a", 3, 3, "reproduced", 0.6, 0.5, 0.7),
             ("rescaled, xy_phase_goal, lambda=0.607", "2b", 3, 3, "contradicted", -0.23,

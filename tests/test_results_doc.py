@@ -12,7 +12,8 @@ import pandas as pd
 import pytest
 
 from sabp import results_doc, versions
-from sabp.claims import CLAIM_COLUMNS, READINGS_COLUMNS
+from sabp.claims import CLAIM_COLUMNS
+from sabp.readings import READINGS_COLUMNS
 
 REPO = Path(__file__).resolve().parents[1]
 DOCS_TABLES = REPO / "docs" / "results"

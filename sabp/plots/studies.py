@@ -194,7 +194,7 @@ def draw_phase_diagram(table: pd.DataFrame, axis: str,
 
 def draw_readings(table: pd.DataFrame,
                   settings: dict[str, Any] | None = None) -> plt.Figure:
-    """The claims under each reading of the paper (``sabp.claims.reading_rows``): a claim
+    """The claims under each reading of the paper (``sabp.readings.reading_rows``): a claim
     per row, a reading per column, coloured by the verdict of the claim's interval
     (reproduced, undecided, contradicted), each cell annotated with the effect, its interval
     and the seeds in the paper's direction ("k/n"); a claim the reading does not decide is

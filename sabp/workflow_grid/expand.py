@@ -79,7 +79,7 @@ DEFAULT_NOISE_SCALING = {"stokes_sorting": "stokes", "stokes_noisy_training": "s
 # here so that the Snakefile need not import pandas; a test checks the two agree)
 CLAIM_STUDIES = ("sorting", "noisy_training", "static")
 # studies whose tables are a claim study's under the Stokes friction law (D_R ~ a_p^-3 in the
-# rollouts): the readings decide that study's claims on them too (sabp.claims.reading_rows)
+# rollouts): the readings decide that study's claims on them too (sabp.readings.reading_rows)
 STOKES_CLAIM_STUDIES = {"stokes_sorting": "sorting", "stokes_noisy_training": "noisy_training"}
 
 NOISE_OPTIMUM_STUDY = "noisy_training"  # the study whose runs it serves
