@@ -212,7 +212,10 @@ def _claim6_problems(config: Mapping[str, Any]) -> list[str]:
     if NOISE_OPTIMUM_STUDY not in studies:
         return [f"{where}: needs the study {NOISE_OPTIMUM_STUDY} (its learners are the "
                 "ladder the DP's controllers are compared with)"]
-    from sabp.noise_optimum import NoiseOptimumSettings, psi_chain  # numba: not at module level
+    # here, not at module level: the noise_optimum package loads pandas, which the Snakefile
+    # does without
+    from sabp.noise_optimum.psi import psi_chain
+    from sabp.noise_optimum.settings import NoiseOptimumSettings
     problems = []
     spec = studies[NOISE_OPTIMUM_STUDY]
     grid = study_grids(NOISE_OPTIMUM_STUDY, spec)[0]

@@ -14,7 +14,7 @@ Bump a version after a change that changes that stage's results:
   float32 normals with a float32 heading sin/cos in the integrator.
 - PATHS: workflow/scripts/paths.py (reruns paths onward).
 - ASTAR: sabp/astar.py.
-- NOISE_OPTIMUM: sabp/noise_optimum.py. 2: psi's fluctuation within a decision
+- NOISE_OPTIMUM: sabp/noise_optimum/. 2: psi's fluctuation within a decision
   (NoiseOptimumSettings.within_step, default true).
 - METRICS: sabp/metrics.py or the aggregate script. 2: common bins per comparison; T_w
   quantiles in the summary; no per-group metric files.

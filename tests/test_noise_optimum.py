@@ -1,4 +1,4 @@
-"""The noise-aware optimum (sabp/noise_optimum.py) on a small rotating case: seconds."""
+"""The noise-aware optimum (sabp/noise_optimum/) on a small rotating case: seconds."""
 
 from __future__ import annotations
 

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 
+from sabp.noise_optimum.tables import LEARNER, claim6_ladder
 from sabp.params import NOISE_READINGS, PhysicsParams
 from sabp.plots.barrier import draw_barrier, snapshot_time
 from sabp.plots.output import save
@@ -290,8 +291,6 @@ def draw_noise_optimum(table: pd.DataFrame, paths: pd.DataFrame | None, physics:
     ``table``: results/tables/noise_optimum.csv (``sabp.noise_optimum.rollout_summary``).
     ``paths``: the DP's trajectories (``controller``, ``traj``, ``t``, ``x``, ``y``) with
     their case's ``omega``, ``noise_reading`` and ``pe``."""
-    from sabp.noise_optimum import LEARNER
-
     s = with_defaults(settings)
     rows = _noise_optimum_cases(table, s)
     width = s["fig_width"]
@@ -380,8 +379,6 @@ def draw_claim6_dp(table: pd.DataFrame, settings: dict[str, Any] | None = None) 
     reference line per Pe_design.
 
     ``table``: results/tables/claim6_dp.csv (``sabp.noise_optimum.claim6_table``)."""
-    from sabp.noise_optimum import LEARNER, claim6_ladder
-
     s = with_defaults(settings)
     width = s["fig_width"]
     with plt.rc_context(rc(s)):
