@@ -28,6 +28,7 @@ import numba as nb
 import numpy as np
 import pandas as pd
 
+from sabp.checks import check_choice
 from sabp.params import PhysicsParams, omega_key
 from sabp.physics import RUNNING, TARGET, WALL, Integrator
 
@@ -191,8 +192,7 @@ class _Graph:
         stop_at_wall: bool | None,
         n_threads: int | None,
     ):
-        if goal not in GOALS:
-            raise ValueError(f"goal must be one of {GOALS}, got {goal!r}")
+        check_choice("goal", goal, GOALS)
         if goal == "wall":
             stop_at_wall, stop_at_target = True, False
         else:

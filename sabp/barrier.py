@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from sabp.checks import check_choice
 from sabp.fastmath import EXP_NEG_ZMAX, exp_neg
 
 # The integer codes the kernel branches on (a constant of the loop, so the compiler keeps one
@@ -148,8 +149,7 @@ class Barrier:
     cutoff_radius: float = 20.0
 
     def __post_init__(self) -> None:
-        if self.shape not in SHAPES:
-            raise ValueError(f"barrier shape must be one of {BARRIER_SHAPES}, got {self.shape!r}")
+        check_choice("barrier shape", self.shape, SHAPES)
 
     @property
     def code(self) -> int:

@@ -18,6 +18,8 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
+from sabp.checks import check_choice
+
 # Key columns of the tidy tables, in the order in which outputs are sorted.
 KEY_COLUMNS: tuple[str, ...] = (
     "noise_scaling",
@@ -208,9 +210,7 @@ def wall_time_histograms(
     """
     bins = int(bins)
     _check_range(t_min, t_max, bins)
-    if early_arrivals not in EARLY_ARRIVALS:
-        raise ValueError(f"early_arrivals must be one of {EARLY_ARRIVALS}, got "
-                         f"{early_arrivals!r}")
+    check_choice("early_arrivals", early_arrivals, EARLY_ARRIVALS)
     if early_arrivals == "drop" and len(rollouts):
         early = _wall_mask(rollouts) & (rollouts["T_w"].to_numpy(dtype=float) < t_min)
         rollouts = rollouts[~early]

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from sabp.barrier import BARRIER_SHAPES, DEFAULT_BARRIER_SHAPE, Barrier
+from sabp.checks import check_choice
 
 HEADING_NOISE_MODES = ("persistent", "reset")
 NOISE_SCALINGS = ("fixed", "stokes")
@@ -82,21 +83,11 @@ class PhysicsParams:
             raise ValueError(f"physics.substeps must be a positive integer, got {self.substeps!r}")
         if self.n_actions < 2:
             raise ValueError(f"physics.n_actions must be an integer >= 2, got {self.n_actions!r}")
-        if self.heading_noise not in HEADING_NOISE_MODES:
-            raise ValueError(f"physics.heading_noise must be one of {HEADING_NOISE_MODES}, "
-                             f"got {self.heading_noise!r}")
-        if self.noise_scaling not in NOISE_SCALINGS:
-            raise ValueError(f"physics.noise_scaling must be one of {NOISE_SCALINGS}, "
-                             f"got {self.noise_scaling!r}")
-        if self.noise_reading not in NOISE_READINGS:
-            raise ValueError(f"physics.noise_reading must be one of {NOISE_READINGS}, "
-                             f"got {self.noise_reading!r}")
-        if self.barrier_shape not in BARRIER_SHAPES:
-            raise ValueError(f"physics.barrier_shape must be one of {BARRIER_SHAPES}, "
-                             f"got {self.barrier_shape!r}")
-        if self.action_set not in ACTION_SETS:
-            raise ValueError(f"physics.action_set must be one of {ACTION_SETS}, "
-                             f"got {self.action_set!r}")
+        check_choice("physics.heading_noise", self.heading_noise, HEADING_NOISE_MODES)
+        check_choice("physics.noise_scaling", self.noise_scaling, NOISE_SCALINGS)
+        check_choice("physics.noise_reading", self.noise_reading, NOISE_READINGS)
+        check_choice("physics.barrier_shape", self.barrier_shape, BARRIER_SHAPES)
+        check_choice("physics.action_set", self.action_set, ACTION_SETS)
         object.__setattr__(self, "start", tuple(float(v) for v in self.start))
         object.__setattr__(self, "goal", tuple(float(v) for v in self.goal))
         object.__setattr__(self, "substeps", int(self.substeps))
@@ -249,12 +240,8 @@ class TrainingParams:
             raise ValueError(f"training.learning_rate must be > 0, got {self.learning_rate!r}")
         if self.a_p <= 0:
             raise ValueError(f"training.a_p must be > 0, got {self.a_p!r}")
-        if self.state_input not in STATE_INPUTS:
-            raise ValueError(f"training.state_input must be one of {STATE_INPUTS}, got "
-                             f"{self.state_input!r}")
-        if self.policy_head not in POLICY_HEADS:
-            raise ValueError(f"training.policy_head must be one of {POLICY_HEADS}, got "
-                             f"{self.policy_head!r}")
+        check_choice("training.state_input", self.state_input, STATE_INPUTS)
+        check_choice("training.policy_head", self.policy_head, POLICY_HEADS)
         if not self.concentration_gain_final > 0:
             raise ValueError(f"training.concentration_gain_final must be > 0, got "
                              f"{self.concentration_gain_final!r}")
@@ -372,9 +359,7 @@ class SB3Params:
 
     def __post_init__(self) -> None:
         check_field_types(self, "training.sb3")
-        if self.defaults not in SB3_DEFAULTS_MODES:
-            raise ValueError(f"training.sb3.defaults must be one of {SB3_DEFAULTS_MODES}, got "
-                             f"{self.defaults!r}")
+        check_choice("training.sb3.defaults", self.defaults, SB3_DEFAULTS_MODES)
         for name in ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs"):
             v = getattr(self, name)
             if v is None:

@@ -161,13 +161,15 @@ def test_the_default_shape_leaves_records_and_fingerprints_as_they_were():
 
 
 def test_the_barrier_is_a_leaf_and_params_need_no_kernel():
-    """sabp.barrier imports no sabp module but fastmath; params (lambda included) do not
-    import the integrator, which imports params: no import circle."""
+    """sabp.barrier imports no sabp module but fastmath and the choice check (both leaves);
+    params (lambda included) do not import the integrator, which imports params: no import
+    circle."""
     code = ("import sys, sabp.barrier; b = {m for m in sys.modules if m.startswith('sabp.')}; "
             "import sabp.params; lam = sabp.params.PhysicsParams(cutoff_radius=5.0)"
             ".barrier_strength; p = {m for m in sys.modules if m.startswith('sabp.')}; "
             "print(sorted(b), sorted(p), lam > 0)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, env={**os.environ, "PYTHONPATH": str(REPO)}).stdout
-    assert out.split("\n")[0] == ("['sabp.barrier', 'sabp.fastmath'] "
-                                  "['sabp.barrier', 'sabp.fastmath', 'sabp.params'] True")
+    assert out.split("\n")[0] == ("['sabp.barrier', 'sabp.checks', 'sabp.fastmath'] "
+                                  "['sabp.barrier', 'sabp.checks', 'sabp.fastmath', "
+                                  "'sabp.params'] True")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from sabp.checks import check_choice
 from sabp.fastmath import NETWORK_FLAGS
 from sabp.mdp import PENALTY_PER_DISTANCE, REWARD_TARGET, step_outcome, training_integrator
 from sabp.params import STATE_INPUTS, PhysicsParams
@@ -30,8 +31,7 @@ class ParticleBatch:
 
     def __init__(self, physics: PhysicsParams, omega: float, pe_train: float, a_p: float,
                  state_input: str, n: int):
-        if state_input not in STATE_INPUTS:
-            raise ValueError(f"state_input must be one of {STATE_INPUTS}, got {state_input!r}")
+        check_choice("state_input", state_input, STATE_INPUTS)
         self.physics = physics
         self.omega = float(omega)
         self.a_p = float(a_p)

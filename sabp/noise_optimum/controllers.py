@@ -10,6 +10,7 @@ from typing import Any
 import numba as nb
 import numpy as np
 
+from sabp.checks import check_choice
 from sabp.mdp import PENALTY_PER_DISTANCE, REWARD_TARGET, training_integrator
 from sabp.noise_optimum.dp import NoiseOptimum, bilinear, grad_dot, segment_hit
 from sabp.noise_optimum.settings import (
@@ -102,8 +103,7 @@ class DPPolicy:
     state_input = "exact"  # features(): (x, y, t, psi), not a network's input
 
     def __init__(self, solution: NoiseOptimum, controller: str):
-        if controller not in CONTROLLERS:
-            raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+        check_choice("controller", controller, CONTROLLERS)
         self.solution = solution
         self.controller = controller
         p = solution.physics
