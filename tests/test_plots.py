@@ -658,8 +658,8 @@ def test_fig3_gives_each_learned_path_its_own_runs_time(tmp_path, monkeypatch):
     path gets the T_target of its own file (the keys differ from file to file)."""
     from types import SimpleNamespace
 
-    from sabp import figures
     from sabp.io import write_parquet
+    from sabp.plots import draw
     from sabp.workflow_grid import AStarKey, RunKey, astar_file, paths_file
 
     astar = tmp_path / astar_file(AStarKey(1.0))
@@ -676,7 +676,7 @@ def test_fig3_gives_each_learned_path_its_own_runs_time(tmp_path, monkeypatch):
     drawn = {}
     monkeypatch.setattr(plots, "plot_trajectories",
                         lambda learned, *args, **kw: drawn.setdefault("learned", learned))
-    figures.fig3_trajectories(SimpleNamespace(astar=[str(astar)], paths=paths),
+    draw.fig3_trajectories(SimpleNamespace(astar=[str(astar)], paths=paths),
                               SimpleNamespace(physics={}), {}, tmp_path / "fig3", [])
     learned = drawn["learned"]
     by_cell = learned.groupby(learned["entropy_weight"].fillna(0))["T_target"].unique()

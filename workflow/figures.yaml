@@ -25,7 +25,7 @@ fig3_trajectories:
   studies: [trajectories]
   inputs: {paths: [paths, trajectories], astar: [astar, trajectories]}
   params: [physics]
-  draw: sabp.figures:fig3_trajectories
+  draw: sabp.plots.draw:fig3_trajectories
 fig4_sorting:
   rule: plot_fig4
   title: "Fig. 4: wall-arrival times, histograms, RSM"
@@ -36,7 +36,7 @@ fig4_sorting:
     rsm: [tables, rsm, sorting]
     rollouts: [rollouts, sorting, hist_radii]
   params: [metrics]
-  draw: sabp.figures:fig4_sorting
+  draw: sabp.plots.draw:fig4_sorting
   mem_mb: 4000
 fig5_esm:
   rule: plot_fig5
@@ -46,7 +46,7 @@ fig5_esm:
   inputs:
     esm: [tables, esm, sorting, noisy_training]
     summary: [tables, summary, sorting, noisy_training]
-  draw: sabp.figures:fig5_esm
+  draw: sabp.plots.draw:fig5_esm
 fig6_static:
   rule: plot_fig6
   title: "Fig. 6: static barrier"
@@ -57,14 +57,14 @@ fig6_static:
     summary: [tables, summary, static]
     esm: [tables, esm, static]
   params: [physics]
-  draw: sabp.figures:fig6_static
+  draw: sabp.plots.draw:fig6_static
 training_curves:
   rule: plot_training_curves
   title: "Training curves"
   caption: training_curves.rst
   studies: []
   inputs: {logs: [train_logs]}
-  draw: sabp.figures:training_curves
+  draw: sabp.plots.draw:training_curves
   mem_mb: 4000
 optimality:
   rule: plot_optimality
@@ -73,14 +73,14 @@ optimality:
   studies: []
   needs_noise_free_runs: true
   inputs: {table: [optimality]}
-  draw: sabp.figures:optimality
+  draw: sabp.plots.draw:optimality
 esm_vs_omega:
   rule: plot_esm_vs_omega
   title: "Beyond the paper: mean ESM against omega"
   caption: esm_vs_omega.rst
   studies: [omega_scan]
   inputs: {esm: [tables, esm, omega_scan]}
-  draw: sabp.figures:esm_vs_omega
+  draw: sabp.plots.draw:esm_vs_omega
 noise_scaling:
   rule: plot_noise_scaling
   title: "Beyond the paper: Stokes scaling of the rotational noise"
@@ -89,7 +89,7 @@ noise_scaling:
   inputs:
     esm: [tables, esm, sorting, stokes_sorting]
     summary: [tables, summary, sorting, stokes_sorting]
-  draw: sabp.figures:noise_scaling
+  draw: sabp.plots.draw:noise_scaling
 learners:
   rule: plot_learners
   title: "Beyond the paper: our A2C against stable-baselines3 at a wall-clock budget"
@@ -100,7 +100,7 @@ learners:
     # the progress rows (training.eval_every_steps) of the study's runs
     logs: [study_train_logs, learners]
   tables: {table: learners.csv}
-  draw: sabp.figures:learners
+  draw: sabp.plots.draw:learners
 phase_diagram:
   rule: plot_phase_diagram
   title: "Beyond the paper: A*, a*_p and ESM over a parameter axis"
@@ -113,7 +113,7 @@ phase_diagram:
   params: [physics]
   tables: {table: phase_diagram.csv}
   table_caption: phase_diagram.rst
-  draw: sabp.figures:phase_diagram
+  draw: sabp.plots.draw:phase_diagram
 readings:
   rule: plot_readings
   title: "Beyond the paper: the claims under each reading"
@@ -131,7 +131,7 @@ readings:
   params: [physics, training, claims]
   tables: {table: readings.csv, training: readings_training.csv}
   table_caption: readings.rst
-  draw: sabp.figures:readings
+  draw: sabp.plots.draw:readings
 noise_optimum:
   rule: plot_noise_optimum
   title: "Beyond the paper: the noise-aware optimum beside the learners"
@@ -142,7 +142,7 @@ noise_optimum:
     table: [noise_optimum]
     paths: [noise_optimum_paths]
   params: [physics]
-  draw: sabp.figures:noise_optimum
+  draw: sabp.plots.draw:noise_optimum
 claim6_dp:
   rule: plot_claim6_dp
   title: "Beyond the paper: claim 6 against the DP's controllers"
@@ -151,4 +151,4 @@ claim6_dp:
   needs_claim6: true
   inputs:
     table: [claim6_dp]
-  draw: sabp.figures:claim6_dp
+  draw: sabp.plots.draw:claim6_dp

@@ -1,9 +1,10 @@
 """Snakemake script of the plot rules: the registry entry of the rule (workflow/figures.yaml)
-draws the figure from the rule's inputs (sabp.figures)."""
+draws the figure from the rule's inputs (sabp.plots.draw)."""
 from pathlib import Path
 
-from sabp.figures import figure_of_rule, load_registry, plot_settings
+from sabp.figures import figure_of_rule, load_registry
 from sabp.io import script_log
+from sabp.plots.draw import plot_settings
 
 snakemake = globals()["snakemake"]
 script_log(snakemake.log[0])
