@@ -152,18 +152,22 @@ def test_lint_is_clean(tmp_path):
 
 
 def test_paper_config_job_counts(tmp_path):
-    """The default config (the paper) dry-runs to the expected number of jobs per rule."""
+    """The default config (the paper) dry-runs to the jobs of its expansion
+    (sabp.workflow_grid: 39 runs and 1962 radius files, tests/test_workflow_grid.py)."""
     work = copy_workflow(tmp_path / "wf")
     counts = rules_of(planned(work, None))
+    config = sabp_config.apply_seeds(sabp_config.coerce_numbers(
+        yaml.safe_load((REPO / "config" / "config.yaml").read_text())))
+    runs = len(wg.run_keys(config))
     assert counts == {
         # runs: omega in {0, 1/4, 1/2, 1, 2, 4} at Pe_train = inf, and 7 finite Pe_train at
         # omega = 1 (noisy training and its dense set), times 3 seeds
-        "train": 39, "paths": 39,
+        "train": runs, "paths": runs,
         "astar": 6,  # every omega of a noise-free training (optimality.csv covers them all)
         # 50 radii x (sorting 3 Pe_sim + noisy 3 new Pe_train + static w=0 + scan 4 new w
         # + stokes 2 Pe_sim) x 3 seeds + dense 4 Pe_train x 3 seeds + trajectories w=1/2... -
-        # one job per (run, Pe_sim) for all its radii: 1962 radius files
-        "rollout": 51,
+        # one job per (run, Pe_sim) for all its radii
+        "rollout": len(wg.radii_by_group(wg.rollout_keys(config))),
         "aggregate": 6, "optimality": 1, "claims": 1, "results_document": 1,
         **{p: 1 for p in PLOTS},
     }
