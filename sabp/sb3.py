@@ -62,7 +62,7 @@ from sabp.run import (
     training_seed_sequence,
     write_run_outputs,
 )
-from sabp.training import Parameters, greedy_target_time, initial_parameters, policy_head
+from sabp.training import Parameters, initial_parameters, policy_head, run_progress
 
 _NAN_LOSSES = (math.nan,) * 4
 _BATCH_STATE = ("x", "y", "psi", "steps", "obs", "rewards", "events", "end_times")
@@ -442,9 +442,7 @@ def train_sb3(learner: Learner | str, physics: PhysicsParams, training: Training
     coefs = tuple(float(getattr(model, k, math.nan)) for k in ("vf_coef", "ent_coef"))
     recorder = Recorder(total_timesteps, training.trajectories_per_episode, coefs,
                         training.checkpoint_every, save,
-                        Progress(training, lambda policy: greedy_target_time(
-                            policy, physics, omega, training.a_p)),
-                        physics, training.state_input)
+                        run_progress(training, physics, omega), physics, training.state_input)
     state = load_newest_valid(ckdir, fingerprint)
     resumed_from = None
     if state is not None:

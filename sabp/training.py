@@ -287,6 +287,14 @@ def greedy_target_time(policy: NumpyPolicy, physics: PhysicsParams, omega: float
     return float(ep.end_time[0]) if ep.outcome[0] == TARGET else math.inf
 
 
+def run_progress(training: TrainingParams, physics: PhysicsParams, omega: float) -> Progress:
+    """The progress rows and budget of a run of any learner (``sabp.run.Progress``), its
+    greedy evaluation the noise-free greedy episode of the training MDP
+    (``greedy_target_time``)."""
+    return Progress(training, lambda policy: greedy_target_time(policy, physics, omega,
+                                                                training.a_p))
+
+
 # --- the A2C update ---------------------------------------------------------------------------
 
 
@@ -819,8 +827,7 @@ class A2CRun:
         self.integrator = training_integrator(physics, omega, pe_train, training.a_p)
         self.buffers = EpisodeBuffers(self.policy, physics, training.trajectories_per_episode,
                                       self.head)
-        self.progress = Progress(training, lambda policy: greedy_target_time(
-            policy, physics, omega, training.a_p))
+        self.progress = run_progress(training, physics, omega)
 
     @property
     def stopped(self) -> str:

@@ -343,13 +343,33 @@ def test_scancel_then_resume_is_bit_identical(slurm, tmp_path):
     assert_same_torch(cluster / TRAIN_DIR / "policy.pt", reference / TRAIN_DIR / "policy.pt")
 
 
+def episodes_lasting(seconds: float, cfg: dict, tmp_path: Path) -> int:
+    """Episodes of ``cfg``'s training that last about ``seconds`` on this machine now, from
+    the rate of a short run of the same settings (a fixed count ends within SLURM's shortest
+    limit, 1 min, on a fast machine, and takes too long on a loaded one). The short run's
+    early episodes are its slowest (an untrained policy runs to the time limit), so the
+    count errs short. The rate is that of the episodes between two runs of 1,000 and 6,000
+    episodes: the process start and the kernels' loading (seconds) cancel."""
+    config = tmp_path / "probe.yaml"
+    config.write_text(yaml.safe_dump({"physics": cfg["physics"], "training": cfg["training"]}))
+    elapsed = {}
+    for probe in (1000, 6000):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "sabp", "train", "--config", str(config),
+                        "--omega", "1", "--episodes", str(probe),
+                        "--outdir", str(tmp_path / f"probe-{probe}")],
+                       check=True, capture_output=True, env=env())
+        elapsed[probe] = time.perf_counter() - start
+    return int(5000 / max(elapsed[6000] - elapsed[1000], 1e-3) * seconds)
+
+
 def test_time_limit_then_retry_with_more_time_is_bit_identical(slurm, tmp_path):
-    # A training of about 2.5 min (30,000 episodes at the ~200 a second measured here beside
-    # the reference run) asks for 1 min (cluster.runtime_minutes.train, times the attempt):
-    # SLURM ends attempt 1 at its limit (TIMEOUT), Snakemake resubmits it with 2 min (3, 4 at
-    # later attempts), and it resumes from its checkpoint.
+    # A training of about 3 min at this machine's measured rate asks for 1 min
+    # (cluster.runtime_minutes.train, times the attempt): SLURM ends attempt 1 at its limit
+    # (TIMEOUT), Snakemake resubmits it with 2 min (3, 4 at later attempts: 10 min in all),
+    # and it resumes from its checkpoint.
     cfg = tiny()
-    episodes = 30000
+    episodes = episodes_lasting(180, cfg, tmp_path)
     cfg["training"].update(episodes=episodes, checkpoint_every=50)
     cfg["studies"] = {"trajectories": cfg["studies"]["trajectories"]}
     cfg["cluster"] = {"runtime_minutes": {"train": 1}}
