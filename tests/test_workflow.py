@@ -617,7 +617,7 @@ EXTRA_FIGURE = """
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-from sabp.figures import read_tables
+from sabp.plots.draw import read_tables
 
 
 def draw(inputs, params, settings, out_stem, outputs):
