@@ -31,9 +31,6 @@ __all__ = [
     "with_noise_reading",
 ]
 
-# --------------------------------------------------------------------------------------------
-# Parameter axes: fields of physics and training that a study varies
-# --------------------------------------------------------------------------------------------
 _AXIS_TEXT = re.compile(r"^[A-Za-z0-9_.+-]+$")
 # regular expressions of one key folder after a run's seed (the rules' wildcards): any, and
 # a parameter axis (not the learner)

@@ -8,11 +8,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from sabp.params import (
-    DEFAULT_ALGORITHM,
-    format_key,
-    omega_rad,
-)
+from sabp.params import DEFAULT_ALGORITHM, format_key, omega_rad
 from sabp.workflow_grid.axes import AXES, NOISE_AXES, apply_axes, axes_text, with_noise_reading
 from sabp.workflow_grid.values import canonical
 
@@ -33,9 +29,6 @@ __all__ = [
     "RunKey",
 ]
 
-# --------------------------------------------------------------------------------------------
-# Keys
-# --------------------------------------------------------------------------------------------
 # The folders of a run, of its learner (not ours) and of a simulation group, as Snakemake
 # wildcard patterns: the keys' paths below and the rules' outputs (workflow/rules) are both
 # built from them. The seed wildcard carries the axes folders (``axes_text``).

@@ -39,10 +39,6 @@ __all__ = [
     "unique",
 ]
 
-
-# --------------------------------------------------------------------------------------------
-# Paths (relative to the working directory of the workflow)
-# --------------------------------------------------------------------------------------------
 def rollouts_dir(noise_scaling: str) -> str:
     return "rollouts" if noise_scaling == FIXED else f"rollouts_{noise_scaling}"
 
