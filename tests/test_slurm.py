@@ -345,32 +345,35 @@ def test_scancel_then_resume_is_bit_identical(slurm, tmp_path):
 
 def episodes_lasting(seconds: float, cfg: dict, tmp_path: Path) -> int:
     """Episodes of ``cfg``'s training that last about ``seconds`` on this machine now, from
-    the rate of a short run of the same settings (a fixed count ends within SLURM's shortest
-    limit, 1 min, on a fast machine, and takes too long on a loaded one). The short run's
-    early episodes are its slowest (an untrained policy runs to the time limit), so the
-    count errs short. The rate is that of the episodes between two runs of 1,000 and 6,000
-    episodes: the process start and the kernels' loading (seconds) cancel."""
+    the rate of short runs of the same settings (a fixed count ends within SLURM's shortest
+    limit, 1 min, on a fast machine, and takes too long on a loaded one). The rate is that of
+    the episodes between runs of 6,000 and 26,000 episodes: the process start and the
+    kernels' loading (seconds) cancel, and so do the first episodes, whose untrained policy
+    runs to the time limit (about 4 times a trained episode's cost). Few checkpoints: each
+    holds the whole log."""
     config = tmp_path / "probe.yaml"
-    config.write_text(yaml.safe_dump({"physics": cfg["physics"], "training": cfg["training"]}))
+    training = {**cfg["training"], "checkpoint_every": 2000}
+    config.write_text(yaml.safe_dump({"physics": cfg["physics"], "training": training}))
     elapsed = {}
-    for probe in (1000, 6000):
+    for probe in (6000, 26000):
         start = time.perf_counter()
         subprocess.run([sys.executable, "-m", "sabp", "train", "--config", str(config),
                         "--omega", "1", "--episodes", str(probe),
                         "--outdir", str(tmp_path / f"probe-{probe}")],
                        check=True, capture_output=True, env=env())
         elapsed[probe] = time.perf_counter() - start
-    return int(5000 / max(elapsed[6000] - elapsed[1000], 1e-3) * seconds)
+    return int(20000 / max(elapsed[26000] - elapsed[6000], 1e-3) * seconds)
 
 
 def test_time_limit_then_retry_with_more_time_is_bit_identical(slurm, tmp_path):
-    # A training of about 3 min at this machine's measured rate asks for 1 min
+    # A training of about 2.5 min at this machine's measured rate asks for 1 min
     # (cluster.runtime_minutes.train, times the attempt): SLURM ends attempt 1 at its limit
     # (TIMEOUT), Snakemake resubmits it with 2 min (3, 4 at later attempts: 10 min in all),
-    # and it resumes from its checkpoint.
+    # and it resumes from its checkpoint. About 200 checkpoints: each holds the whole log,
+    # so one every 50 of some 10^5 episodes would double the training's time.
     cfg = tiny()
-    episodes = episodes_lasting(180, cfg, tmp_path)
-    cfg["training"].update(episodes=episodes, checkpoint_every=50)
+    episodes = episodes_lasting(150, cfg, tmp_path)
+    cfg["training"].update(episodes=episodes, checkpoint_every=max(50, episodes // 200))
     cfg["studies"] = {"trajectories": cfg["studies"]["trajectories"]}
     cfg["cluster"] = {"runtime_minutes": {"train": 1}}
     target = f"{TRAIN_DIR}/policy.npz"
@@ -382,14 +385,20 @@ def test_time_limit_then_retry_with_more_time_is_bit_identical(slurm, tmp_path):
                                 cwd=reference, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, text=True, env=env())
     t0 = time.time()
-    proc = run(cluster, 1500, *slurm_args(None), "--retries", "3", target, "--configfile", name)
+    proc = run(cluster, 1500, *slurm_args(None), "--retries", "3", target, "--configfile", name,
+               check=False)
     log = proc.stdout + proc.stderr
     ids = submitted_ids(log)
+    train_log = (cluster / "logs" / "train" / "omega=1" / "pe_train=inf" / "seed=0.log")
+    if proc.returncode != 0:  # the attempts' own story: how far each got
+        story = train_log.read_text() if train_log.exists() else "(no training log)"
+        states = slurm_states(ids, accounting=slurm["accounting"]) if ids else {}
+        raise AssertionError(f"{episodes} episodes, rc {proc.returncode}, states {states}:\n"
+                             f"{story[-3000:]}\n{log[-3000:]}")
     assert len(ids) >= 2, ("the training was not resubmitted", log[-5000:])
     if slurm["accounting"]:
         states = slurm_states(ids[:1], accounting=True)
         assert states.get(ids[0]) == "TIMEOUT", states
-    train_log = (cluster / "logs" / "train" / "omega=1" / "pe_train=inf" / "seed=0.log")
     resumed = re.findall(r"resuming .* from episode (\d+)", train_log.read_text())
     assert resumed and 0 < int(resumed[-1]) < episodes, train_log.read_text()[-3000:]
     ref_out, _ = ref_proc.communicate(timeout=1200)

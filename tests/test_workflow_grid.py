@@ -10,6 +10,7 @@ import yaml
 
 import sabp.config as sabp_config
 import sabp.workflow_grid as wg
+from sabp.figures import load_registry
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.run import training_seed_sequence
 
@@ -591,3 +592,25 @@ def test_a_dense_grid_per_cell():
     bad = {**spec, "dense": [{"pe_train": [200], "cells": [{"noise_reading": "rescaled"}]}]}
     with pytest.raises(wg.ConfigError, match=re.escape("studies.noisy_training.dense[0].cells[0]")):
         wg.study_rollouts("noisy_training", bad)
+
+
+def test_drawn_figures_are_those_the_configs_studies_and_sections_give():
+    registry = load_registry(REPO / "workflow" / "figures.yaml")
+    paper = load("config.yaml")
+
+    def drawn(config):
+        return {f.name for f in wg.drawn_figures(registry, config)}
+
+    assert drawn(paper) == {"fig3_trajectories", "fig4_sorting", "fig5_esm", "fig6_static",
+                            "training_curves", "optimality", "esm_vs_omega", "noise_scaling"}
+    # only noisy trainings: no optimality figure (it needs noise-free ones)
+    noisy = {**paper, "studies": {"noisy_training": {
+        **paper["studies"]["noisy_training"], "pe_train": [100]}}}
+    noisy["studies"]["noisy_training"].pop("dense", None)
+    assert drawn(noisy) == {"training_curves"}
+    everything = {**paper, **load("studies.yaml")}
+    assert {"readings", "noise_optimum", "claim6_dp", "learners", "phase_diagram"} <= drawn(
+        everything)
+    no_claim6 = {**everything, "noise_optimum": {
+        k: v for k, v in everything["noise_optimum"].items() if k != "claim6"}}
+    assert drawn(everything) - drawn(no_claim6) == {"claim6_dp"}

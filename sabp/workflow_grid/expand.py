@@ -14,6 +14,7 @@ from collections.abc import Iterable, Mapping
 from itertools import product
 from typing import Any
 
+from sabp.figures import Figure
 from sabp.learners import split_training
 from sabp.params import (
     DEFAULT_ALGORITHM,
@@ -53,6 +54,7 @@ __all__ = [
     "claim6_file",
     "claim6_from_wildcards",
     "dense_grids",
+    "drawn_figures",
     "effective_noise_scaling",
     "group_trajectories",
     "groups_by_radii",
@@ -544,3 +546,22 @@ GROUP_DIR_REGEX = (r"rollouts(_[a-z]+)?/omega=[0-9][0-9.e+-]*/pe_train=(inf|[0-9
                    rf"/seed=[0-9]+({KEY_FOLDER})*/pe_sim=(inf|[0-9][0-9.e+-]*)")
 
 
+def drawn_figures(registry: Mapping[str, Figure], config: Mapping[str, Any]) -> list[Figure]:
+    """The figures of ``registry`` (``sabp.figures.load_registry``) that a config draws, in
+    the registry's order: those whose studies it has, the optimality figure where it has
+    noise-free trainings, and the figures of axis cells, noise optima and claim 6 where it
+    has them (plots.smk builds a rule for each)."""
+    studies = config.get("studies") or {}
+    runs = run_keys(config)
+    facts = {
+        "needs_noise_free_runs": any(math.isinf(r.pe_train) for r in runs),
+        "needs_cells": any(r.axes for s in CLAIM_STUDIES if s in studies
+                           for r in run_keys(config, s)),
+        "needs_noise_optimum": bool(noise_optimum_keys(config)),
+    }
+    drawn = [f for f in registry.values() if all(s in studies for s in f.studies)
+             and all(facts[need] or not getattr(f, need) for need in facts)]
+    # claim 6's comparisons expand a study's rollouts: only where a figure needs them
+    if any(f.needs_claim6 for f in drawn) and not claim6_comparisons(config):
+        drawn = [f for f in drawn if not f.needs_claim6]
+    return drawn

@@ -5,17 +5,8 @@
 
 
 FIGURE_REGISTRY = load_registry(os.path.join(workflow.basedir, "workflow", "figures.yaml"))
-# Which figures a config can draw: those whose studies it has (the optimality figure: those
-# with noise-free trainings).
-DRAWN = [
-    f
-    for f in FIGURE_REGISTRY.values()
-    if all(s in STUDY_NAMES for s in f.studies)
-    and (not f.needs_noise_free_runs or NOISE_FREE_RUNS)
-    and (not f.needs_cells or CLAIM_CELLS)
-    and (not f.needs_noise_optimum or NOISE_OPTIMA)
-    and (not f.needs_claim6 or CLAIM6)
-]
+# Which figures a config draws: those whose studies it has (sabp.workflow_grid.drawn_figures)
+DRAWN = wg.drawn_figures(FIGURE_REGISTRY, config)
 FIGURES = [f.name for f in DRAWN]
 
 
