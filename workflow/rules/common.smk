@@ -9,7 +9,7 @@ from snakemake.exceptions import WorkflowError
 
 import sabp.workflow_grid as wg
 from sabp import cost, versions
-from sabp.figures import load_registry
+from sabp.figures import INPUT_KINDS, load_registry
 from sabp.learners import LEARNERS, get_learner, split_training
 from sabp.params import DEFAULT_ALGORITHM, PhysicsParams, TrainingParams, format_key
 
@@ -305,32 +305,34 @@ def figure_outputs(figure):
     return out
 
 
-def figure_inputs(figure):
-    # the files of each input of a registry entry (sabp.figures.INPUT_KINDS)
-    def files(kind, *args):
-        if kind == "paths":
-            return study_paths_files(args[0])
-        if kind == "astar":
-            return study_astar_files(args[0])
-        if kind == "tables":
-            return [t for study in args[1:] for t in study_tables(study, args[0])]
-        if kind == "rollouts":  # the one selection there is: Fig. 4's histogram radii
-            return study_rollout_files(args[0], a_p=hist_radii())
-        if kind == "train_logs":
-            return [wg.train_file(r, "train_log.parquet") for r in RUNS]
-        if kind == "study_train_logs":
-            return [wg.train_file(r, "train_log.parquet") for r in study_runs(args[0])]
-        if kind == "optimality":
-            return "results/tables/optimality.csv"
-        if kind == "noise_optimum":
-            return "results/tables/noise_optimum.csv"
-        if kind == "noise_optimum_paths":
-            return [f"{wg.noise_optimum_dir(k)}/paths.parquet" for k in NOISE_OPTIMA]
-        if kind == "claim6_dp":
-            return "results/tables/claim6_dp.csv"
-        raise ValueError(f"figure {figure.name}: unknown input kind {kind!r}")
+# The files of each input kind of the figure registry (sabp.figures.INPUT_KINDS declares the
+# kinds and their arguments; every kind is resolved here, checked when the workflow is read).
+FIGURE_INPUT_FILES = {
+    "paths": lambda study: study_paths_files(study),
+    "astar": lambda study: study_astar_files(study),
+    "tables": lambda table, *studies: [t for s in studies for t in study_tables(s, table)],
+    # the one selection there is, hist_radii: Fig. 4's histogram radii
+    "rollouts": lambda study, selection: study_rollout_files(study, a_p=hist_radii()),
+    "train_logs": lambda: [wg.train_file(r, "train_log.parquet") for r in RUNS],
+    "study_train_logs": lambda study: [
+        wg.train_file(r, "train_log.parquet") for r in study_runs(study)
+    ],
+    "optimality": lambda: "results/tables/optimality.csv",
+    "noise_optimum": lambda: "results/tables/noise_optimum.csv",
+    "noise_optimum_paths": lambda: [
+        f"{wg.noise_optimum_dir(k)}/paths.parquet" for k in NOISE_OPTIMA
+    ],
+    "claim6_dp": lambda: "results/tables/claim6_dp.csv",
+}
+if set(FIGURE_INPUT_FILES) != set(INPUT_KINDS):
+    raise WorkflowError(
+        "the figure input kinds resolved in common.smk "
+        f"{sorted(FIGURE_INPUT_FILES)} are not sabp.figures.INPUT_KINDS {sorted(INPUT_KINDS)}"
+    )
 
-    return {name: files(*spec) for name, spec in figure.inputs.items()}
+
+def figure_inputs(figure):
+    return {name: FIGURE_INPUT_FILES[kind](*args) for name, (kind, *args) in figure.inputs.items()}
 
 
 def figure_params(figure):
