@@ -1,10 +1,13 @@
+import copy
 import math
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
+import sabp.config as sabp_config
 from sabp.params import PhysicsParams
 from sabp.policy import WEIGHT_NAMES, NumpyPolicy, n_features, weight_shapes
 
@@ -81,3 +84,22 @@ def noise_optimum_table(readings=("rescaled", "paper"), pes=(1e4, 1e3, 100.0),
                                      _rollouts(rng, n, 1.9 + seed * 0.01, spread, 0.8)))
     return rollout_summary(optima, learners), optima, learners
 
+
+def _overlay(base: dict, extra: dict) -> dict:
+    """Snakemake's --configfile overlay: nested mappings updated key by key."""
+    out = copy.deepcopy(base)
+    for key, value in extra.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _overlay(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def effective_config(name: str) -> dict:
+    """A shipped config as the Snakefile sees it: a file without `studies` overlays
+    config/config.yaml, one with `studies` is a whole config."""
+    cfg = yaml.safe_load((REPO / "config" / name).read_text())
+    if "studies" not in cfg:
+        cfg = _overlay(yaml.safe_load((REPO / "config" / "config.yaml").read_text()), cfg)
+    return sabp_config.apply_seeds(sabp_config.coerce_numbers(cfg))

@@ -27,22 +27,12 @@ import sabp.config as sabp_config
 import sabp.workflow_grid as wg
 from sabp.figures import load_registry
 from sabp.policy import NumpyPolicy
-from tests.conftest import copy_workflow
+from tests.conftest import copy_workflow, effective_config
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 TINY = yaml.safe_load((REPO / "config" / "tiny.yaml").read_text())
 REGISTRY = load_registry(REPO / "workflow" / "figures.yaml")
-
-
-def loaded(*names: str) -> dict:
-    """A config as the Snakefile reads it: config/config.yaml, then each file over it."""
-    from snakemake.utils import update_config  # the test module is skipped without snakemake
-
-    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
-    for name in names:
-        update_config(config, yaml.safe_load((REPO / "config" / name).read_text()))
-    return sabp_config.apply_seeds(sabp_config.coerce_numbers(config))
 
 
 pytestmark = [pytest.mark.workflow,
@@ -165,7 +155,7 @@ def test_paper_config_job_counts(tmp_path):
     (sabp.workflow_grid: 39 runs and 1962 radius files, tests/test_workflow_grid.py)."""
     work = copy_workflow(tmp_path / "wf")
     counts = rules_of(planned(work, None))
-    config = loaded()
+    config = effective_config("config.yaml")
     runs = len(wg.run_keys(config))
     assert counts == {
         # runs: omega in {0, 1/4, 1/2, 1, 2, 4} at Pe_train = inf, and 7 finite Pe_train at
@@ -317,7 +307,7 @@ def test_cluster_bundles_each_run_and_sizes_jobs_from_their_work(tmp_path):
 # --------------------------------------------------------------------------------------------
 def test_tiny_end_to_end(tiny_run):
     work = tiny_run
-    for name in [f.name for f in wg.drawn_figures(REGISTRY, loaded("tiny.yaml"))]:
+    for name in [f.name for f in wg.drawn_figures(REGISTRY, effective_config("tiny.yaml"))]:
         for ext in ("png", "pdf"):
             f = work / "results" / "figures" / f"{name}.{ext}"
             assert f.is_file() and f.stat().st_size > 0, f

@@ -13,6 +13,7 @@ import sabp.workflow_grid as wg
 from sabp.figures import load_registry
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.run import training_seed_sequence
+from tests.conftest import effective_config
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -596,7 +597,7 @@ def test_a_dense_grid_per_cell():
 
 def test_drawn_figures_are_those_the_configs_studies_and_sections_give():
     registry = load_registry(REPO / "workflow" / "figures.yaml")
-    paper = load("config.yaml")
+    paper = effective_config("config.yaml")
 
     def drawn(config):
         return {f.name for f in wg.drawn_figures(registry, config)}
@@ -608,7 +609,7 @@ def test_drawn_figures_are_those_the_configs_studies_and_sections_give():
         **paper["studies"]["noisy_training"], "pe_train": [100]}}}
     noisy["studies"]["noisy_training"].pop("dense", None)
     assert drawn(noisy) == {"training_curves"}
-    everything = {**paper, **load("studies.yaml")}
+    everything = effective_config("studies.yaml")
     assert {"readings", "noise_optimum", "claim6_dp", "learners", "phase_diagram"} <= drawn(
         everything)
     no_claim6 = {**everything, "noise_optimum": {
