@@ -6,7 +6,8 @@ as the workflow would run it, its parameter axes keys of the seeds as in the wor
 
 - ``default-w0``, ``default-wpi``: the default learner at w = 0 and w = pi;
 - ``X-wpi``, ``PX-wpi``: the readings study's cells X and PX (config/readings.yaml: state_input
-  xy_phase, entropy_weight 1e-2 over the first 20,000 of 60,000 episodes; PX adds
+  xy_phase, entropy_weight 1e-2 over the first 20,000 of 60,000 episodes, pilots of the whole
+  run; ``--pilot-episodes`` changes the training, not the seeds' keys; PX adds
   noise_reading paper, which noise-free training does not see, but which is an axis, hence a
   key of the seeds: PX's runs are ten more seeds of X's learner) at w = pi.
 
@@ -45,8 +46,10 @@ from sabp.workflow_grid import RunKey, study_axes
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+# the readings study's cell X (config/readings.yaml, config/studies.yaml), its pilots whole
+# runs: the same keys, so the same seeds, and pilot k is the cell's run's pilot k
 XY_PHASE = {"state_input": "xy_phase", "entropy_weight": 1.0e-2, "episodes": 60000,
-            "entropy_anneal_episodes": 20000}  # the readings study's cell X
+            "entropy_anneal_episodes": 20000, "pilot_episodes": 60000}
 SETTINGS = {  # name: (omega in units of pi, the cell's axes)
     "default-w0": (0.0, {}),
     "default-wpi": (1.0, {}),
