@@ -5,6 +5,8 @@ Settings (``--setting``, repeatable), each the default config's learner (config/
 as the workflow would run it, its parameter axes keys of the seeds as in the workflow:
 
 - ``default-w0``, ``default-wpi``: the default learner at w = 0 and w = pi;
+  ``default-wpi-paper``, ``default-wpi-rescaled``: its runs in the readings study's cells
+  {noise_reading: paper} and {noise_reading: rescaled} at w = pi;
 - ``X-wpi``, ``PX-wpi``: the readings study's cells X and PX (config/readings.yaml: state_input
   xy_phase, entropy_weight 1e-2 over the first 20,000 of 60,000 episodes, pilots of the whole
   run; ``--pilot-episodes`` changes the training, not the seeds' keys; PX adds
@@ -53,6 +55,10 @@ XY_PHASE = {"state_input": "xy_phase", "entropy_weight": 1.0e-2, "episodes": 600
 SETTINGS = {  # name: (omega in units of pi, the cell's axes)
     "default-w0": (0.0, {}),
     "default-wpi": (1.0, {}),
+    # the readings study's cells of the default learner: noise-free training does not see the
+    # reading, but it is an axis, hence a key of the seeds (more seeds of the same learner)
+    "default-wpi-paper": (1.0, {"noise_reading": "paper"}),
+    "default-wpi-rescaled": (1.0, {"noise_reading": "rescaled"}),
     "X-wpi": (1.0, XY_PHASE),
     "PX-wpi": (1.0, {**XY_PHASE, "noise_reading": "paper"}),
 }
