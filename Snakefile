@@ -2,9 +2,16 @@
 import os
 
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
-from sabp.config import apply_seeds, check_config, check_yaml, coerce_numbers
+from sabp.config import (
+    apply_seeds,
+    check_config,
+    check_yaml,
+    coerce_numbers,
+    config_schema,
+    validate_config,
+)
 from sabp.workflow_grid.values import ConfigError
 
 min_version("9.0")
@@ -28,12 +35,13 @@ if "studies" not in config:
 
 # YAML 1.1 reads 1e2 as a string; numbers in scientific notation become floats here. A
 # top-level `seeds` list (--config 'seeds=[0,1,2,3,4]') replaces every study's seeds.
-SCHEMA = os.path.join(workflow.basedir, "config", "schema.yaml")
 try:  # NaN, the schema, and the rules across keys (sabp.config.check_config)
+    # config/schema.yaml with the physics and training sections generated from sabp.params
+    SCHEMA = config_schema(os.path.join(workflow.basedir, "config", "schema.yaml"))
     _checked = apply_seeds(coerce_numbers(dict(config)))
     config.clear()
     config.update(_checked)
-    check_config(config, lambda c: validate(c, SCHEMA, set_default=True))
+    check_config(config, lambda c: validate_config(c, SCHEMA))
 except ConfigError as err:
     raise WorkflowError(f"Error in config: {err}") from None
 

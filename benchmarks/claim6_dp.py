@@ -33,12 +33,10 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def load_config(path: str) -> dict:
     """A config as the Snakefile reads it: numbers coerced, seeds applied, the schema's
     defaults set, check_config's rules."""
-    from snakemake.utils import validate
-
     with open(path) as fh:
         cfg = sabp_config.apply_seeds(sabp_config.coerce_numbers(yaml.safe_load(fh)))
-    sabp_config.check_config(cfg, lambda c: validate(c, os.path.join(REPO, "config", "schema.yaml"),
-                                            set_default=True))
+    schema = sabp_config.config_schema(os.path.join(REPO, "config", "schema.yaml"))
+    sabp_config.check_config(cfg, lambda c: sabp_config.validate_config(c, schema))
     return cfg
 
 

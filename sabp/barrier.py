@@ -17,7 +17,8 @@ Both have the same curvature at the peak (u = 1 - z + ...). The compiled integra
 numba, numpy and ``sabp.fastmath``.
 
 A new shape touches this module (its code, its branch of ``drift_factor``, ``drift_factors``
-and ``_profile``, its entry of ``SHAPES``), its enum in config/schema.yaml and
+and ``_profile``, its entry of ``SHAPES``: the choices of ``physics.barrier_shape`` and the
+config schema's enum follow), the field's description in sabp/params.py and
 tests/test_barrier.py (docs/workflow.md, "A new barrier shape").
 """
 

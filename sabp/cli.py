@@ -233,6 +233,29 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_schema(args: argparse.Namespace) -> int:
+    import yaml
+
+    from sabp.config import SCHEMA_FILE, config_schema
+
+    class Dumper(yaml.SafeDumper):
+        """Mappings as blocks, lists of plain values in a line ([a, b]), as the file writes
+        them."""
+
+    def represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
+        flow = not any(isinstance(v, (list, dict)) for v in data)
+        return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+    Dumper.add_representer(list, represent_list)
+    try:
+        schema = config_schema()
+    except OSError as err:
+        raise UsageError(f"{SCHEMA_FILE}: {err.strerror}; the schema is read from a checkout "
+                         "of the repository (config/schema.yaml beside the package)") from None
+    print(yaml.dump(schema, Dumper=Dumper, sort_keys=False, width=100), end="")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m sabp", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -278,6 +301,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--snakemake-args", default="", metavar="ARGS",
                    help="further snakemake arguments, one string (e.g. \"--config seeds=[0]\")")
     p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("schema", help="print the config's JSON schema as YAML: config/schema.yaml "
+                       "with the physics and training parameters, generated from sabp.params")
+    p.set_defaults(func=cmd_schema)
     return parser
 
 

@@ -1,19 +1,27 @@
 """The workflow's config, the Snakefile's first step: YAML numbers normalised, seeds applied,
-and the rules across keys that the schema cannot express (check_config), each problem naming
-its key before any job runs."""
+the JSON schema (config/schema.yaml with the sections of the params dataclasses generated
+from their fields: config_schema) with its defaults set (validate_config), and the rules across
+keys that the schema cannot express (check_config), each problem naming its key before any job
+runs."""
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import difflib
 import math
+import os
 import re
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
 
 import yaml
 
-from sabp.learners import split_training
+from sabp.checks import field_type, spec_of
+from sabp.learners import LEARNERS, split_training
 from sabp.params import (
+    DEFAULT_ALGORITHM,
     DEFAULT_NOISE_READING,
     PhysicsParams,
     TrainingParams,
@@ -35,11 +43,16 @@ from sabp.workflow_grid.values import ConfigError, canon
 
 __all__ = [
     "MIN_DECISIONS",
+    "PER_STUDY_FIELDS",
+    "SCHEMA_FILE",
     "apply_seeds",
     "check_config",
     "check_yaml",
     "coerce_numbers",
+    "config_schema",
     "nan_keys",
+    "section_schema",
+    "validate_config",
 ]
 
 # --------------------------------------------------------------------------------------------
@@ -267,3 +280,128 @@ def _claim6_problems(config: Mapping[str, Any]) -> list[str]:
                                     + str(err).replace("noise_optimum.pe = ", "Pe ", 1))
     return problems
 
+
+# --------------------------------------------------------------------------------------------
+# The schema
+# --------------------------------------------------------------------------------------------
+# The schema of everything that is not a params dataclass; its sections physics, training
+# (with training.algorithm and the learners' settings) and the learners' names are generated
+SCHEMA_FILE = Path(__file__).resolve().parents[1] / "config" / "schema.yaml"
+# dataclass fields that a study sets (studies.<name>.noise_scaling), not the config's section
+PER_STUDY_FIELDS = {"physics": ("noise_scaling",)}
+_NUMBER = {"float": {"$ref": "#/$defs/finite"}, "int": {"type": "integer"}}
+_BOUNDS = (("gt", "exclusiveMinimum"), ("ge", "minimum"), ("le", "maximum"))
+
+
+def config_schema(path: str | os.PathLike = SCHEMA_FILE) -> dict[str, Any]:
+    """The config's JSON schema: the file at ``path`` (config/schema.yaml) with the sections
+    ``physics`` (PhysicsParams), ``training`` (TrainingParams, ``algorithm`` and each
+    learner's settings section, e.g. ``sb3``: SB3Params) and the learners' names
+    (``$defs.algorithm``: sabp.learners.LEARNERS) generated from the dataclasses' fields
+    (``section_schema``). ``python -m sabp schema`` prints it."""
+    schema = yaml.safe_load(Path(path).read_text())
+    twice = [f"properties.{k}" for k in ("physics", "training") if k in schema["properties"]]
+    twice += ["$defs.algorithm"] if "algorithm" in schema["$defs"] else []
+    if twice:
+        raise ValueError(f"{path}: defines {', '.join(twice)}, which "
+                         "sabp.config.config_schema generates from the params dataclasses")
+    omitted = PER_STUDY_FIELDS["physics"]
+    physics = {"description": "overrides of sabp.params.PhysicsParams "
+                              f"({', '.join(omitted)} is set per study)",
+               "default": {}, **section_schema(PhysicsParams, omitted)}
+    training = {"description": "overrides of sabp.params.TrainingParams", "default": {},
+                **section_schema(TrainingParams)}
+    training["properties"]["algorithm"] = {
+        "description": f"the learner of studies that name none (default {DEFAULT_ALGORITHM}, "
+                       "ours)",
+        "$ref": "#/$defs/algorithm"}
+    for section, (settings, names) in _learner_sections().items():
+        # no default: a learner reads an absent section as {} (sabp.learners.split_training)
+        training["properties"][section] = {
+            "description": f"overrides of {settings.__module__}.{settings.__qualname__}, the "
+                           f"settings of the learners {', '.join(names)}",
+            **section_schema(settings)}
+    schema["properties"] = {"physics": physics, "training": training, **schema["properties"]}
+    schema["$defs"]["algorithm"] = {
+        "description": "a learner of sabp.learners.LEARNERS: " + "; ".join(
+            f"{name}, {lr.description}" for name, lr in LEARNERS.items()),
+        "type": "string",
+        "enum": list(LEARNERS)}
+    return schema
+
+
+def section_schema(cls: type, omitted: tuple[str, ...] = ()) -> dict[str, Any]:
+    """The schema of a config section that a params dataclass reads: a closed object with a
+    property per field but ``omitted``, each from the field's annotation (a finite number, an
+    integer, a pair, a boolean, a string; or null too where it takes None) and its
+    ``setting`` (description, bounds, choices)."""
+    properties = {f.name: _field_schema(f) for f in dataclasses.fields(cls)
+                  if f.name not in omitted}
+    return {"type": "object", "additionalProperties": False, "properties": properties}
+
+
+def _field_schema(f: dataclasses.Field) -> dict[str, Any]:
+    spec, ftype = spec_of(f), field_type(f)
+    bounds = {key: getattr(spec, name) for name, key in _BOUNDS
+              if getattr(spec, name) is not None}
+    if ftype.kind == "tuple":
+        value = {"type": "array", "minItems": len(ftype.items), "maxItems": len(ftype.items),
+                 "items": {**_NUMBER[ftype.items[0]], **bounds}}
+    elif ftype.kind in _NUMBER:
+        value = {**_NUMBER[ftype.kind], **bounds}
+    else:
+        value = {"type": {"bool": "boolean", "str": "string"}[ftype.kind]}
+    if spec.choices is not None:
+        value["enum"] = list(spec.choices)
+    if ftype.optional:
+        value = {"anyOf": [value, {"type": "null"}]}
+    return {"description": spec.description, **value}
+
+
+def _learner_sections() -> dict[str, tuple[type, list[str]]]:
+    """Each settings section of ``training`` -> (its dataclass, the learners that read it)."""
+    sections: dict[str, tuple[type, list[str]]] = {}
+    for lr in LEARNERS.values():
+        if lr.section is None:
+            continue
+        settings, names = sections.setdefault(lr.section, (lr.settings, []))
+        if settings is not lr.settings:
+            raise ValueError(f"training.{lr.section}: read by {names[0]} as "
+                             f"{settings.__qualname__} and by {lr.name} as "
+                             f"{lr.settings.__qualname__}; a section has one dataclass")
+        names.append(lr.name)
+    return sections
+
+
+def validate_config(config: dict[str, Any], schema: Mapping[str, Any] | None = None) -> None:
+    """Validate ``config`` against ``schema`` (default: ``config_schema()``) and set the
+    defaults it declares in place, as ``snakemake.utils.validate(..., set_default=True)``
+    does: a property's ``default`` is set where the object lacks it, before the object is
+    validated. Raises ConfigError naming the key of every problem."""
+    # jsonschema comes with Snakemake (the workflow extra), not with the package
+    import jsonschema
+
+    if schema is None:
+        schema = config_schema()
+    base = jsonschema.Draft202012Validator
+    check_properties = base.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, subschema):
+        if validator.is_type(instance, "object"):
+            for name, prop in properties.items():
+                if "default" in prop:  # a copy: the schema's own default stays as declared
+                    instance.setdefault(name, copy.deepcopy(prop["default"]))
+        yield from check_properties(validator, properties, instance, subschema)
+
+    validator = jsonschema.validators.extend(base, {"properties": set_defaults})(schema)
+    # once each: a study of the paper's is checked by its name's schema and by the pattern
+    problems = dict.fromkeys(f"{_key(err.absolute_path)}: {err.message}"
+                             for err in validator.iter_errors(config))
+    if problems:
+        raise ConfigError("; ".join(problems))
+
+
+def _key(path: Any) -> str:
+    """A JSON path as a dotted config key (``training.sb3.n_envs``, ``a_p[0]``)."""
+    text = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in path).lstrip(".")
+    return text or "the config"

@@ -71,11 +71,13 @@ class Learner:
 
     ``trainer``: the train function (module docstring), an import path "module:function" or
     the function. ``section``: the key of ``training`` with the learner's settings (shared by
-    learners that take the same settings: ``sb3``), parsed by ``settings.from_dict``; None:
-    the learner has no settings beyond ``training``'s. ``budget_key``: the settings field of
-    the run's budget in decision steps; when it is None (null in the config) the run takes
-    the decision steps of our A2C's run with the same keys, which then trains first (None:
-    the learner's budget is in its settings, as ours' ``training.episodes``).
+    learners that take the same settings: ``sb3``), parsed by ``settings.from_dict``, a
+    dataclass whose fields are ``sabp.checks.setting``s (the config schema's section is
+    generated from them); None: the learner has no settings beyond ``training``'s.
+    ``budget_key``: the settings field of the run's budget in decision steps; when it is
+    None (null in the config) the run takes the decision steps of our A2C's run with the
+    same keys, which then trains first (None: the learner's budget is in its settings, as
+    ours' ``training.episodes``).
     ``algorithm_class``: the import path of its algorithm class ("stable_baselines3:PPO",
     "sb3_contrib:TRPO"), for learners that wrap one. ``code_version``: bump it to retrain the
     learner's runs after a change of its module that changes results (with
@@ -190,7 +192,8 @@ _SB3_DEFAULTS = (("defaults", "sb3"),)  # SB3's documented defaults (sabp.sb3)
 
 
 # The registry. The names are path keys (algorithm=<name>) and config values: renaming one
-# moves its results. config/schema.yaml's `algorithm` enum lists the same names (tested).
+# moves its results. The config schema's `algorithm` enum is these names
+# (sabp.config.config_schema), each learner's settings section its dataclass's fields.
 LEARNERS: dict[str, Learner] = {learner.name: learner for learner in (
     Learner(DEFAULT_ALGORITHM, train_ours, "ours (sabp.training)"),
     _sb3("sb3_a2c", "stable_baselines3:A2C", "stable-baselines3's A2C"),
@@ -199,7 +202,7 @@ LEARNERS: dict[str, Learner] = {learner.name: learner for learner in (
          _SB3_DEFAULTS),
     _sb3("sb3_ppo_defaults", "stable_baselines3:PPO", "stable-baselines3's PPO at its defaults",
          _SB3_DEFAULTS),
-    # e.g. _sb3("sb3_trpo", "sb3_contrib:TRPO", "sb3-contrib's TRPO"), with the schema's enum
+    # e.g. _sb3("sb3_trpo", "sb3_contrib:TRPO", "sb3-contrib's TRPO")
 )}
 
 

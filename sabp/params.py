@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from sabp.barrier import BARRIER_SHAPES, DEFAULT_BARRIER_SHAPE, Barrier
-from sabp.checks import check_choice
+from sabp.checks import check_field_types, check_settings, setting
 
 HEADING_NOISE_MODES = ("persistent", "reset")
 NOISE_SCALINGS = ("fixed", "stokes")
@@ -39,59 +39,67 @@ SB3_SILENT_DEFAULTS = {"defaults": "ours"}
 SB3_DEFAULTS_MODES = ("ours", "sb3")  # SB3Params.defaults
 
 
-
 @dataclass(frozen=True)
 class PhysicsParams:
-    """The environment: barrier, particle, domain, decision clock and action set."""
+    """The environment: barrier, particle, domain, decision clock and action set. Each field's
+    description, bounds and choices are its ``setting`` (sabp.checks), from which the config's
+    schema section ``physics`` is generated (``python -m sabp schema`` prints it)."""
 
-    v0: float = 25.0  # self-propulsion speed (docs/physics.md, decision 1)
-    U0: float = 1.0  # barrier height, the energy unit (U0 = 0 switches the barrier off)
-    friction_ratio: float = 0.1  # 6 pi eta d^2 v0 / U0: gamma_T = friction_ratio * a_p
-    r_orbit: float = 10.0  # |x_c|
-    cutoff_radius: float = 20.0  # R_c
-    sigma: float = 10.0  # R_c / 2 in the paper
-    # the barrier's profile (sabp.barrier; docs/physics.md, "Barrier shapes"): the paper's
-    # Gaussian or our Lorentzian. Left out of to_dict() at its default (see there).
-    barrier_shape: str = DEFAULT_BARRIER_SHAPE
-    alpha: float = 1.0  # realignment rate of psi
-    start: tuple[float, float] = (-25.0, 0.0)
-    goal: tuple[float, float] = (25.0, 0.0)
-    wall_x: float = 25.0
-    box_half_width: float = 26.0  # decision 3: |x|, |y| <= L
-    t_max: float = 20.0
-    decision_dt: float = 0.05  # Delta t
-    substeps: int = 50  # delta t = Delta t / substeps
-    target_radius_factor: float = 0.5  # target disc radius = factor * a_p
-    heading_noise: str = "persistent"  # decision 8
-    noise_scaling: str = "fixed"
-    noise_reading: str = DEFAULT_NOISE_READING  # decision 9: the unit of Pe and alpha
-    n_actions: int = 64  # l
-    action_set: str = "full_circle"  # decision 4
+    v0: float = setting(25.0, "self-propulsion speed (decision 1: 25, so that S to G takes 2 "
+                        "time units)", gt=0)
+    U0: float = setting(1.0, "barrier height, the energy unit (0 switches the barrier off)",
+                        ge=0)
+    friction_ratio: float = setting(
+        0.1, "6 pi eta d^2 v0 / U0; the translational friction is friction_ratio a_p; sets "
+        "lambda with U0 (decision 2)", gt=0)
+    r_orbit: float = setting(10.0, "distance of the barrier's peak from the origin, |x_c|",
+                             ge=0)
+    cutoff_radius: float = setting(
+        20.0, "R_c: the barrier is zero beyond this distance from its peak", gt=0)
+    sigma: float = setting(10.0, "width of the barrier (R_c / 2 in the paper)", gt=0)
+    # left out of to_dict() at its default (SILENT_DEFAULTS)
+    barrier_shape: str = setting(
+        DEFAULT_BARRIER_SHAPE, "the barrier's profile U / U0 at z = r^2 / (2 sigma^2) "
+        "(sabp.barrier; docs/physics.md, \"Barrier shapes\"): gaussian, exp(-z) (the paper's, "
+        "the default) or lorentzian, 1 / (1 + z) (ours, not the paper's; the same curvature "
+        "at the peak)", choices=BARRIER_SHAPES)
+    alpha: float = setting(
+        1.0, "realignment rate of the heading fluctuation psi (per the paper's unit d / v0 "
+        "under noise_reading paper_rates, the default; per our time unit under rescaled and "
+        "paper)", gt=0)
+    start: tuple[float, float] = setting((-25.0, 0.0), "S, the start position (x, y)")
+    goal: tuple[float, float] = setting((25.0, 0.0), "G, the centre of the target disc (x, y)")
+    wall_x: float = setting(
+        25.0, "x of the absorbing wall whose arrival time and height are T_w and Y_w")
+    box_half_width: float = setting(
+        26.0, "L: an episode ends when |x| or |y| exceeds it (decision 3)", gt=0)
+    t_max: float = setting(20.0, "time limit of an episode and of a rollout", gt=0)
+    decision_dt: float = setting(0.05, "Delta t, time between two decisions of the policy",
+                                 gt=0)
+    substeps: int = setting(50, "Euler substeps per decision (delta t = Delta t / substeps)",
+                            ge=1)
+    target_radius_factor: float = setting(0.5, "target disc radius as a fraction of a_p", gt=0)
+    heading_noise: str = setting(
+        "persistent", "persistent (psi carries over between decisions) or reset (psi = 0 at "
+        "each decision, the paper's literal reading; decision 8)", choices=HEADING_NOISE_MODES)
+    # not in the config's physics section: a study sets it (sabp.config.PER_STUDY_FIELDS)
+    noise_scaling: str = setting(
+        "fixed", "rotational-noise scaling of the rollouts (training is never affected): "
+        "fixed or stokes (Pe grows as a_p^3); set per study (studies.<name>.noise_scaling)",
+        choices=NOISE_SCALINGS)
+    noise_reading: str = setting(
+        DEFAULT_NOISE_READING, "the unit of Pe and alpha (docs/physics.md, decision 9): "
+        "paper_rates (both per the paper's unit d / v0, as its definitions say: D_R = v0 / Pe "
+        "and alpha v0 per our time unit; the default), paper (D_R = v0 / Pe, alpha as given) or "
+        "rescaled (both per our time unit: D_R = 1 / Pe)", choices=NOISE_READINGS)
+    n_actions: int = setting(64, "number of discrete headings l", ge=2)
+    action_set: str = setting(
+        "full_circle", "full_circle (l headings over 2 pi) or half_circle (the paper's literal "
+        "m pi / l, m = 0..l; decision 4)", choices=ACTION_SETS)
 
     def __post_init__(self) -> None:
         check_field_types(self, "physics")
-        for name in ("v0", "friction_ratio", "sigma", "cutoff_radius", "t_max", "decision_dt",
-                     "box_half_width", "target_radius_factor"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"physics.{name} must be > 0, got {getattr(self, name)!r}")
-        for name in ("U0", "r_orbit"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"physics.{name} must be >= 0, got {getattr(self, name)!r}")
-        if self.alpha <= 0:
-            raise ValueError(f"physics.alpha must be > 0, got {self.alpha!r}")
-        if self.substeps < 1:
-            raise ValueError(f"physics.substeps must be a positive integer, got {self.substeps!r}")
-        if self.n_actions < 2:
-            raise ValueError(f"physics.n_actions must be an integer >= 2, got {self.n_actions!r}")
-        check_choice("physics.heading_noise", self.heading_noise, HEADING_NOISE_MODES)
-        check_choice("physics.noise_scaling", self.noise_scaling, NOISE_SCALINGS)
-        check_choice("physics.noise_reading", self.noise_reading, NOISE_READINGS)
-        check_choice("physics.barrier_shape", self.barrier_shape, BARRIER_SHAPES)
-        check_choice("physics.action_set", self.action_set, ACTION_SETS)
-        object.__setattr__(self, "start", tuple(float(v) for v in self.start))
-        object.__setattr__(self, "goal", tuple(float(v) for v in self.goal))
-        object.__setattr__(self, "substeps", int(self.substeps))
-        object.__setattr__(self, "n_actions", int(self.n_actions))
+        check_settings(self, "physics")
 
     # --- derived quantities -------------------------------------------------------------
     @property
@@ -173,132 +181,106 @@ class PhysicsParams:
 
 @dataclass(frozen=True)
 class TrainingParams:
-    """The A2C learner (docs/physics.md, decision 5 for the hyperparameter reading)."""
+    """The A2C learner (docs/physics.md, decision 5 for the hyperparameter reading). Each
+    field's description, bounds and choices are its ``setting`` (sabp.checks), from which the
+    config's schema section ``training`` is generated (``python -m sabp schema``)."""
 
-    episodes: int = 20000
-    trajectories_per_episode: int = 10  # N
-    gamma: float = 0.99
+    episodes: int = setting(20000, "training episodes (the paper: 20,000)", ge=1)
+    trajectories_per_episode: int = setting(
+        10, "trajectories N per episode, one update each episode", ge=1)
+    gamma: float = setting(0.99, "discount factor, in (0, 1]", gt=0, le=1)
     # Defaults: the learner of docs/physics.md, "The learner" (the paper's own
     # setting is config/paper-a2c.yaml: learning rate 1e-3 and entropy weight 1e-3, both
     # constant, state input xyt).
-    learning_rate: float = 3e-3  # at episode 0, linearly to learning_rate_final
-    policy_loss_weight: float = 1.0
-    value_loss_weight: float = 0.5
-    entropy_weight: float = 1e-3  # at episode 0, linearly to entropy_weight_final
-    reward_scale: float = 0.01  # rewards are multiplied by this before learning
-    hidden: tuple[int, int] = (64, 64)
-    a_p: float = 1.0  # radius of the training particle
-    checkpoint_every: int = 500
-    keep_checkpoints: int = 3
-    grad_clip: float = 1.0  # global gradient norm (0 = no clipping)
-    # decision 6: position, barrier phase (cos wt, sin wt) and the unit vector towards G
-    state_input: str = "xy_phase_goal"
-    # "softmax": one free logit per heading; "von_mises": two outputs (a, b) and logits
-    # a cos theta_k + b sin theta_k, a discretised von Mises distribution over the headings
-    policy_head: str = "von_mises"
-    # von_mises only: the head's logits times a gain (inverse temperature) that goes
-    # geometrically from 1 at episode 0 to this value at anneal_episodes (1: no schedule)
-    concentration_gain_final: float = 30.0
-    gae_lambda: float = 1.0  # 1 = Monte-Carlo advantage G_t - V (the paper); < 1: GAE
-    normalize_advantage: bool = False  # policy advantage scaled to mean 0, std 1 per batch
-    learning_rate_final: float | None = 0.0  # linear schedule to this value (None: constant)
-    entropy_weight_final: float | None = 0.0  # linear schedule to this value (None: constant)
-    anneal_episodes: int | None = None  # the learning rate is final here (None: the end)
-    entropy_anneal_episodes: int | None = None  # the entropy weight's (None: anneal_episodes)
-    # Target entropy (nats): when set, the entropy weight is not scheduled but adapted each
-    # episode so that the batch's mean policy entropy follows a target that goes linearly
-    # from entropy_target to entropy_target_final at entropy_anneal_episodes.
-    entropy_target: float | None = None
-    entropy_target_final: float = 0.0
-    entropy_adapt_rate: float = 0.01  # d ln(weight) per episode and nat of entropy error
-    # Progress (every learner; docs/workflow.md, "Learners at a wall-clock budget"): every
-    # eval_every_steps decision steps the log's row records the greedy policy's time to the
-    # target and the run's training wall time; a run stops at the first such row (every row
-    # without eval_every_steps) at which its wall time (over resumes) reaches wall_budget_s.
-    eval_every_steps: int | None = None
-    wall_budget_s: float | None = None
-    # Restarts (our A2C; docs/physics.md, "Restarts"): ``restarts`` pilots from seeds of the
-    # run's own key train ``pilot_episodes`` episodes each (None: the whole run), the greedy
-    # policy of each is scored by its mean return over ``pilot_evaluations`` trajectories of
-    # the training MDP, and the best pilot (ties: the lowest index) continues to
-    # ``episodes``. 1: no restarts, the plain run (pilot 0 is that run).
-    restarts: int = 1
-    pilot_episodes: int | None = None
-    pilot_evaluations: int = 100
+    learning_rate: float = setting(
+        3e-3, "Adam's learning rate at episode 0 (linearly to learning_rate_final)", gt=0)
+    policy_loss_weight: float = setting(1.0, "weight of the policy loss", gt=0)
+    value_loss_weight: float = setting(0.5, "weight of the critic's loss", ge=0)
+    entropy_weight: float = setting(
+        1e-3, "entropy weight at episode 0 (xi of Appendix A, decision 5), linearly to "
+        "entropy_weight_final", ge=0)
+    reward_scale: float = setting(0.01, "rewards are multiplied by this before learning", gt=0)
+    hidden: tuple[int, int] = setting((64, 64), "sizes of the two hidden tanh layers", ge=1)
+    a_p: float = setting(1.0, "radius of the training particle", gt=0)
+    checkpoint_every: int = setting(
+        500, "episodes between two checkpoints (a killed training resumes from the last)", ge=1)
+    keep_checkpoints: int = setting(3, "checkpoints kept on disk", ge=1)
+    grad_clip: float = setting(1.0, "global gradient norm clipped to this (0: no clipping)",
+                               ge=0)
+    state_input: str = setting(
+        "xy_phase_goal", "network input (decision 6): xyt (Appendix A), xy (Sec. Methods), "
+        "xyt_phase and xy_phase add the barrier's phase (cos wt, sin wt); xy_phase drops the "
+        "clock; xy_phase_goal (the default) adds the unit vector towards G",
+        choices=STATE_INPUTS)
+    policy_head: str = setting(
+        "von_mises", "our A2C's policy head: softmax (one free logit per heading) or von_mises "
+        "(two outputs a, b; logit of heading theta_k = a cos theta_k + b sin theta_k, a "
+        "discretised von Mises distribution over the headings); the stable-baselines3 learners "
+        "keep their own head", choices=POLICY_HEADS)
+    concentration_gain_final: float = setting(
+        30.0, "von_mises only: the head's logits are multiplied by a gain (inverse "
+        "temperature) that goes geometrically from 1 at episode 0 to this value at "
+        "anneal_episodes; 1 = no schedule", gt=0)
+    gae_lambda: float = setting(
+        1.0, "GAE lambda of the advantage; 1 = the paper's Monte-Carlo G_t - V", ge=0, le=1)
+    normalize_advantage: bool = setting(
+        False, "scale the policy's advantages to mean 0, std 1 in each episode's batch")
+    learning_rate_final: float | None = setting(
+        0.0, "learning rate reached linearly at anneal_episodes (null = constant)", ge=0)
+    entropy_weight_final: float | None = setting(
+        0.0, "entropy weight reached linearly at entropy_anneal_episodes (null = constant)",
+        ge=0)
+    anneal_episodes: int | None = setting(
+        None, "episode at which the learning rate reaches its final value (null = the last)",
+        ge=1)
+    entropy_anneal_episodes: int | None = setting(
+        None, "episode at which the entropy weight reaches its final value (null = "
+        "anneal_episodes)", ge=1)
+    entropy_target: float | None = setting(
+        None, "nats; when set, the entropy weight adapts each episode so that the batch's mean "
+        "policy entropy follows a target, linear from this to entropy_target_final at "
+        "entropy_anneal_episodes (null = the weight's linear schedule)", gt=0)
+    entropy_target_final: float = setting(
+        0.0, "target entropy (nats) at entropy_anneal_episodes", ge=0)
+    entropy_adapt_rate: float = setting(
+        0.01, "change of ln(entropy weight) per episode and nat of entropy error", gt=0)
+    # Progress (every learner; docs/workflow.md, "Learners at a wall-clock budget")
+    eval_every_steps: int | None = setting(
+        None, "decision steps between progress rows of the log (the greedy policy's time to "
+        "the target, the training wall time), every learner (null = none)", ge=1)
+    wall_budget_s: float | None = setting(
+        None, "training wall time (s, over resumes) at which a run stops, at its next "
+        "progress row (every row without eval_every_steps; null = none)", gt=0)
+    # Restarts (our A2C; docs/physics.md, "Restarts"): equal scores go to the lowest pilot
+    # index; pilot 0 is the plain run
+    restarts: int = setting(
+        1, "our A2C: pilots K trained from seeds of the run's key, the best by its greedy "
+        "policy's return in the training MDP continued to the run's episodes (1 = no "
+        "restarts; docs/physics.md, \"Restarts\")", ge=1)
+    pilot_episodes: int | None = setting(
+        None, "episodes of each pilot before they are scored, at most episodes (null = "
+        "episodes: the best of K whole runs)", ge=1)
+    pilot_evaluations: int = setting(
+        100, "trajectories of the training MDP (its noise) over which a pilot's greedy return "
+        "is averaged (noise-free, every trajectory is the same: 1 is enough)", ge=1)
 
     def __post_init__(self) -> None:
         check_field_types(self, "training")
-        for name in ("episodes", "trajectories_per_episode", "checkpoint_every",
-                     "keep_checkpoints", "restarts", "pilot_evaluations"):
+        # before the fields' own bounds, so that a value below 1 is named with its whole range
+        for name in ("anneal_episodes", "entropy_anneal_episodes", "pilot_episodes"):
             v = getattr(self, name)
-            if v < 1:
-                raise ValueError(f"training.{name} must be a positive integer, got {v!r}")
-            object.__setattr__(self, name, int(v))
-        if not 0 < self.gamma <= 1:
-            raise ValueError(f"training.gamma must be in (0, 1], got {self.gamma!r}")
-        if not self.learning_rate > 0:
-            raise ValueError(f"training.learning_rate must be > 0, got {self.learning_rate!r}")
-        if self.a_p <= 0:
-            raise ValueError(f"training.a_p must be > 0, got {self.a_p!r}")
-        check_choice("training.state_input", self.state_input, STATE_INPUTS)
-        check_choice("training.policy_head", self.policy_head, POLICY_HEADS)
-        if not self.concentration_gain_final > 0:
-            raise ValueError(f"training.concentration_gain_final must be > 0, got "
-                             f"{self.concentration_gain_final!r}")
+            if v is not None and not 1 <= v <= self.episodes:
+                raise ValueError(f"training.{name} must be an integer in [1, "
+                                 f"training.episodes = {self.episodes}], got {v!r}")
+        check_settings(self, "training")
         if self.concentration_gain_final != 1.0 and self.policy_head != "von_mises":
             raise ValueError("training.concentration_gain_final applies to policy_head: "
                              f"von_mises only; with policy_head {self.policy_head!r} set "
                              f"it to 1 (got {self.concentration_gain_final!r})")
-        for name in ("entropy_weight", "value_loss_weight", "grad_clip"):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"training.{name} must be >= 0, got {getattr(self, name)!r}")
-        if not self.policy_loss_weight > 0:
-            raise ValueError(f"training.policy_loss_weight must be > 0, got "
-                             f"{self.policy_loss_weight!r}")
-        if not self.reward_scale > 0:
-            raise ValueError(f"training.reward_scale must be > 0, got {self.reward_scale!r}")
-        if not 0 <= self.gae_lambda <= 1:
-            raise ValueError(f"training.gae_lambda must be in [0, 1], got {self.gae_lambda!r}")
-        if self.learning_rate_final is not None and not self.learning_rate_final >= 0:
-            raise ValueError(f"training.learning_rate_final must be >= 0, got "
-                             f"{self.learning_rate_final!r}")
-        if self.entropy_weight_final is not None and not self.entropy_weight_final >= 0:
-            raise ValueError(f"training.entropy_weight_final must be >= 0, got "
-                             f"{self.entropy_weight_final!r}")
-        if self.entropy_target is not None and not self.entropy_target > 0:
-            raise ValueError(f"training.entropy_target must be > 0 (nats) or null, got "
-                             f"{self.entropy_target!r}")
-        if not self.entropy_target_final >= 0:
-            raise ValueError(f"training.entropy_target_final must be >= 0, got "
-                             f"{self.entropy_target_final!r}")
-        if not self.entropy_adapt_rate > 0:
-            raise ValueError(f"training.entropy_adapt_rate must be > 0, got "
-                             f"{self.entropy_adapt_rate!r}")
-        for name in ("anneal_episodes", "entropy_anneal_episodes", "pilot_episodes"):
-            v = getattr(self, name)
-            if v is None:
-                continue
-            if not 1 <= v <= self.episodes:
-                raise ValueError(f"training.{name} must be an integer in [1, "
-                                 f"training.episodes = {self.episodes}], got {v!r}")
-            object.__setattr__(self, name, int(v))
-        if self.eval_every_steps is not None:
-            if self.eval_every_steps < 1:
-                raise ValueError(f"training.eval_every_steps must be a positive integer or "
-                                 f"null, got {self.eval_every_steps!r}")
-            object.__setattr__(self, "eval_every_steps", int(self.eval_every_steps))
-        if self.wall_budget_s is not None:
-            if not self.wall_budget_s > 0:
-                raise ValueError(f"training.wall_budget_s must be > 0 (seconds) or null, got "
-                                 f"{self.wall_budget_s!r}")
-            if self.restarts > 1:  # whose wall time: a pilot's, the continuation's, all?
-                raise ValueError("training.wall_budget_s is one run's wall time: it does not "
-                                 f"combine with training.restarts > 1 (got {self.restarts})")
-        if int(self.hidden[0]) < 1 or len(self.hidden) != 2 or int(self.hidden[1]) < 1:
-            raise ValueError(f"training.hidden must be two positive layer sizes, got "
-                             f"{list(self.hidden)!r}")
-        object.__setattr__(self, "normalize_advantage", bool(self.normalize_advantage))
-        object.__setattr__(self, "hidden", tuple(int(h) for h in self.hidden))
+        if self.wall_budget_s is not None and self.restarts > 1:
+            # whose wall time would it be: a pilot's, the continuation's, all?
+            raise ValueError("training.wall_budget_s is one run's wall time: it does not "
+                             f"combine with training.restarts > 1 (got {self.restarts})")
 
     @property
     def anneal_until(self) -> int:
@@ -338,46 +320,39 @@ class SB3Params:
     """stable-baselines3 learners (training.sb3); None: the value of ours (TrainingParams) or,
     where ours has none, SB3's default for the algorithm (sabp.sb3, docs/workflow.md). A
     setting that the algorithm's constructor does not take is not passed (PPO's batch_size
-    to A2C)."""
+    to A2C). Each field's description and bounds are its ``setting`` (sabp.checks), from
+    which the config's schema section ``training.sb3`` is generated."""
 
-    total_timesteps: int | None = None  # decision steps; None: those of our A2C's run
-    n_envs: int = 10
-    n_steps: int | None = None  # per env and update; None: SB3's (A2C 5, PPO 2048)
-    learning_rate: float | None = None  # None: training.learning_rate
-    ent_coef: float | None = None  # None: training.entropy_weight (constant)
-    vf_coef: float | None = None  # None: training.value_loss_weight
-    max_grad_norm: float | None = None  # None: training.grad_clip (0: no clipping)
-    gae_lambda: float | None = None  # None: training.gae_lambda
-    normalize_advantage: bool | None = None  # None: SB3's (A2C False, PPO True)
-    use_rms_prop: bool = False  # A2C: False = Adam, as ours (SB3's own default is RMSprop)
-    batch_size: int = 64  # PPO
-    n_epochs: int = 10  # PPO
-    clip_range: float = 0.2  # PPO
-    # "ours": unset values are ours (above); "sb3": SB3's documented defaults for the
-    # algorithm, i.e. only the values set here (not None) are passed, with our network
-    defaults: str = "ours"
+    total_timesteps: int | None = setting(
+        None, "decision steps per run (null = those of our A2C's run, same keys)", ge=1)
+    n_envs: int = setting(10, "parallel sub-environments", ge=1)
+    n_steps: int | None = setting(
+        None, "steps per sub-environment and update (null = SB3's, A2C 5, PPO 2048)", ge=1)
+    learning_rate: float | None = setting(None, "learning rate; null: training.learning_rate",
+                                         gt=0)
+    ent_coef: float | None = setting(
+        None, "entropy coefficient (null: training.entropy_weight, constant)", ge=0)
+    vf_coef: float | None = setting(
+        None, "value-loss coefficient (null: training.value_loss_weight)", ge=0)
+    max_grad_norm: float | None = setting(
+        None, "gradient clipping (null: training.grad_clip; 0: none)", ge=0)
+    gae_lambda: float | None = setting(None, "GAE lambda (null = training.gae_lambda)", ge=0,
+                                       le=1)
+    normalize_advantage: bool | None = setting(
+        None, "normalise the advantages; null: SB3's default (A2C false, PPO true)")
+    use_rms_prop: bool = setting(
+        False, "A2C: RMSprop (SB3's default) instead of Adam (false: Adam, as ours)")
+    batch_size: int = setting(64, "PPO's minibatch", ge=1)
+    n_epochs: int = setting(10, "PPO's epochs per update", ge=1)
+    clip_range: float = setting(0.2, "PPO's clip range", gt=0)
+    defaults: str = setting(
+        "ours", "what an unset value is: ours (training.*) or sb3 (SB3's documented defaults "
+        "for the algorithm; only the values set here are passed, with our network)",
+        choices=SB3_DEFAULTS_MODES)
 
     def __post_init__(self) -> None:
         check_field_types(self, "training.sb3")
-        check_choice("training.sb3.defaults", self.defaults, SB3_DEFAULTS_MODES)
-        for name in ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs"):
-            v = getattr(self, name)
-            if v is None:
-                continue
-            if v < 1:
-                raise ValueError(f"training.sb3.{name} must be a positive integer, got {v!r}")
-            object.__setattr__(self, name, int(v))
-        for name in ("learning_rate", "clip_range"):
-            v = getattr(self, name)
-            if v is not None and not v > 0:
-                raise ValueError(f"training.sb3.{name} must be > 0, got {v!r}")
-        for name in ("ent_coef", "vf_coef", "max_grad_norm"):
-            v = getattr(self, name)
-            if v is not None and not v >= 0:
-                raise ValueError(f"training.sb3.{name} must be >= 0, got {v!r}")
-        if self.gae_lambda is not None and not 0 <= self.gae_lambda <= 1:
-            raise ValueError(f"training.sb3.gae_lambda must be in [0, 1], got "
-                             f"{self.gae_lambda!r}")
+        check_settings(self, "training.sb3")
 
     @classmethod
     def from_dict(cls, d: dict[str, Any] | None) -> SB3Params:
@@ -391,57 +366,12 @@ class SB3Params:
         return out
 
 
-def check_field_types(params: Any, section: str) -> None:
-    """The type of every field of a params dataclass, from its annotation, checked once for
-    all of them (bounds and choices are each ``__post_init__``'s): a number (``float``,
-    ``int``) is a finite int or float and not a bool (NaN passes every ``<= 0`` test, so it
-    is stopped here; no field gives infinity a meaning, Pe is not one of them), an ``int``
-    is whole, a pair (``tuple[float, float]``) has two such numbers, a ``bool`` is true or
-    false, a ``str`` a string; ``X | None`` also takes None (a setting that is off)."""
-    for f in dataclasses.fields(params):
-        value = getattr(params, f.name)
-        kind = str(f.type)
-        optional = kind.endswith(" | None")
-        kind = kind.removesuffix(" | None")
-        if value is None and optional:
-            continue
-        name = f"{section}.{f.name}"
-        if kind.startswith("tuple["):
-            items = kind[len("tuple["):-1].split(", ")
-            if (not isinstance(value, (tuple, list)) or len(value) != len(items)
-                    or not all(_is_number(v, item) for v, item in zip(value, items, strict=True))):
-                raise ValueError(f"{name} must be {len(items)} finite "
-                                 f"{'integers' if items[0] == 'int' else 'numbers'}, "
-                                 f"got {value!r}")
-        elif kind in ("float", "int"):
-            if not _is_number(value, "float"):
-                raise ValueError(f"{name} must be a finite number, got {value!r}")
-            if not _is_number(value, kind):
-                raise ValueError(f"{name} must be a whole number, got {value!r}")
-        elif kind == "bool":
-            if not isinstance(value, (bool, np.bool_)):
-                raise ValueError(f"{name} must be true or false, got {value!r}")
-        elif kind == "str" and not isinstance(value, str):
-            raise ValueError(f"{name} must be a string, got {value!r}")
-
-
-def _is_number(value: Any, kind: str) -> bool:
-    """``value`` is a finite number (not a bool), and whole when ``kind`` is "int"."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(
-            value, (int, float, np.integer, np.floating)):
-        return False
-    return math.isfinite(value) and (kind != "int" or int(value) == value)
-
-
 def _from_dict(cls, d: dict[str, Any] | None, section: str):
     d = dict(d or {})
     names = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(d) - names)
     if unknown:
         raise ValueError(f"unknown key(s) in {section}: {unknown}; known: {sorted(names)}")
-    for k in ("start", "goal", "hidden"):
-        if k in d:
-            d[k] = tuple(d[k])
     return cls(**d)
 
 

@@ -11,10 +11,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from sabp.astar import max_drift
 from sabp.barrier import BARRIER_SHAPES, DEFAULT_BARRIER_SHAPE, Barrier
+from sabp.config import config_schema
 from sabp.params import PhysicsParams, TrainingParams
 from sabp.physics import Integrator
 from sabp.run import run_fingerprint
@@ -33,7 +33,7 @@ def closed_form(shape: str, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def test_the_shapes_are_the_schemas_choices():
-    schema = yaml.safe_load((REPO / "config" / "schema.yaml").read_text())
+    schema = config_schema(REPO / "config" / "schema.yaml")
     entry = schema["properties"]["physics"]["properties"]["barrier_shape"]
     assert tuple(entry["enum"]) == BARRIER_SHAPES
     assert DEFAULT_BARRIER_SHAPE == "gaussian" == PhysicsParams().barrier_shape

@@ -230,9 +230,7 @@ def test_check_config_rejects_the_section_without_the_study():
     {"noise_readings": []}, {"pe_sim": 0}, {"bins": 3},
 ])
 def test_the_schema_rejects_bad_values(changes):
-    from snakemake.exceptions import WorkflowError
-
-    with pytest.raises((WorkflowError, wg.ConfigError)):
+    with pytest.raises(wg.ConfigError):
         sabp_config.check_config(_tiny_claim6(**changes), _schema_validate)
 
 

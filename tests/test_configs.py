@@ -35,11 +35,9 @@ def effective_config(name: str) -> dict:
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_every_shipped_config_is_valid_and_expands(name):
-    from snakemake.utils import validate
-
     cfg = effective_config(name)
-    schema = str(CONFIG / "schema.yaml")
-    sabp_config.check_config(cfg, lambda c: validate(c, schema, set_default=True))
+    schema = sabp_config.config_schema(CONFIG / "schema.yaml")
+    sabp_config.check_config(cfg, lambda c: sabp_config.validate_config(c, schema))
     assert wg.run_keys(cfg) and wg.rollout_keys(cfg)
 
 

@@ -168,9 +168,7 @@ def test_a_file_column_named_like_a_path_key_keeps_the_key(tmp_path):
 # check_config: NaN by key, the schema, and the rules across keys
 # --------------------------------------------------------------------------------------------
 def _schema_validate(cfg):
-    from snakemake.utils import validate
-
-    validate(cfg, str(REPO / "config" / "schema.yaml"), set_default=True)
+    sabp_config.validate_config(cfg, sabp_config.config_schema(REPO / "config" / "schema.yaml"))
 
 
 def _tiny_with(**changes):
@@ -229,9 +227,8 @@ def test_hist_radii_default_is_checked_too():
     {"studies__sorting__pe_sim": [-math.inf]},
 ])
 def test_schema_rejects_infinity_where_it_means_nothing(changes):
-    from snakemake.exceptions import WorkflowError
-
-    with pytest.raises(WorkflowError):
+    (key,) = changes
+    with pytest.raises(wg.ConfigError, match=re.escape(key.replace("__", ".")) + r".*: -?inf"):
         _schema_validate(_tiny_with(**changes))
 
 
@@ -239,10 +236,8 @@ def test_schema_rejects_infinity_where_it_means_nothing(changes):
                                  "metrics__t_max", "studies__sorting__a_p"])
 def test_schema_rejects_nan(key):
     """Without check_config's NaN pass, the schema alone stops NaN (it passes `minimum`)."""
-    from snakemake.exceptions import WorkflowError
-
     value = [math.nan] if key.startswith("studies") else math.nan
-    with pytest.raises(WorkflowError):
+    with pytest.raises(wg.ConfigError, match=re.escape(key.replace("__", "."))):
         _schema_validate(_tiny_with(**{key: value}))
 
 
