@@ -1,36 +1,16 @@
 """Every shipped config passes the checks the Snakefile runs before any job (the schema with
 its defaults, then sabp.config.check_config), and expands to its grid."""
 
-import copy
 from pathlib import Path
 
 import pytest
-import yaml
 
 import sabp.config as sabp_config
 import sabp.workflow_grid as wg
+from tests.conftest import effective_config
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 SHIPPED = sorted(p.name for p in CONFIG.glob("*.yaml") if p.name != "schema.yaml")
-
-
-def _overlay(base: dict, extra: dict) -> dict:
-    """Snakemake's --configfile overlay: nested mappings updated key by key."""
-    out = copy.deepcopy(base)
-    for key, value in extra.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _overlay(out[key], value)
-        else:
-            out[key] = value
-    return out
-
-
-def effective_config(name: str) -> dict:
-    """A config as the Snakefile sees it: a file without `studies` overlays config.yaml."""
-    cfg = yaml.safe_load((CONFIG / name).read_text())
-    if "studies" not in cfg:
-        cfg = _overlay(yaml.safe_load((CONFIG / "config.yaml").read_text()), cfg)
-    return sabp_config.apply_seeds(sabp_config.coerce_numbers(cfg))
 
 
 @pytest.mark.parametrize("name", SHIPPED)
