@@ -450,19 +450,11 @@ properties:
           rsm_cmap: {type: string}
   studies:
     description: >-
-      named grids; the names below are those the paper's figures and claims read, any other
-      name (letters, digits, _) is a study of its own (its tables, and the figures that
-      declare it: docs/workflow.md)
+      named grids (letters, digits, _); the names the paper's figures and claims read are
+      sabp.workflow_grid.STUDIES, any other name is a study of its own (its tables, and the
+      figures that declare it: docs/workflow.md)
     type: object
     additionalProperties: false
     minProperties: 1
     patternProperties:
       "^[a-z][a-z0-9_]*$": {$ref: "#/$defs/grid"}
-    properties:
-      trajectories: {$ref: "#/$defs/grid"}
-      sorting: {$ref: "#/$defs/grid"}
-      noisy_training: {$ref: "#/$defs/grid"}
-      static: {$ref: "#/$defs/grid"}
-      omega_scan: {$ref: "#/$defs/grid"}
-      stokes_sorting: {$ref: "#/$defs/grid"}
-      learners: {$ref: "#/$defs/grid"}
