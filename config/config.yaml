@@ -15,8 +15,8 @@ training:                 # the default learner (docs/physics.md, "The learner")
   state_input: xy_phase_goal  # (x, y, cos wt, sin wt, direction to G): decision 6
   policy_head: von_mises  # logits kappa cos(theta - mu) over the 64 headings
   concentration_gain_final: 30.0  # the logits' gain, geometric from 1 over the episodes
-  restarts: 2             # two pilots of 5,000 episodes, the one with the better greedy
-  pilot_episodes: 5000    # return continued to 20,000 (docs/physics.md, "Restarts": w = 0)
+  restarts: 3             # three pilots of 5,000 episodes, the one with the best greedy
+  pilot_episodes: 5000    # return continued to 20,000 (docs/physics.md, "Restarts")
   a_p: 1.0
 
 rollout:

@@ -7,7 +7,7 @@
 # --configfile with both files: a second --configfile flag would replace the first).
 physics: {}
 training:      # the default learner: TrainingParams' defaults with config/config.yaml's restarts
-  restarts: 2
+  restarts: 3
   pilot_episodes: 5000
 rollout: {trajectories: 1000, n_paths: 5, root_seed: 0}
 metrics: {bins: 201, t_min: auto, t_max: 20.0}

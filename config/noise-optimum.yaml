@@ -16,7 +16,7 @@
 #   snakemake --cores 2 --configfile config/noise-optimum.yaml
 physics: {}
 training:         # the default learner (config/config.yaml's), as in config/readings.yaml
-  restarts: 2
+  restarts: 3
   pilot_episodes: 5000
 rollout: {trajectories: 2000, n_paths: 5, root_seed: 0}
 metrics: {bins: 201, t_min: auto, t_max: 20.0}

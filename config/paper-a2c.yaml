@@ -14,5 +14,5 @@ training:
   state_input: xyt               # (x, y, t), Appendix A
   policy_head: softmax           # one logit per heading (Appendix A's network)
   concentration_gain_final: 1.0  # (von_mises only)
-  restarts: 1                    # one run, no pilots (the default config has two):
+  restarts: 1                    # one run, no pilots (the default config has three):
   pilot_episodes: null           # the settings, hence the runs' identity, of before them

@@ -5,8 +5,8 @@
 #   snakemake --cores 2 --configfile config/phase-diagram.yaml
 # results/figures/phase_diagram.png, results/tables/phase_diagram.csv.
 physics: {}     # sabp.params.PhysicsParams defaults: lambda = 0.607 at friction_ratio 0.1
-training:       # the default learner (config/config.yaml's): two pilots of 5,000 episodes
-  restarts: 2
+training:       # the default learner (config/config.yaml's): three pilots of 5,000 episodes
+  restarts: 3
   pilot_episodes: 5000
 rollout: {trajectories: 2000, n_paths: 5, root_seed: 0}
 metrics: {bins: 201, t_min: auto, t_max: 20.0}

@@ -31,8 +31,8 @@
 # 5 seeds; 2,000 trajectories per radius (the default has 10,000).
 # Run: snakemake --cores 2 --configfile config/readings.yaml
 physics: {}
-training:         # the default learner (config/config.yaml's): two pilots of 5,000 episodes
-  restarts: 2
+training:         # the default learner (config/config.yaml's): three pilots of 5,000 episodes
+  restarts: 3
   pilot_episodes: 5000
 rollout: {trajectories: 2000, n_paths: 5, root_seed: 0}
 metrics: {bins: 201, t_min: auto, t_max: 20.0}

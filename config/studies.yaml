@@ -28,7 +28,7 @@ training:                 # the default learner (config/config.yaml's)
   state_input: xy_phase_goal
   policy_head: von_mises
   concentration_gain_final: 30.0
-  restarts: 2
+  restarts: 3
   pilot_episodes: 5000
   a_p: 1.0
   sb3: {n_envs: 10}       # the learners study's SB3 runs (config/learners.yaml)
