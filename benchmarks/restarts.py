@@ -90,9 +90,12 @@ def measure(setting: str, seed: int, restarts: int, pilot_episodes: int | None,
     key = run_key(setting, seed)
     physics = PhysicsParams.from_dict(key.physics(CONFIG.get("physics") or {}))
     base = key.training(split_training(CONFIG.get("training"))[1])
-    # restarts 1: the plain run's settings, its fingerprint and outputs
+    # restarts 1: the plain run's settings, its fingerprint and outputs (whatever the
+    # config's restarts)
     restart = ({"restarts": restarts, "pilot_episodes": pilot_episodes,
-                "pilot_evaluations": evaluations} if restarts > 1 else {})
+                "pilot_evaluations": evaluations} if restarts > 1 else
+               {"restarts": 1, "pilot_episodes": None,
+                "pilot_evaluations": TrainingParams().pilot_evaluations})
     training = TrainingParams.from_dict({**base, **restart})
     outdir = workdir / setting / f"K{restarts}-P{pilot_episodes}" / key.path
     start = time.process_time()
