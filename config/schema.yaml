@@ -1,9 +1,11 @@
 # Not the whole schema: the sections `physics` and `training` (with `training.algorithm` and
-# the learners' settings, `training.sb3`) and `$defs.algorithm` (the learners' names) are
-# generated from the fields of sabp.params.PhysicsParams, TrainingParams and SB3Params, where
-# each parameter's description, bounds and choices are declared once, and from
-# sabp.learners.LEARNERS (sabp.config.config_schema). `python -m sabp schema` prints the
-# whole schema; the Snakefile validates every config against it.
+# the learners' settings, `training.sb3`) and `claims`, the solver's settings in
+# `noise_optimum` and `$defs.algorithm` (the learners' names) are generated from the fields
+# of sabp.params.PhysicsParams, TrainingParams and SB3Params, sabp.claims.ClaimSettings and
+# sabp.noise_optimum.NoiseOptimumSettings, where each setting's description, bounds and
+# choices are declared once, and from sabp.learners.LEARNERS (sabp.config.config_schema).
+# `python -m sabp schema` prints the whole schema; the Snakefile validates every config
+# against it.
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
   Config of the sabp workflow (docs/workflow.md). Every object is closed
@@ -206,42 +208,6 @@ properties:
         properties:
           rotating: {$ref: "#/$defs/nonnegative", default: 0.02}
           static: {$ref: "#/$defs/nonnegative", default: 0.05}
-  claims:
-    description: >-
-      how the paper's claims are decided (sabp.claims, docs/metrics.md "Claims"): each claim's
-      effect per seed, its mean over seeds with a Student-t interval at `level`, and a
-      verdict from the interval; practical sizes below which an effect is too small for the
-      paper's figures to show, and the tolerances of the claims that give a value
-    type: object
-    default: {}
-    additionalProperties: false
-    properties:
-      level:
-        description: confidence level of the intervals over seeds
-        type: number
-        exclusiveMinimum: 0.5
-        exclusiveMaximum: 1
-        default: 0.95
-      min_wall_fraction:
-        description: a radius counts where at least this share of its trajectories reach the wall
-        type: number
-        exclusiveMinimum: 0
-        maximum: 1
-        default: 0.5
-      esm: {description: "practical size of a change of the mean ESM (claims 5b, 6)",
-            type: number, exclusiveMinimum: 0, default: 0.05}
-      time: {description: "practical size of a change of T_w (claims 5a, 7c): half the paper's bin",
-             type: number, exclusiveMinimum: 0, default: 0.045}
-      lateral: {description: "practical size of a change of std Y_w (claims 7a-b)",
-                type: number, exclusiveMinimum: 0, default: 0.1}
-      correlation: {description: "practical size of a Spearman rho (claims 2a, 4a)",
-                    type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.3}
-      overlap: {description: "RSM above which two histograms overlap (claim 4b)",
-                type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.2}
-      location: {description: "tolerance of a*_p against the paper's 0.6 (claim 2c)",
-                 type: number, exclusiveMinimum: 0, default: 0.15}
-      fastest_time: {description: "tolerance of <T_w>(a*_p) against the paper's 1.98 (claim 2b)",
-                     type: number, exclusiveMinimum: 0, default: 0.02}
   noise_optimum:
     description: >-
       the noise-aware optimum (docs/noise_optimum.md): a stochastic DP of the noisy
@@ -252,6 +218,8 @@ properties:
     type: object
     additionalProperties: false
     required: [pe]
+    # the workflow's keys; the solver's (spacing, psi_nodes, ...) are generated from
+    # sabp.noise_optimum.NoiseOptimumSettings
     properties:
       pe:
         description: Pe labels (under each run's noise reading) to solve and simulate at
@@ -261,42 +229,6 @@ properties:
         type: integer
         minimum: 1
         default: 10000
-      spacing:
-        description: (x, y) node spacing (may exceed the target radius with segment_hit_test)
-        $ref: "#/$defs/positive"
-      psi_nodes:
-        description: nodes of psi's Rouwenhorst chain (odd)
-        type: integer
-        minimum: 1
-      phase_nodes:
-        description: >-
-          barrier-phase nodes; null: one per decision over a period when a period is a
-          whole number of decisions (40 at w = pi, exact), else 40
-        anyOf: [{type: integer, minimum: 1}, {type: "null"}]
-      harmonics:
-        description: Fourier harmonics of a step's end point in the heading
-        type: integer
-        minimum: 1
-      fit_headings:
-        description: headings integrated per (node, phase) for the Fourier fit
-        type: integer
-        minimum: 4
-      segment_hit_test:
-        description: exact segment-disc test for the target (else the end point in the disc)
-        type: boolean
-      stored_decisions:
-        description: decisions whose value function the policy file keeps (null - all)
-        anyOf: [{type: integer, minimum: 1}, {type: "null"}]
-      within_step:
-        description: >-
-          model psi's fluctuation within a decision (the end point's lateral scatter, its
-          correlation with the next psi, the forward shortening); false - the heading held
-          at psi's conditional mean over the step (code version 1)
-        type: boolean
-      lateral_points:
-        description: Gauss-Hermite points of the lateral scatter (odd)
-        type: integer
-        minimum: 1
       claim6:
         description: >-
           claim 6 (Fig. 5b) against the DP (docs/noise_optimum.md, "Claim 6"): per reading

@@ -26,13 +26,15 @@ KINDS = ("float", "int", "bool", "str", "tuple")
 
 @dataclass(frozen=True)
 class Spec:
-    """A setting's description and constraints: > ``gt``, >= ``ge``, <= ``le`` (None: no such
-    bound; a tuple's bounds hold for each item) and ``choices`` (None: any value of its type).
+    """A setting's description and constraints: > ``gt``, >= ``ge``, < ``lt``, <= ``le``
+    (None: no such bound; a tuple's bounds hold for each item) and ``choices`` (None: any
+    value of its type).
     """
 
     description: str
     gt: float | None = None
     ge: float | None = None
+    lt: float | None = None
     le: float | None = None
     choices: tuple[Any, ...] | None = None
 
@@ -48,7 +50,7 @@ class FieldType:
 
 
 def setting(default: Any, description: str, *, gt: float | None = None,
-            ge: float | None = None, le: float | None = None,
+            ge: float | None = None, lt: float | None = None, le: float | None = None,
             choices: Iterable[Any] | None = None) -> Any:
     """A dataclass field with its default and its Spec (``Spec``'s arguments), the one place a
     setting's description, bounds and choices are written."""
@@ -56,7 +58,9 @@ def setting(default: Any, description: str, *, gt: float | None = None,
         raise ValueError("a setting needs a description")
     if gt is not None and ge is not None:
         raise ValueError("a setting's lower bound is gt or ge, not both")
-    spec = Spec(description, gt, ge, le, None if choices is None else tuple(choices))
+    if lt is not None and le is not None:
+        raise ValueError("a setting's upper bound is lt or le, not both")
+    spec = Spec(description, gt, ge, lt, le, None if choices is None else tuple(choices))
     return dataclasses.field(default=default, metadata={SPEC_KEY: spec})
 
 
@@ -160,24 +164,25 @@ def check_settings(params: Any, section: str) -> None:
 
 def _bounds_text(spec: Spec, kind: str) -> str:
     """What a Spec's bounds ask of a number of ``kind`` ("int" or "float"), as the messages
-    say it: "a positive integer", "an integer >= 2", "> 0", "in (0, 1]"."""
+    say it: "a positive integer", "an integer >= 2", "> 0", "in (0, 1]", "in (0.5, 1)"."""
     low, closed = (spec.gt, False) if spec.gt is not None else (spec.ge, True)
-    if low is not None and spec.le is not None:
-        text = f"in {'[' if closed else '('}{low}, {spec.le}]"
+    high, high_closed = (spec.lt, False) if spec.lt is not None else (spec.le, True)
+    if low is not None and high is not None:
+        text = f"in {'[' if closed else '('}{low}, {high}{']' if high_closed else ')'}"
     elif low is not None:
         text = f"{'>=' if closed else '>'} {low}"
     else:
-        text = f"<= {spec.le}"
+        text = f"{'<=' if high_closed else '<'} {high}"
     if kind != "int":
         return text
-    if spec.le is None and (low, closed) in ((1, True), (0, False)):
+    if high is None and (low, closed) in ((1, True), (0, False)):
         return "a positive integer"
     return f"an integer {text}"
 
 
 def _within(spec: Spec, value: float) -> bool:
     return ((spec.gt is None or value > spec.gt) and (spec.ge is None or value >= spec.ge)
-            and (spec.le is None or value <= spec.le))
+            and (spec.lt is None or value < spec.lt) and (spec.le is None or value <= spec.le))
 
 
 def _is_number(value: Any, kind: str) -> bool:

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from sabp.checks import check_field_types, check_settings, setting
 from sabp.metrics import (
     BRANCH_RADII,
     MIN_WALL_FRACTION,
@@ -70,28 +71,27 @@ class ClaimSettings:
     ``location`` (a*_p against the paper's 0.6, claim 2c: one and a half radius steps) and
     ``fastest_time`` (<T_w>(a*_p) against 1.98, claim 2b: 1 %)."""
 
-    level: float = 0.95
-    min_wall_fraction: float = MIN_WALL_FRACTION
-    esm: float = 0.05
-    time: float = 0.045
-    lateral: float = 0.1
-    correlation: float = 0.3
-    overlap: float = 0.2
-    location: float = 0.15
-    fastest_time: float = 0.02
+    level: float = setting(0.95, "confidence level of the intervals over seeds", gt=0.5, lt=1)
+    min_wall_fraction: float = setting(
+        MIN_WALL_FRACTION,
+        "a radius counts where at least this share of its trajectories reach the wall",
+        gt=0, le=1)
+    esm: float = setting(0.05, "practical size of a change of the mean ESM (claims 5b, 6)", gt=0)
+    time: float = setting(
+        0.045, "practical size of a change of T_w (claims 5a, 7c): half the paper's bin", gt=0)
+    lateral: float = setting(0.1, "practical size of a change of std Y_w (claims 7a-b)", gt=0)
+    correlation: float = setting(0.3, "practical size of a Spearman rho (claims 2a, 4a)", gt=0,
+                                 lt=1)
+    overlap: float = setting(0.2, "RSM above which two histograms overlap (claim 4b)", gt=0,
+                             lt=1)
+    location: float = setting(0.15, "tolerance of a*_p against the paper's 0.6 (claim 2c)",
+                              gt=0)
+    fastest_time: float = setting(
+        0.02, "tolerance of <T_w>(a*_p) against the paper's 1.98 (claim 2b)", gt=0)
 
     def __post_init__(self) -> None:
-        bounds = {"level": (0.5, 1.0), "min_wall_fraction": (0.0, 1.0), "overlap": (0.0, 1.0),
-                  "correlation": (0.0, 1.0)}
-        for f in fields(self):
-            value = getattr(self, f.name)
-            lo, hi = bounds.get(f.name, (0.0, math.inf))
-            top_ok = value <= hi if f.name == "min_wall_fraction" else value < hi
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-                    value > lo and top_ok):
-                raise ValueError(f"claims.{f.name} must be a number in ({lo}, {hi}"
-                                 f"{']' if f.name == 'min_wall_fraction' else ')'}, got "
-                                 f"{value!r}")
+        check_field_types(self, "claims")
+        check_settings(self, "claims")
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any] | None) -> ClaimSettings:

@@ -1,5 +1,5 @@
 """The workflow's config, the Snakefile's first step: YAML numbers normalised, seeds applied,
-the JSON schema (config/schema.yaml with the sections of the params dataclasses generated
+the JSON schema (config/schema.yaml with the sections of the settings dataclasses generated
 from their fields: config_schema) with its defaults set (validate_config), and the rules across
 keys that the schema cannot express (check_config), each problem naming its key before any job
 runs."""
@@ -284,27 +284,46 @@ def _claim6_problems(config: Mapping[str, Any]) -> list[str]:
 # --------------------------------------------------------------------------------------------
 # The schema
 # --------------------------------------------------------------------------------------------
-# The schema of everything that is not a params dataclass; its sections physics, training
-# (with training.algorithm and the learners' settings) and the learners' names are generated
+# The schema of everything that is not a settings dataclass; its sections physics, training
+# (with training.algorithm and the learners' settings) and claims, the settings of
+# noise_optimum and the learners' names are generated
 SCHEMA_FILE = Path(__file__).resolve().parents[1] / "config" / "schema.yaml"
 # dataclass fields that a study sets (studies.<name>.noise_scaling), not the config's section
 PER_STUDY_FIELDS = {"physics": ("noise_scaling",)}
 _NUMBER = {"float": {"$ref": "#/$defs/finite"}, "int": {"type": "integer"}}
-_BOUNDS = (("gt", "exclusiveMinimum"), ("ge", "minimum"), ("le", "maximum"))
+_BOUNDS = (("gt", "exclusiveMinimum"), ("ge", "minimum"), ("lt", "exclusiveMaximum"),
+           ("le", "maximum"))
+_CLAIMS_DESCRIPTION = (
+    "how the paper's claims are decided (sabp.claims, docs/metrics.md \"Claims\"): each "
+    "claim's effect per seed, its mean over seeds with a Student-t interval at `level`, and a "
+    "verdict from the interval; practical sizes below which an effect is too small for the "
+    "paper's figures to show, and the tolerances of the claims that give a value")
 
 
 def config_schema(path: str | os.PathLike = SCHEMA_FILE) -> dict[str, Any]:
     """The config's JSON schema: the file at ``path`` (config/schema.yaml) with the sections
     ``physics`` (PhysicsParams), ``training`` (TrainingParams, ``algorithm`` and each
-    learner's settings section, e.g. ``sb3``: SB3Params) and the learners' names
+    learner's settings section, e.g. ``sb3``: SB3Params) and ``claims`` (ClaimSettings, with
+    each field's default, which validation sets), the settings of ``noise_optimum``
+    (NoiseOptimumSettings; the file has the section's own keys) and the learners' names
     (``$defs.algorithm``: sabp.learners.LEARNERS) generated from the dataclasses' fields
     (``section_schema``). ``python -m sabp schema`` prints it."""
+    # here, not at module level: sabp.claims loads pandas, sabp.noise_optimum numba, which
+    # importing sabp.config does without
+    from sabp.claims import ClaimSettings
+    from sabp.noise_optimum.settings import NoiseOptimumSettings
+
     schema = yaml.safe_load(Path(path).read_text())
-    twice = [f"properties.{k}" for k in ("physics", "training") if k in schema["properties"]]
+    noise_optimum = schema["properties"]["noise_optimum"]
+    twice = [f"properties.{k}" for k in ("physics", "training", "claims")
+             if k in schema["properties"]]
+    twice += [f"properties.noise_optimum.properties.{f.name}"
+              for f in dataclasses.fields(NoiseOptimumSettings)
+              if f.name in noise_optimum["properties"]]
     twice += ["$defs.algorithm"] if "algorithm" in schema["$defs"] else []
     if twice:
         raise ValueError(f"{path}: defines {', '.join(twice)}, which "
-                         "sabp.config.config_schema generates from the params dataclasses")
+                         "sabp.config.config_schema generates from the settings dataclasses")
     omitted = PER_STUDY_FIELDS["physics"]
     physics = {"description": "overrides of sabp.params.PhysicsParams "
                               f"({', '.join(omitted)} is set per study)",
@@ -321,7 +340,15 @@ def config_schema(path: str | os.PathLike = SCHEMA_FILE) -> dict[str, Any]:
             "description": f"overrides of {settings.__module__}.{settings.__qualname__}, the "
                            f"settings of the learners {', '.join(names)}",
             **section_schema(settings)}
-    schema["properties"] = {"physics": physics, "training": training, **schema["properties"]}
+    # with its defaults, set into the config (validate_config): the claims' rules take the
+    # filled section as params (common.smk, CLAIMS), so the defaults keep them as they are
+    claims = {"description": _CLAIMS_DESCRIPTION, "default": {},
+              **section_schema(ClaimSettings, defaults=True)}
+    # no defaults: the rule noise_optimum's params are the section as written (a default
+    # set into it would change them and rerun the solves)
+    noise_optimum["properties"].update(section_schema(NoiseOptimumSettings)["properties"])
+    schema["properties"] = {"physics": physics, "training": training, "claims": claims,
+                            **schema["properties"]}
     schema["$defs"]["algorithm"] = {
         "description": "a learner of sabp.learners.LEARNERS: " + "; ".join(
             f"{name}, {lr.description}" for name, lr in LEARNERS.items()),
@@ -330,17 +357,19 @@ def config_schema(path: str | os.PathLike = SCHEMA_FILE) -> dict[str, Any]:
     return schema
 
 
-def section_schema(cls: type, omitted: tuple[str, ...] = ()) -> dict[str, Any]:
-    """The schema of a config section that a params dataclass reads: a closed object with a
+def section_schema(cls: type, omitted: tuple[str, ...] = (), *,
+                   defaults: bool = False) -> dict[str, Any]:
+    """The schema of a config section that a settings dataclass reads: a closed object with a
     property per field but ``omitted``, each from the field's annotation (a finite number, an
     integer, a pair, a boolean, a string; or null too where it takes None) and its
-    ``setting`` (description, bounds, choices)."""
-    properties = {f.name: _field_schema(f) for f in dataclasses.fields(cls)
+    ``setting`` (description, bounds, choices); with ``defaults``, each field's default as
+    the property's ``default`` (which validate_config sets in the config)."""
+    properties = {f.name: _field_schema(f, defaults) for f in dataclasses.fields(cls)
                   if f.name not in omitted}
     return {"type": "object", "additionalProperties": False, "properties": properties}
 
 
-def _field_schema(f: dataclasses.Field) -> dict[str, Any]:
+def _field_schema(f: dataclasses.Field, with_default: bool) -> dict[str, Any]:
     spec, ftype = spec_of(f), field_type(f)
     bounds = {key: getattr(spec, name) for name, key in _BOUNDS
               if getattr(spec, name) is not None}
@@ -355,6 +384,8 @@ def _field_schema(f: dataclasses.Field) -> dict[str, Any]:
         value["enum"] = list(spec.choices)
     if ftype.optional:
         value = {"anyOf": [value, {"type": "null"}]}
+    if with_default:  # a pair as the list that YAML and JSON give
+        value["default"] = list(f.default) if ftype.kind == "tuple" else f.default
     return {"description": spec.description, **value}
 
 

@@ -300,13 +300,8 @@ def test_the_config_check_rejects_a_bad_claim_setting_before_any_job():
 def test_the_schema_and_the_claim_settings_agree():
     """Every ClaimSettings field is in the schema's claims section with the same default."""
     from dataclasses import fields
-    from pathlib import Path
 
-    import yaml
-
-    schema = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "schema.yaml")
-                            .read_text())
-    section = schema["properties"]["claims"]["properties"]
+    section = sabp_config.config_schema()["properties"]["claims"]["properties"]
     assert set(section) == {f.name for f in fields(ClaimSettings)}
     for f in fields(ClaimSettings):
         assert section[f.name]["default"] == f.default, f.name

@@ -1,8 +1,9 @@
-"""The config schema's parameter sections are generated from the params dataclasses.
+"""The config schema's settings sections are generated from the settings dataclasses.
 
-Each field of PhysicsParams, TrainingParams and SB3Params declares its description, bounds
-and choices once (``sabp.checks.setting``); the dataclasses check them (``__post_init__``)
-and ``sabp.config.config_schema`` writes them into the JSON schema that stops a bad config
+Each field of PhysicsParams, TrainingParams, SB3Params, ClaimSettings and
+NoiseOptimumSettings declares its description, bounds and choices once
+(``sabp.checks.setting``); the dataclasses check them (``__post_init__``) and
+``sabp.config.config_schema`` writes them into the JSON schema that stops a bad config
 before any job. The generator is code and can be wrong: value by value over a probe set,
 the schema and the dataclass must give the same verdict (accepted by both or rejected by
 both) for types, bounds and choices.
@@ -14,6 +15,7 @@ import dataclasses
 import math
 import subprocess
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,7 +27,9 @@ import yaml
 import sabp.config as sabp_config
 from sabp import learners
 from sabp.checks import check_field_types, check_settings, setting, spec_of
+from sabp.claims import ClaimSettings
 from sabp.learners import LEARNERS, Learner, settings_sections
+from sabp.noise_optimum.settings import NoiseOptimumSettings
 from sabp.params import PhysicsParams, TrainingParams
 
 REPO = Path(__file__).parents[1]
@@ -33,6 +37,8 @@ SCHEMA = sabp_config.config_schema()
 # keys of a schema section that are not fields of its dataclass, and why
 NOT_FIELDS = {  # split off by sabp.learners.split_training: the learner and its settings
     "training": {"algorithm", *settings_sections()},
+    # the workflow's keys, beside the solver's settings (noise_optimum.smk leaves them out)
+    "noise_optimum": {"pe", "trajectories", "claim6"},
 }
 # constraints between fields, which the schema does not express: a field is probed with
 # these other fields set so that only its own bounds decide
@@ -41,6 +47,22 @@ CONTEXT = {
     "training.entropy_anneal_episodes": {"episodes": 10**9},
     "training.pilot_episodes": {"episodes": 10**9},
     "training.policy_head": {"concentration_gain_final": 1.0},  # a gain needs von_mises
+    # fit_headings >= 2 harmonics + 2
+    "noise_optimum.harmonics": {"fit_headings": 10**10},
+    "noise_optimum.fit_headings": {"harmonics": 1},
+}
+
+
+def _even(value: Any) -> bool:
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and math.isfinite(value) and value % 2 == 0)
+
+
+# rules of a field alone that the schema does not express: the probes they reject (odd node
+# counts: the centre is a node) are left out, the others must agree
+OWN_RULES = {
+    "noise_optimum.psi_nodes": _even,
+    "noise_optimum.lateral_points": _even,
 }
 SECTIONS = {
     "physics": (PhysicsParams, SCHEMA["properties"]["physics"]),
@@ -49,6 +71,8 @@ SECTIONS = {
     **{f"training.{lr.section}": (lr.settings,
                                   SCHEMA["properties"]["training"]["properties"][lr.section])
        for lr in LEARNERS.values() if lr.section is not None},
+    "claims": (ClaimSettings, SCHEMA["properties"]["claims"]),
+    "noise_optimum": (NoiseOptimumSettings, SCHEMA["properties"]["noise_optimum"]),
 }
 # Probes for every field: numbers around the usual bounds (0, 1, integers, fractions), the
 # non-finite ones, and values of other types; strings add their choices, pairs their shapes.
@@ -77,10 +101,13 @@ def _probes(cls, name: str) -> list[Any]:
     return probes + list(spec_of(f).choices or ()) + ["no_such_choice"]
 
 
-def _disagreements(cls, section_schema: dict, name: str, context: dict | None) -> list[str]:
+def _disagreements(cls, section_schema: dict, name: str, context: dict | None,
+                   own_rule: Callable[[Any], bool] | None = None) -> list[str]:
     validator = _field_validator(section_schema, name)
     out = []
     for value in _probes(cls, name):
+        if own_rule is not None and own_rule(value):
+            continue
         by_schema = validator.is_valid(value)
         by_params = _accepted_by_params(cls, name, value, context)
         if by_schema != by_params:
@@ -138,7 +165,8 @@ def _cases():
 def test_schema_and_dataclass_give_the_same_verdict(section, name):
     """For every probe value: the schema accepts it if and only if the dataclass does."""
     cls, section_schema = SECTIONS[section]
-    disagree = _disagreements(cls, section_schema, name, CONTEXT.get(f"{section}.{name}"))
+    key = f"{section}.{name}"
+    disagree = _disagreements(cls, section_schema, name, CONTEXT.get(key), OWN_RULES.get(key))
     assert not disagree, f"{section}.{name}: " + "; ".join(disagree)
 
 
@@ -148,6 +176,19 @@ def test_the_contexts_are_needed():
     assert not _accepted_by_params(TrainingParams, "anneal_episodes", 10**9)
     assert not _accepted_by_params(TrainingParams, "pilot_episodes", 10**9)
     assert not _accepted_by_params(TrainingParams, "policy_head", "softmax")
+    assert not _accepted_by_params(NoiseOptimumSettings, "harmonics", 64)
+    assert not _accepted_by_params(NoiseOptimumSettings, "fit_headings", 4)
+
+
+def test_the_own_rules_are_needed_and_leave_probes_to_compare():
+    """Each OWN_RULES entry stands for a rule of the dataclass alone: it rejects a value the
+    schema accepts, and the values it keeps (odd ones) are still compared."""
+    for key, rule in OWN_RULES.items():
+        section, name = key.rsplit(".", 1)
+        cls, section_schema = SECTIONS[section]
+        assert _field_validator(section_schema, name).is_valid(10)
+        assert rule(10) and not _accepted_by_params(cls, name, 10)
+        assert _accepted_by_params(cls, name, 3) and not rule(3)
 
 
 def test_the_agreement_test_can_fail():
@@ -165,6 +206,7 @@ class Throwaway:
     """A params dataclass of a test: every kind of field a setting may have."""
 
     rate: float = setting(0.5, "a rate in (0, 1]", gt=0, le=1)
+    share: float = setting(0.5, "a share in [0, 1)", ge=0, lt=1)
     count: int = setting(3, "a count", ge=2)
     cap: float | None = setting(None, "a cap (null: none)", ge=0)
     sizes: tuple[int, int] = setting((4, 4), "two sizes", ge=1)
@@ -187,6 +229,8 @@ def test_a_new_field_appears_in_the_schema_with_its_bounds():
     assert section["additionalProperties"] is False
     assert props["rate"] == {"description": "a rate in (0, 1]", "$ref": "#/$defs/finite",
                              "exclusiveMinimum": 0, "maximum": 1}
+    assert props["share"] == {"description": "a share in [0, 1)", "$ref": "#/$defs/finite",
+                              "minimum": 0, "exclusiveMaximum": 1}
     assert props["count"] == {"description": "a count", "type": "integer", "minimum": 2}
     assert props["cap"] == {"description": "a cap (null: none)", "anyOf": [
         {"$ref": "#/$defs/finite", "minimum": 0}, {"type": "null"}]}
@@ -200,6 +244,7 @@ def test_a_new_field_appears_in_the_schema_with_its_bounds():
 
 @pytest.mark.parametrize(("changes", "message"), [
     ({"rate": 1.5}, r"throwaway.rate must be in \(0, 1\], got 1.5"),
+    ({"share": 1}, r"throwaway.share must be in \[0, 1\), got 1"),
     ({"count": 1}, r"throwaway.count must be an integer >= 2, got 1"),
     ({"cap": -1}, r"throwaway.cap must be >= 0 or null, got -1"),
     ({"sizes": [0, 4]}, r"throwaway.sizes must be 2 items, each a positive integer, got \[0, 4\]"),
@@ -208,6 +253,33 @@ def test_a_new_field_appears_in_the_schema_with_its_bounds():
 def test_the_checks_come_from_the_spec(changes, message):
     with pytest.raises(ValueError, match=message):
         Throwaway(**changes)
+
+
+def test_a_section_with_defaults_declares_each_fields_default():
+    props = sabp_config.section_schema(Throwaway, defaults=True)["properties"]
+    assert {name: prop["default"] for name, prop in props.items()} == {
+        "rate": 0.5, "share": 0.5, "count": 3, "cap": None, "sizes": [4, 4], "mode": "a",
+        "flag": False}
+    assert "default" not in sabp_config.section_schema(Throwaway)["properties"]["rate"]
+
+
+def test_a_setting_takes_one_bound_of_each_side():
+    with pytest.raises(ValueError, match="lower bound is gt or ge"):
+        setting(1.0, "a value", gt=0, ge=0)
+    with pytest.raises(ValueError, match="upper bound is lt or le"):
+        setting(1.0, "a value", lt=2, le=2)
+
+
+def test_the_claims_defaults_are_set_and_the_solvers_settings_have_none():
+    """Validation fills the claims section with ClaimSettings' defaults (the claims' rules
+    read it filled) and sets none of NoiseOptimumSettings' (the solves' params are the section
+    as written)."""
+    config = {"studies": {"sorting": {"omega": [1], "pe_train": ["inf"], "pe_sim": ["inf"],
+                                      "a_p": [1], "seeds": [0]}},
+              "noise_optimum": {"pe": [100]}}
+    sabp_config.validate_config(config, SCHEMA)
+    assert config["claims"] == ClaimSettings().__dict__
+    assert config["noise_optimum"] == {"pe": [100], "trajectories": 10000}
 
 
 def test_whole_numbers_and_pairs_are_stored_in_their_annotations_type():
@@ -233,12 +305,19 @@ def test_the_learners_names_come_from_the_registry(monkeypatch):
 def test_the_schema_file_leaves_the_generated_sections_out(tmp_path):
     text = (REPO / "config" / "schema.yaml").read_text()
     on_file = yaml.safe_load(text)
-    assert not {"physics", "training"} & set(on_file["properties"])
+    assert not {"physics", "training", "claims"} & set(on_file["properties"])
+    assert set(on_file["properties"]["noise_optimum"]["properties"]) == NOT_FIELDS[
+        "noise_optimum"]
     assert "algorithm" not in on_file["$defs"]
     twice = tmp_path / "schema.yaml"
     twice.write_text(text.replace("properties:\n  rollout:",
                                   "properties:\n  physics: {type: object}\n  rollout:", 1))
     with pytest.raises(ValueError, match="defines properties.physics"):
+        sabp_config.config_schema(twice)
+    twice.write_text(text.replace("    properties:\n      pe:\n",
+                                  "    properties:\n      spacing: {type: number}\n      pe:\n",
+                                  1))
+    with pytest.raises(ValueError, match="defines properties.noise_optimum.properties.spacing"):
         sabp_config.config_schema(twice)
 
 

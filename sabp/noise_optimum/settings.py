@@ -4,10 +4,10 @@ constants the DP shares with the training MDP."""
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Any
 
+from sabp.checks import check_field_types, check_settings, setting
 from sabp.params import TrainingParams
 
 __all__ = [
@@ -34,34 +34,33 @@ TRAIN_GAMMA = TrainingParams().gamma  # the training MDP's discount (0.99)
 
 @dataclass(frozen=True)
 class NoiseOptimumSettings:
-    """Resolution of the DP (the config's ``noise_optimum`` section; docs/noise_optimum.md)."""
+    """Resolution of the DP: the settings of the config's ``noise_optimum`` section (its other
+    keys, ``pe``, ``trajectories`` and ``claim6``, are the workflow's; docs/noise_optimum.md)."""
 
-    spacing: float = 0.5  # (x, y) node spacing h
-    psi_nodes: int = 11  # nodes of psi's chain (odd: psi = 0, the start, is one)
-    phase_nodes: int | None = None  # None: one per decision over a period if whole, else 40
-    harmonics: int = 3  # Fourier harmonics of the end point in the heading
-    fit_headings: int = 16  # integrated headings per (node, phase) for the fit
-    segment_hit_test: bool = True  # exact segment-disc test (else: the end point in the disc)
-    stored_decisions: int | None = 200  # V kept for the policy (None: all max_decisions)
-    # psi's fluctuation within a decision (docs/noise_optimum.md, "psi within a decision"): the
-    # lateral scatter of the end point on ``lateral_points`` Gauss-Hermite points, its
-    # correlation with the next psi, the forward shortening. False: the model of code version
-    # 1 (the heading held at psi's conditional mean over the step, nothing else); the files
-    # written before this key existed are read back as False (``NoiseOptimum.load``).
-    within_step: bool = True
-    lateral_points: int = 3  # Gauss-Hermite points of the lateral scatter (odd)
+    spacing: float = setting(
+        0.5, "(x, y) node spacing (may exceed the target radius with segment_hit_test)", gt=0)
+    psi_nodes: int = setting(11, "nodes of psi's Rouwenhorst chain (odd)", ge=1)
+    phase_nodes: int | None = setting(
+        None, "barrier-phase nodes; null: one per decision over a period when a period is a "
+              "whole number of decisions (40 at w = pi, exact), else 40", ge=1)
+    harmonics: int = setting(3, "Fourier harmonics of a step's end point in the heading", ge=1)
+    fit_headings: int = setting(
+        16, "headings integrated per (node, phase) for the Fourier fit", ge=4)
+    segment_hit_test: bool = setting(
+        True, "exact segment-disc test for the target (else the end point in the disc)")
+    stored_decisions: int | None = setting(
+        200, "decisions whose value function the policy file keeps (null - all)", ge=1)
+    # docs/noise_optimum.md, "psi within a decision"; the files written before this key
+    # existed are read back as False (``NoiseOptimum.load``)
+    within_step: bool = setting(
+        True, "model psi's fluctuation within a decision (the end point's lateral scatter, its "
+              "correlation with the next psi, the forward shortening); false - the heading held "
+              "at psi's conditional mean over the step (code version 1)")
+    lateral_points: int = setting(3, "Gauss-Hermite points of the lateral scatter (odd)", ge=1)
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.spacing, (int, float)) and self.spacing > 0
-                and math.isfinite(self.spacing)):
-            raise ValueError(f"noise_optimum.spacing must be a number > 0, got "
-                             f"{self.spacing!r}")
-        for name, low in (("psi_nodes", 1), ("harmonics", 1), ("fit_headings", 4),
-                          ("lateral_points", 1)):
-            v = getattr(self, name)
-            if isinstance(v, bool) or int(v) != v or v < low:
-                raise ValueError(f"noise_optimum.{name} must be an integer >= {low}, got {v!r}")
-            object.__setattr__(self, name, int(v))
+        check_field_types(self, "noise_optimum")
+        check_settings(self, "noise_optimum")
         if self.psi_nodes % 2 == 0:
             raise ValueError(f"noise_optimum.psi_nodes must be odd (psi = 0, where every "
                              f"trajectory starts, is then a node), got {self.psi_nodes}")
@@ -71,16 +70,9 @@ class NoiseOptimumSettings:
         if self.fit_headings < 2 * self.harmonics + 2:
             raise ValueError(f"noise_optimum.fit_headings ({self.fit_headings}) must be at "
                              f"least 2 harmonics + 2 = {2 * self.harmonics + 2}")
-        for name in ("phase_nodes", "stored_decisions"):
-            v = getattr(self, name)
-            if v is not None:
-                if isinstance(v, bool) or int(v) != v or v < 1:
-                    raise ValueError(f"noise_optimum.{name} must be a positive integer or "
-                                     f"null, got {v!r}")
-                object.__setattr__(self, name, int(v))
+        # a float, whatever the config wrote: the solution files record the settings
+        # (``NoiseOptimum.metadata``), and they have always recorded 1 as 1.0
         object.__setattr__(self, "spacing", float(self.spacing))
-        object.__setattr__(self, "segment_hit_test", bool(self.segment_hit_test))
-        object.__setattr__(self, "within_step", bool(self.within_step))
 
     @classmethod
     def from_dict(cls, d: dict[str, Any] | None) -> NoiseOptimumSettings:
