@@ -35,6 +35,7 @@ from sabp.workflow_grid.expand import (
     STUDIES,
     dense_grids,
     noise_optimum_runs,
+    noise_optimum_solver_settings,
     study_axes,
     study_grids,
     study_rollouts,
@@ -157,6 +158,15 @@ def check_config(config: Mapping[str, Any],
             f"{MIN_DECISIONS} decisions")
     studies = config.get("studies") or {}
     problems += _study_problems(config, studies)
+    if config.get("noise_optimum"):
+        # the solver's rules that its schema cannot express (psi_nodes odd, ...), with or
+        # without claim 6 (here, not at module level: the noise_optimum package loads pandas)
+        from sabp.noise_optimum.settings import NoiseOptimumSettings
+
+        try:
+            NoiseOptimumSettings.from_dict(noise_optimum_solver_settings(config))
+        except ValueError as err:
+            problems.append(str(err))
     problems += _claim6_problems(config)
     hist = ((config.get("plots") or {}).get("settings") or {}).get("hist_radii")
     if "sorting" in studies and hist is not None:  # Fig. 4 draws the sorting study's radii
@@ -255,12 +265,10 @@ def _claim6_problems(config: Mapping[str, Any]) -> list[str]:
         problems.append(f"{where}.observe_psi: inf is no psi-aware controller (without "
                         "noise in its DP it has no psi to use); the noise-free DP is the "
                         "qmdp rung at pe_design inf")
-    settings_dict = {k: v for k, v in config["noise_optimum"].items()
-                     if k not in ("pe", "trajectories", "claim6")}
     try:
-        settings = NoiseOptimumSettings.from_dict(settings_dict)
-    except ValueError as err:
-        return [*problems, str(err)]
+        settings = NoiseOptimumSettings.from_dict(noise_optimum_solver_settings(config))
+    except ValueError:  # named by check_config
+        return problems
     physics = config.get("physics") or {}
     training = split_training(config.get("training"))[1]
     a_p = TrainingParams.from_dict(training).a_p

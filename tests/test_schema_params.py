@@ -25,6 +25,7 @@ import pytest
 import yaml
 
 import sabp.config as sabp_config
+import sabp.workflow_grid as wg
 from sabp import learners
 from sabp.checks import check_field_types, check_settings, setting, spec_of
 from sabp.claims import ClaimSettings
@@ -38,7 +39,7 @@ SCHEMA = sabp_config.config_schema()
 NOT_FIELDS = {  # split off by sabp.learners.split_training: the learner and its settings
     "training": {"algorithm", *settings_sections()},
     # the workflow's keys, beside the solver's settings (noise_optimum.smk leaves them out)
-    "noise_optimum": {"pe", "trajectories", "claim6"},
+    "noise_optimum": set(wg.NOISE_OPTIMUM_WORKFLOW_KEYS),
 }
 # constraints between fields, which the schema does not express: a field is probed with
 # these other fields set so that only its own bounds decide

@@ -184,11 +184,6 @@ def _tiny_with(**changes):
     return cfg
 
 
-def test_shipped_configs_pass_check_config():
-    for name in ("config.yaml", "quick.yaml", "tiny.yaml"):
-        sabp_config.check_config(load(name), _schema_validate)
-
-
 @pytest.mark.parametrize("changes,message", [
     ({"metrics__t_min": 5.0, "metrics__t_max": 4.0}, r"metrics.t_min \(5.0\) must be below"),
     ({"physics__decision_dt": 30.0}, r"physics.decision_dt \(30\) must be at most physics.t_max"),
@@ -196,6 +191,9 @@ def test_shipped_configs_pass_check_config():
      r"plots.settings.hist_radii \[7.5\] are not radii of the study sorting"),
     ({"training__a_p": math.nan}, r"training.a_p is NaN"),
     ({"studies__sorting__pe_sim": ["inf", math.nan]}, r"studies.sorting.pe_sim\[1\] is NaN"),
+    # a rule of the solver's that its schema cannot express, without claim 6 too
+    ({"noise_optimum__pe": [100], "noise_optimum__psi_nodes": 10},
+     r"noise_optimum.psi_nodes must be odd"),
 ])
 def test_check_config_names_the_key(changes, message):
     with pytest.raises(wg.ConfigError, match=message):

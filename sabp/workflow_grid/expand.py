@@ -46,6 +46,7 @@ __all__ = [
     "DEFAULT_NOISE_SCALING",
     "GROUP_DIR_REGEX",
     "NOISE_OPTIMUM_STUDY",
+    "NOISE_OPTIMUM_WORKFLOW_KEYS",
     "STOKES_CLAIM_STUDIES",
     "STUDIES",
     "cell_seeds",
@@ -63,6 +64,7 @@ __all__ = [
     "noise_optimum_keys",
     "noise_optimum_learners",
     "noise_optimum_runs",
+    "noise_optimum_solver_settings",
     "radii_by_group",
     "radii_of_group",
     "rollout_keys",
@@ -94,6 +96,19 @@ def noise_optimum_runs(config: Mapping[str, Any]) -> list[RunKey]:
     not the ladder's learner; docs/noise_optimum.md)."""
     return [run for run in run_keys(config, NOISE_OPTIMUM_STUDY)
             if all(name == "noise_reading" for name, _ in run.axes)]
+
+
+# the keys of the config's noise_optimum section that are the workflow's (the Pe labels to
+# solve, the simulation stage's count, the claim-6 comparisons); the rest are the solver's
+# settings (sabp.noise_optimum.NoiseOptimumSettings)
+NOISE_OPTIMUM_WORKFLOW_KEYS = ("pe", "trajectories", "claim6")
+
+
+def noise_optimum_solver_settings(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The solver's settings of a config's ``noise_optimum`` section: the section without
+    ``NOISE_OPTIMUM_WORKFLOW_KEYS`` (empty without the section)."""
+    return {k: v for k, v in (config.get("noise_optimum") or {}).items()
+            if k not in NOISE_OPTIMUM_WORKFLOW_KEYS}
 
 
 def noise_optimum_keys(config: Mapping[str, Any]) -> list[NoiseOptimumKey]:

@@ -14,8 +14,7 @@ NOISE_OPTIMUM_LEARNERS = wg.unique(wg.rollout_file(r) for rollouts in
                                    for r in rollouts)
 # the solver's settings (sabp.noise_optimum.NoiseOptimumSettings): the section without the
 # Pe list and the simulation's settings
-NOISE_OPTIMUM_SETTINGS = {k: v for k, v in NOISE_OPTIMUM.items()
-                          if k not in ("pe", "trajectories", "claim6")}
+NOISE_OPTIMUM_SETTINGS = wg.noise_optimum_solver_settings(config)
 NOISE_OPTIMUM_WILDCARD = rf"omega=[0-9][0-9.e+-]*({AXIS_FOLDER})*/noise_reading=[A-Za-z0-9_]+/pe=(inf|[0-9][0-9.e+-]*)"
 
 # its input functions: noise_optimum_physics, noise_optimum_astar (common.smk)
